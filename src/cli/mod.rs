@@ -1,0 +1,4 @@
+//! One module per subcommand. The only place that prints, shows progress or uses `anyhow`.
+
+pub mod color;
+pub mod display;

@@ -1,0 +1,1 @@
+//! Tristimulus domain (placeholder).

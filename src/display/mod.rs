@@ -1,0 +1,1 @@
+//! Scene-to-screen transform (placeholder).

@@ -1,0 +1,39 @@
+//! The `unweave` command line: one file per subcommand in `cli/`.
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// unweave — a spectral path tracer for glTF 2.0 scenes, with an RGB comparison mode.
+///
+/// Renders are scene-referred: EXR pixels are linear RGB in the working space, scaled so that
+/// luminance Y is in cd/m². Wavelengths are in nm (360–830).
+#[derive(Parser)]
+#[command(name = "unweave", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Colorimetry without rendering: spectra → XYZ/Lab, colour-space conversion, ΔE.
+    Color(cli::color::ColorArgs),
+    /// Scene-referred EXR → display image (exposure, tone curve, gamut map, LUT, SDR/HDR encoding).
+    Display(cli::display::DisplayArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Color(args) => cli::color::run(args),
+        Command::Display(args) => cli::display::run(args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

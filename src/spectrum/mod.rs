@@ -1,0 +1,1 @@
+//! Wavelength domain (placeholder).
