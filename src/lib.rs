@@ -10,6 +10,9 @@
 //! [`light`], the path tracer in [`integrator`], pixel accumulation in [`film`], and file formats
 //! in [`io`].
 
+pub mod bsdf;
 pub mod color;
 pub mod display;
+pub mod io;
+pub mod scene;
 pub mod spectrum;

@@ -1,0 +1,99 @@
+//! Atomic file output: write to `<path>.tmp-<pid>` in the same directory, flush, fsync, then
+//! rename over `path` (rename is atomic on POSIX within one file system). On any error the
+//! temporary file is removed, so a failed or interrupted write never leaves a partial output.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::IoError;
+
+/// The temporary name used while `path` is being written: `<path>.tmp-<pid>`.
+#[must_use]
+pub fn temporary_path(path: &Path) -> PathBuf {
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
+    name.push(format!(".tmp-{}", std::process::id()));
+    path.with_file_name(name)
+}
+
+/// Writes `path` atomically: `write` fills a buffered temporary file in the same directory,
+/// which is then flushed, fsynced and renamed to `path`.
+///
+/// # Errors
+/// [`IoError::Io`] naming `path` if the temporary file cannot be created, `write` fails, or the
+/// flush, fsync or rename fails; the temporary file is removed in every error case.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<(), IoError> {
+    let temporary = temporary_path(path);
+    let result = (|| -> std::io::Result<()> {
+        let file = File::create(&temporary)?;
+        let mut writer = BufWriter::new(file);
+        write(&mut writer)?;
+        writer.flush()?;
+        let file = writer.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        drop(file);
+        std::fs::rename(&temporary, path)?;
+        // Best effort: make the rename itself durable.
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if let Ok(dir) = File::open(dir) {
+                let _ = dir.sync_all();
+            }
+        }
+        Ok(())
+    })();
+    result.map_err(|source| {
+        let _ = std::fs::remove_file(&temporary);
+        IoError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch_dir(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("unweave-atomic-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn writes_and_replaces() {
+        let dir = scratch_dir("ok");
+        let path = dir.join("out.txt");
+        write_atomically(&path, |w| w.write_all(b"first")).unwrap();
+        write_atomically(&path, |w| w.write_all(b"second")).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"second");
+        assert!(!temporary_path(&path).exists());
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn failure_leaves_no_file_and_keeps_old_one() {
+        let dir = scratch_dir("fail");
+        let path = dir.join("out.txt");
+        std::fs::write(&path, b"old").unwrap();
+        let err = write_atomically(&path, |w| {
+            w.write_all(b"partial")?;
+            Err(std::io::Error::other("disk on fire"))
+        })
+        .unwrap_err();
+        assert!(err.to_string().contains("out.txt"), "{err}");
+        assert!(err.to_string().contains("disk on fire"), "{err}");
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        assert!(!temporary_path(&path).exists());
+        let missing = dir.join("no/such/dir/out.txt");
+        assert!(write_atomically(&missing, |w| w.write_all(b"x")).is_err());
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}

@@ -1,0 +1,45 @@
+//! File formats: OpenEXR (scene-referred images with layers and attributes, via the `exr`
+//! crate), PNG (display-referred 8/16-bit with sRGB/gAMA/cHRM or PNG 3rd-edition `cICP`
+//! chunks), and atomic writes (temporary file in the same directory, fsync, rename).
+//!
+//! Every error names the file and what was wrong ([`IoError`]); no reader panics on malformed
+//! input, and no writer leaves a partial output file.
+
+pub mod atomic;
+pub mod exr;
+pub mod png;
+
+pub use self::atomic::write_atomically;
+pub use self::exr::{read_exr, write_exr, AttributeValue, ExrImage, ExrLayer};
+pub use self::png::{read_png, write_png, PngColour, PngImage};
+
+use std::path::PathBuf;
+
+/// An error reading or writing an image file; always names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum IoError {
+    /// The operating system refused a read, write, fsync or rename.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The file is not a valid image of the expected format (truncated, garbage, unsupported).
+    #[error("{}: {message}", path.display())]
+    Format {
+        /// The file concerned.
+        path: PathBuf,
+        /// What was wrong, e.g. "not a readable OpenEXR file: ...".
+        message: String,
+    },
+    /// The image given to a writer is invalid (NaN pixels, wrong buffer length, bad name).
+    #[error("{}: refusing to write: {message}", path.display())]
+    InvalidImage {
+        /// The file that was not written.
+        path: PathBuf,
+        /// What was wrong with the image.
+        message: String,
+    },
+}
