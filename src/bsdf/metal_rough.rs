@@ -1,0 +1,300 @@
+//! The glTF 2.0 metallic-roughness BRDF (glTF 2.0 specification, Appendix B "BRDF
+//! Implementation", B.2–B.3), with `KHR_materials_ior`, `KHR_materials_specular` and
+//! `KHR_materials_transmission`.
+//!
+//! With α = roughness², `V = G2 / (4 |n·l| |n·v|)` (height-correlated Smith, B.3.2),
+//! `specular_brdf = V · D` (GGX, B.3.2), `diffuse_brdf = baseColor / π` (B.3.3) and the Schlick
+//! Fresnel terms of B.3.4 evaluated at |v·h|:
+//!
+//! ```text
+//! metal_brdf      = specular_brdf · (baseColor + (1 − baseColor)(1 − |v·h|)⁵)       (conductor_fresnel)
+//! f0              = min(((ior − 1)/(ior + 1))² · specularColor, 1)                    (KHR_materials_ior, _specular)
+//! Fr              = f0 + (1 − f0)(1 − |v·h|)⁵
+//! dielectric_brdf = (1 − specular · Fr) · diffuse_brdf + specular · Fr · specular_brdf  (fresnel_mix)
+//! f               = (1 − metallic) · [(1 − transmission) · dielectric_brdf + transmission · btdf]
+//!                   + metallic · metal_brdf
+//! ```
+//!
+//! Deviations, each deliberate:
+//! - `KHR_materials_specular` weights the diffuse by `1 − specular · max_value(Fr)` (max over
+//!   R, G, B). Here the four lanes are wavelengths, so the max is taken lane-wise; both agree
+//!   whenever specularColor is grey (in particular without the extension).
+//! - The transmission part (`KHR_materials_transmission`, which mixes a microfacet BTDF with the
+//!   specular reflection layer) is a full rough dielectric interface ([`Dielectric`], Walter et al.
+//!   2007) with the exact Fresnel reflectance instead of Schlick, tinted by baseColor on
+//!   transmission. Rays refract into volumes (`KHR_materials_volume`) and must see total internal
+//!   reflection on the way out, which Schlick cannot give. `specular`/`specularColor` do not
+//!   affect it.
+//! - α is clamped to ≥ [`MIN_ALPHA`] so the whole material stays non-delta (an explicit
+//!   roughness 0 renders as a very sharp, not perfect, mirror).
+//! - Sides: with transmission the material is an interface — from inside (ωo.z < 0) only the
+//!   dielectric part acts, scaled by (1 − metallic)·transmission. Without transmission it is
+//!   two-sided (mirrored to ωo's side), as most glTF viewers render back faces.
+//!
+//! Sampling (from outside): one of three strategies is picked with probabilities proportional
+//! to estimated albedos at cos θo — diffuse (cosine-weighted), specular reflection (GGX
+//! visible normals, shared by the metal, dielectric and transmission-interface reflections), and
+//! refraction (visible normal + Snell). `pdf` is the full mixture density (one-sample MIS),
+//! and the sample weight is `eval / pdf`, so it is exactly what the integrator's MIS needs.
+
+use super::dielectric::Dielectric;
+use super::microfacet::{half_vector_reflection, TrowbridgeReitz};
+use super::{fresnel, reflect, refract, sample_cosine_hemisphere, BsdfSample};
+use crate::spectrum::SampledSpectrum;
+use glam::{Vec2, Vec3};
+use std::f32::consts::FRAC_1_PI;
+
+/// Smallest α used by the glTF material (perceptual roughness ≈ 0.032).
+pub const MIN_ALPHA: f32 = 1e-3;
+
+/// Inputs of the glTF metallic-roughness material (after texture lookup).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetalRoughParams {
+    /// `baseColorFactor × baseColorTexture` (linear), per lane.
+    pub base_color: SampledSpectrum,
+    /// `metallicFactor × B channel`, in [0, 1].
+    pub metallic: f32,
+    /// Perceptual roughness (`roughnessFactor × G channel`), in [0, 1]; α = roughness².
+    pub roughness: f32,
+    /// `KHR_materials_ior` (default 1.5).
+    pub ior: f32,
+    /// `KHR_materials_transmission` factor, in [0, 1] (default 0).
+    pub transmission: f32,
+    /// `KHR_materials_specular` specularFactor, in [0, 1] (default 1).
+    pub specular_factor: f32,
+    /// `KHR_materials_specular` specularColorFactor (linear), per lane (default 1).
+    pub specular_color: SampledSpectrum,
+}
+
+impl Default for MetalRoughParams {
+    fn default() -> Self {
+        Self {
+            base_color: SampledSpectrum::ONE,
+            metallic: 1.0,
+            roughness: 1.0,
+            ior: 1.5,
+            transmission: 0.0,
+            specular_factor: 1.0,
+            specular_color: SampledSpectrum::ONE,
+        }
+    }
+}
+
+/// The glTF metallic-roughness BSDF, with its per-material constants resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetalRough {
+    base_color: SampledSpectrum,
+    metallic: f32,
+    transmission: f32,
+    specular_factor: f32,
+    /// Dielectric f0 = min(f0(ior) · specularColor, 1), per lane.
+    f0_dielectric: SampledSpectrum,
+    distribution: TrowbridgeReitz,
+    /// The transmission interface (tint = baseColor).
+    interface: Dielectric,
+}
+
+/// Selection probabilities of the three sampling strategies (sum 1).
+#[derive(Clone, Copy)]
+struct LobeProbabilities {
+    diffuse: f32,
+    specular: f32,
+    transmission: f32,
+}
+
+impl MetalRough {
+    /// Resolves the parameters (clamping them to their valid ranges).
+    #[must_use]
+    pub fn new(p: &MetalRoughParams) -> Self {
+        let roughness = p.roughness.clamp(0.0, 1.0);
+        let alpha = (roughness * roughness).max(MIN_ALPHA);
+        let distribution = TrowbridgeReitz::isotropic(alpha);
+        let ior = if p.ior > 0.0 { p.ior } else { 1.5 };
+        let f0 = fresnel::f0_from_ior(ior);
+        let f0_dielectric = (p.specular_color * f0).clamp(0.0, 1.0);
+        Self {
+            base_color: p.base_color.clamp(0.0, 1.0),
+            metallic: p.metallic.clamp(0.0, 1.0),
+            transmission: p.transmission.clamp(0.0, 1.0),
+            specular_factor: p.specular_factor.clamp(0.0, 1.0),
+            f0_dielectric,
+            distribution,
+            interface: Dielectric {
+                eta: ior,
+                distribution,
+                tint: p.base_color.clamp(0.0, 1.0),
+                dispersive: false,
+            },
+        }
+    }
+
+    /// True when some light can pass through (transmission > 0 on a non-metal).
+    #[inline]
+    #[must_use]
+    pub fn has_transmission(&self) -> bool {
+        self.transmission > 0.0 && self.metallic < 1.0
+    }
+
+    /// Weight of the transmission interface, (1 − metallic) · transmission.
+    #[inline]
+    fn interface_weight(&self) -> f32 {
+        (1.0 - self.metallic) * self.transmission
+    }
+
+    /// Maps ωo below the surface to the upper side for the two-sided opaque case.
+    #[inline]
+    fn flip(&self, wo: Vec3) -> f32 {
+        if wo.z < 0.0 && !self.has_transmission() {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
+    /// `f · |cos θi|`.
+    #[inline]
+    #[must_use]
+    pub fn eval(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
+        let s = self.flip(wo);
+        let (wo, wi) = (
+            Vec3::new(wo.x, wo.y, wo.z * s),
+            Vec3::new(wi.x, wi.y, wi.z * s),
+        );
+        if wo.z == 0.0 || wi.z == 0.0 {
+            return SampledSpectrum::ZERO;
+        }
+        let w_t = self.interface_weight();
+        let mut f = if w_t > 0.0 {
+            self.interface.eval(wo, wi) * w_t
+        } else {
+            SampledSpectrum::ZERO
+        };
+        if wo.z < 0.0 || wi.z < 0.0 {
+            return f;
+        }
+        let Some(h) = half_vector_reflection(wo, wi) else {
+            return f;
+        };
+        let v_dot_h = wo.dot(h).abs();
+        let d = &self.distribution;
+        // specular_brdf · cos θi = D G / (4 cos θo)
+        let spec = d.d(h) * d.g(wo, wi) / (4.0 * wo.z);
+        let m = self.metallic;
+        if m > 0.0 {
+            f += fresnel::schlick(self.base_color, v_dot_h) * (m * spec);
+        }
+        let w_opaque = (1.0 - m) * (1.0 - self.transmission);
+        if w_opaque > 0.0 {
+            let fr = fresnel::schlick(self.f0_dielectric, v_dot_h) * self.specular_factor;
+            let diffuse = (SampledSpectrum::ONE - fr) * self.base_color * (FRAC_1_PI * wi.z);
+            f += (diffuse + fr * spec) * w_opaque;
+        }
+        f
+    }
+
+    /// Strategy probabilities for ωo above the surface (estimated albedos at cos θo).
+    #[inline]
+    fn lobe_probabilities(&self, wo: Vec3) -> LobeProbabilities {
+        let c = wo.z.abs();
+        let m = self.metallic;
+        let w_opaque = (1.0 - m) * (1.0 - self.transmission);
+        let w_t = self.interface_weight();
+        let fr = fresnel::schlick(self.f0_dielectric, c) * self.specular_factor;
+        let diffuse = w_opaque * ((SampledSpectrum::ONE - fr) * self.base_color).average();
+        let r_interface = fresnel::dielectric(c, self.interface.eta);
+        let mut specular = w_opaque * fr.average() + w_t * r_interface;
+        if m > 0.0 {
+            specular += m * fresnel::schlick(self.base_color, c).average();
+        }
+        // The interface can transmit at microfacets other than the estimate's: keep a floor.
+        let transmission = if w_t > 0.0 {
+            w_t * (1.0 - r_interface).max(0.25) * self.base_color.average()
+        } else {
+            0.0
+        };
+        let sum = diffuse + specular + transmission;
+        if !(sum > 0.0) {
+            return LobeProbabilities {
+                diffuse: 0.0,
+                specular: 1.0,
+                transmission: 0.0,
+            };
+        }
+        LobeProbabilities {
+            diffuse: diffuse / sum,
+            specular: specular / sum,
+            transmission: transmission / sum,
+        }
+    }
+
+    /// Solid-angle pdf of [`Self::sample`] (the mixture density).
+    #[inline]
+    #[must_use]
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let s = self.flip(wo);
+        let (wo, wi) = (
+            Vec3::new(wo.x, wo.y, wo.z * s),
+            Vec3::new(wi.x, wi.y, wi.z * s),
+        );
+        if wo.z == 0.0 || wi.z == 0.0 {
+            return 0.0;
+        }
+        if wo.z < 0.0 {
+            // Inside a transmissive material: the interface alone.
+            return self.interface.pdf(wo, wi);
+        }
+        let p = self.lobe_probabilities(wo);
+        if wi.z > 0.0 {
+            p.diffuse * wi.z * FRAC_1_PI + p.specular * self.distribution.pdf_reflection(wo, wi)
+        } else if p.transmission > 0.0 {
+            p.transmission * self.distribution.pdf_refraction(wo, wi, self.interface.eta)
+        } else {
+            0.0
+        }
+    }
+
+    /// Picks a strategy with `u_lobe`, samples ωi with `u`; weight = eval/pdf of the mixture.
+    #[inline]
+    #[must_use]
+    pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
+        let s = self.flip(wo);
+        let wo_f = Vec3::new(wo.x, wo.y, wo.z * s);
+        if wo_f.z == 0.0 {
+            return None;
+        }
+        if wo_f.z < 0.0 {
+            let mut bs = self.interface.sample(wo_f, u_lobe, u)?;
+            bs.weight *= self.interface_weight();
+            return Some(bs);
+        }
+        let p = self.lobe_probabilities(wo_f);
+        let wi_f = if u_lobe < p.diffuse {
+            sample_cosine_hemisphere(u)
+        } else if u_lobe < p.diffuse + p.specular {
+            let wm = self.distribution.sample_wm(wo_f, u);
+            reflect(wo_f, wm)
+        } else {
+            let wm = self.distribution.sample_wm(wo_f, u);
+            refract(wo_f, wm, self.interface.eta)?.0
+        };
+        let wi = Vec3::new(wi_f.x, wi_f.y, wi_f.z * s);
+        let pdf = self.pdf(wo, wi);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let f = self.eval(wo, wi);
+        let is_transmission = wi_f.z < 0.0;
+        Some(BsdfSample {
+            wi_local: wi,
+            weight: f / pdf,
+            pdf,
+            is_delta: false,
+            is_transmission,
+            eta: if is_transmission {
+                self.interface.eta
+            } else {
+                1.0
+            },
+        })
+    }
+}
