@@ -1,1 +1,308 @@
-//! Wavelength domain (placeholder).
+//! The wavelength domain: continuous spectra, the per-path hero wavelengths and their values,
+//! RGB → spectrum uplifting and the radiance carriers of the two render modes.
+//!
+//! Wavelengths are in nm over [`LAMBDA_MIN_NM`]–[`LAMBDA_MAX_NM`] (360–830 nm). A [`Spectrum`] is
+//! the continuous description (tabulated, constant, blackbody, daylight, uplifted RGB, products);
+//! [`SampledWavelengths`] and [`SampledSpectrum`] are what a path carries (pbrt-v4's split,
+//! Pharr, Jakob & Humphreys 2023 §4.5).
+//!
+//! Spectrum references (glTF `UNWEAVE_spectral`, `unweave color`) are resolved by
+//! [`Spectrum::from_reference`]: a built-in name (see [`builtin`]), or a CSV path.
+
+pub mod blackbody;
+pub mod builtin;
+pub mod csv;
+pub mod daylight;
+mod sampled;
+mod tabulated;
+pub mod uplift;
+
+pub use sampled::{
+    sample_visible_wavelength, visible_wavelength_pdf, SampledSpectrum, SampledWavelengths,
+    LAMBDA_MAX_NM, LAMBDA_MIN_NM, N_SAMPLES,
+};
+pub use tabulated::Tabulated;
+
+use glam::Vec4;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Errors from building or loading a spectrum.
+#[derive(Debug, thiserror::Error)]
+pub enum SpectrumError {
+    /// A malformed spectral CSV (file and 1-based line).
+    #[error("{file}:{line}: {message}")]
+    Csv {
+        /// The file, as given.
+        file: String,
+        /// 1-based line (0 when the problem concerns the whole file).
+        line: usize,
+        /// What was expected.
+        message: String,
+    },
+    /// A spectrum file that could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The OS error.
+        message: String,
+    },
+    /// A name that is neither a built-in spectrum nor a file.
+    #[error("unknown spectrum `{name}`; nearest built-in names: {}", nearest.join(", "))]
+    UnknownName {
+        /// The name given.
+        name: String,
+        /// Closest built-in names by edit distance.
+        nearest: Vec<String>,
+    },
+    /// A CSV with several value columns where one was expected.
+    #[error(
+        "{file}: has {count} value columns ({names}); expected one `wavelength_nm,value` column"
+    )]
+    Ambiguous {
+        /// The file.
+        file: String,
+        /// How many value columns.
+        count: usize,
+        /// Their names.
+        names: String,
+    },
+    /// A parameter outside its valid range.
+    #[error("{0}")]
+    OutOfRange(String),
+    /// Inconsistent tabulated data.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// A continuous spectral function of wavelength (nm).
+///
+/// Cheap to clone: tabulated data are shared behind an `Arc`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Spectrum {
+    /// The same value at every wavelength.
+    Constant(f32),
+    /// Samples with linear interpolation, end values held.
+    Tabulated(Arc<Tabulated>),
+    /// Planck's law at `temperature_k`, multiplied by `scale` (see [`Spectrum::blackbody`]).
+    Blackbody {
+        /// Temperature, K.
+        temperature_k: f32,
+        /// Factor applied to the radiance in W·sr⁻¹·m⁻²·nm⁻¹.
+        scale: f32,
+    },
+    /// A product of two spectra (e.g. an uplifted RGB shape times an illuminant).
+    Product(Arc<Spectrum>, Arc<Spectrum>),
+    /// A spectrum multiplied by a constant.
+    Scaled(f32, Arc<Spectrum>),
+}
+
+impl Spectrum {
+    /// A table from wavelengths (nm) and values.
+    ///
+    /// # Errors
+    /// As [`Tabulated::new`].
+    pub fn tabulated(wavelengths_nm: Vec<f32>, values: Vec<f32>) -> Result<Self, SpectrumError> {
+        Ok(Self::Tabulated(Arc::new(Tabulated::new(
+            wavelengths_nm,
+            values,
+        )?)))
+    }
+
+    /// A blackbody normalised to 1 at its peak (or at 830 nm/360 nm when the peak is outside
+    /// the domain), the usual convention for a light's *shape*.
+    #[must_use]
+    pub fn blackbody(temperature_k: f32) -> Self {
+        let peak_nm = blackbody::wien_peak_nm(temperature_k as f64)
+            .clamp(LAMBDA_MIN_NM as f64, LAMBDA_MAX_NM as f64);
+        let peak = blackbody::planck_radiance(peak_nm, temperature_k as f64) * 1e-9;
+        Self::Blackbody {
+            temperature_k,
+            scale: (1.0 / peak) as f32,
+        }
+    }
+
+    /// Value at `lambda_nm`.
+    #[inline]
+    #[must_use]
+    pub fn eval(&self, lambda_nm: f32) -> f32 {
+        match self {
+            Self::Constant(c) => *c,
+            Self::Tabulated(t) => t.eval(lambda_nm),
+            Self::Blackbody {
+                temperature_k,
+                scale,
+            } => {
+                (blackbody::planck_radiance(lambda_nm as f64, *temperature_k as f64) * 1e-9) as f32
+                    * scale
+            }
+            Self::Product(a, b) => a.eval(lambda_nm) * b.eval(lambda_nm),
+            Self::Scaled(s, a) => s * a.eval(lambda_nm),
+        }
+    }
+
+    /// Values at the four wavelengths of a path.
+    #[inline]
+    #[must_use]
+    pub fn sample(&self, wavelengths: &SampledWavelengths) -> SampledSpectrum {
+        let l = wavelengths.lambda_nm;
+        match self {
+            Self::Constant(c) => SampledSpectrum::splat(*c),
+            _ => SampledSpectrum(Vec4::new(
+                self.eval(l.x),
+                self.eval(l.y),
+                self.eval(l.z),
+                self.eval(l.w),
+            )),
+        }
+    }
+
+    /// This spectrum times `factor`.
+    #[must_use]
+    pub fn scaled(self, factor: f32) -> Self {
+        match self {
+            Self::Constant(c) => Self::Constant(c * factor),
+            Self::Scaled(s, a) => Self::Scaled(s * factor, a),
+            other => Self::Scaled(factor, Arc::new(other)),
+        }
+    }
+
+    /// The product of two spectra.
+    #[must_use]
+    pub fn product(a: Spectrum, b: Spectrum) -> Self {
+        match (a, b) {
+            (Self::Constant(x), other) | (other, Self::Constant(x)) => other.scaled(x),
+            (a, b) => Self::Product(Arc::new(a), Arc::new(b)),
+        }
+    }
+
+    /// Smallest and largest value over 360–830 nm (sampled at 1 nm and at table knots).
+    #[must_use]
+    pub fn range_on_domain(&self) -> (f32, f32) {
+        let mut lo = f32::MAX;
+        let mut hi = f32::MIN;
+        let mut visit = |l: f32| {
+            let v = self.eval(l);
+            lo = lo.min(v);
+            hi = hi.max(v);
+        };
+        for i in 0..=((LAMBDA_MAX_NM - LAMBDA_MIN_NM) as usize) {
+            visit(LAMBDA_MIN_NM + i as f32);
+        }
+        if let Self::Tabulated(t) = self {
+            for &l in t.wavelengths_nm() {
+                if (LAMBDA_MIN_NM..=LAMBDA_MAX_NM).contains(&l) {
+                    visit(l);
+                }
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Resolves a spectrum reference: a built-in name (`D65`, `F11`, `blackbody:3200`,
+    /// `daylight:5000`, `colorchecker:dark_skin`, … — see [`builtin::names`]) or a path to a
+    /// one-column spectral CSV, relative to `base_dir`.
+    ///
+    /// # Errors
+    /// [`SpectrumError::UnknownName`] (with the nearest built-in names) when `reference` is
+    /// neither; CSV errors with file and line; [`SpectrumError::Ambiguous`] for a multi-column CSV.
+    pub fn from_reference(reference: &str, base_dir: &Path) -> Result<Self, SpectrumError> {
+        if let Some(s) = builtin::lookup(reference)? {
+            return Ok(s);
+        }
+        let looks_like_path = reference.contains('/')
+            || reference.contains('\\')
+            || reference.to_ascii_lowercase().ends_with(".csv");
+        let path = base_dir.join(reference);
+        if looks_like_path || path.is_file() {
+            return Self::from_csv_file(&path);
+        }
+        Err(SpectrumError::UnknownName {
+            name: reference.to_owned(),
+            nearest: builtin::nearest_names(reference, 5),
+        })
+    }
+
+    /// Loads a one-column spectral CSV (`wavelength_nm,value`).
+    ///
+    /// # Errors
+    /// I/O errors naming the file, CSV errors with file and line, several value columns.
+    pub fn from_csv_file(path: &Path) -> Result<Self, SpectrumError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SpectrumError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_csv_text(&text, &path.display().to_string())
+    }
+
+    /// Parses a one-column spectral CSV held in memory; `source` names it in errors.
+    ///
+    /// # Errors
+    /// As [`Spectrum::from_csv_file`].
+    pub fn from_csv_text(text: &str, source: &str) -> Result<Self, SpectrumError> {
+        let table = csv::parse_spectral_csv(text, source)?;
+        if table.columns.len() != 1 {
+            return Err(SpectrumError::Ambiguous {
+                file: source.to_owned(),
+                count: table.columns.len(),
+                names: table
+                    .columns
+                    .iter()
+                    .map(|(n, _)| n.as_str())
+                    .collect::<Vec<_>>()
+                    .join(","),
+            });
+        }
+        let (_, values) = table.columns.into_iter().next().expect("one column");
+        Self::tabulated(table.wavelengths_nm, values)
+    }
+
+    /// Warnings for a spectrum used as a reflectance: values below 0 or above 1 on 360–830 nm.
+    #[must_use]
+    pub fn reflectance_warnings(&self, what: &str) -> Vec<String> {
+        let (lo, hi) = self.range_on_domain();
+        let mut w = Vec::new();
+        if lo < 0.0 {
+            w.push(format!(
+                "{what}: reflectance has negative values (min {lo}); they are clamped to 0"
+            ));
+        }
+        if hi > 1.0 {
+            w.push(format!(
+                "{what}: reflectance exceeds 1 (max {hi}); the surface would create energy"
+            ));
+        }
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blackbody_reference_radiance() {
+        // reference_values.json /blackbody/spectral_radiance_W_sr-1_m-3/6500/555.
+        let l = blackbody::planck_radiance(555.0, 6500.0);
+        assert!((l / 42_703_527_303_812.33 - 1.0).abs() < 1e-6, "{l}");
+        let s = Spectrum::blackbody(6500.0);
+        let peak = blackbody::wien_peak_nm(6500.0) as f32;
+        assert!((s.eval(peak) - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn products_and_scales_evaluate_pointwise() {
+        let a = Spectrum::tabulated(vec![400.0, 600.0], vec![0.0, 2.0]).unwrap();
+        let p = Spectrum::product(a.clone(), Spectrum::Constant(3.0));
+        assert_eq!(p.eval(500.0), 3.0);
+        let q = Spectrum::product(a.clone(), a).scaled(0.5);
+        assert_eq!(q.eval(500.0), 0.5);
+    }
+
+    #[test]
+    fn csv_with_two_columns_is_ambiguous() {
+        let e = Spectrum::from_csv_text("wavelength_nm,a,b\n400,1,2\n", "x.csv").unwrap_err();
+        assert!(e.to_string().contains("2 value columns"), "{e}");
+    }
+}

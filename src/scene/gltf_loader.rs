@@ -1,0 +1,879 @@
+//! glTF 2.0 → [`Scene`]: parsing with the `gltf` crate, with our own checks in front of every
+//! read so that malformed files fail with the file and JSON path instead of a panic.
+
+use super::camera::Camera;
+use super::material::{AlphaMode, Attenuation, ColorSpec, Ior, Material};
+use super::spectral_ext::{self, Context};
+use super::texture::{Texels, Texture, TextureRef, Wrap};
+use super::{LoadStats, PunctualKind, PunctualLight, Scene, SceneError};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use gltf::accessor::{DataType, Dimensions};
+use std::path::Path;
+
+/// Extensions this renderer implements; any other in `extensionsRequired` is an error.
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_transmission",
+    "KHR_materials_ior",
+    "KHR_materials_volume",
+    "KHR_materials_specular",
+    "KHR_texture_transform",
+    spectral_ext::NAME,
+];
+
+/// Largest scene file accepted, bytes.
+const MAX_FILE_BYTES: u64 = 2 << 30;
+/// Deepest node hierarchy accepted.
+const MAX_NODE_DEPTH: usize = 256;
+/// Largest texture accepted, texels.
+const MAX_TEXELS: u64 = 1 << 27;
+
+pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| SceneError::new(path, "", format!("cannot read the scene: {e}")))?;
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(SceneError::new(
+            path,
+            "",
+            format!(
+                "file is {} bytes; the limit is {MAX_FILE_BYTES}",
+                meta.len()
+            ),
+        ));
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| SceneError::new(path, "", format!("cannot read the scene: {e}")))?;
+    let base_dir = path.parent().unwrap_or(Path::new("."));
+    load_slice(&bytes, path, base_dir)
+}
+
+fn json_error_location(bytes: &[u8]) -> Option<String> {
+    // For a .gltf, serde_json gives line and column; for a .glb, the JSON chunk offset.
+    let json = if bytes.starts_with(b"glTF") {
+        gltf::Glb::from_slice(bytes).ok()?.json.into_owned()
+    } else {
+        bytes.to_vec()
+    };
+    match serde_json::from_slice::<serde_json::Value>(&json) {
+        Err(e) => Some(format!(
+            "invalid JSON at line {}, column {}: {e}",
+            e.line(),
+            e.column()
+        )),
+        Ok(_) => None,
+    }
+}
+
+/// `meshes[0].primitives[1].indices` → `/meshes/0/primitives/1/indices`.
+fn pointer_from_gltf_path(path: &str) -> String {
+    let mut out = String::new();
+    for part in path.split('.') {
+        let mut rest = part;
+        while let Some(open) = rest.find('[') {
+            out.push('/');
+            out.push_str(&rest[..open]);
+            let close = rest[open..].find(']').map_or(rest.len(), |c| open + c);
+            out.push('/');
+            out.push_str(rest[open + 1..close].trim_matches('"'));
+            rest = if close < rest.len() {
+                &rest[close + 1..]
+            } else {
+                ""
+            };
+        }
+        if !rest.is_empty() {
+            out.push('/');
+            out.push_str(rest);
+        }
+    }
+    out.replace("//", "/")
+}
+
+pub fn load_slice(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, SceneError> {
+    let err = |pointer: &str, message: String| SceneError::new(file, pointer, message);
+    let gltf = match gltf::Gltf::from_slice(bytes) {
+        Ok(g) => g,
+        Err(gltf::Error::Validation(errors)) => {
+            let (path, e) = &errors[0];
+            let more = if errors.len() > 1 {
+                format!(" (and {} more)", errors.len() - 1)
+            } else {
+                String::new()
+            };
+            return Err(err(
+                &pointer_from_gltf_path(&path.to_string()),
+                format!("invalid glTF: {e}{more}"),
+            ));
+        }
+        Err(e) => {
+            let detail = json_error_location(bytes).unwrap_or_else(|| e.to_string());
+            return Err(err("", format!("not a valid glTF 2.0 file: {detail}")));
+        }
+    };
+    let mut warnings = Vec::new();
+    let root = gltf.document.as_json();
+    for (i, ext) in root.extensions_required.iter().enumerate() {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            return Err(err(
+                &format!("/extensionsRequired/{i}"),
+                format!(
+                    "required extension `{ext}` is not supported (supported: {})",
+                    SUPPORTED_EXTENSIONS.join(", ")
+                ),
+            ));
+        }
+    }
+    for ext in &root.extensions_used {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            warnings.push(format!(
+                "{}: optional extension `{ext}` is not supported; its effect is ignored",
+                file.display()
+            ));
+        }
+    }
+
+    // -- buffers --
+    let mut blob = gltf.blob.clone();
+    let mut buffers = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let pointer = format!("/buffers/{}", buffer.index());
+        let data =
+            gltf::buffer::Data::from_source_and_blob(buffer.source(), Some(base_dir), &mut blob)
+                .map_err(|e| {
+                    let what = match buffer.source() {
+                        gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => {
+                            format!("cannot read buffer `{}`: {e}", base_dir.join(uri).display())
+                        }
+                        gltf::buffer::Source::Bin => format!("the GLB has no BIN chunk: {e}"),
+                        _ => format!("cannot decode the buffer: {e}"),
+                    };
+                    err(&format!("{pointer}/uri"), what)
+                })?;
+        if data.len() < buffer.length() {
+            return Err(err(
+                &format!("{pointer}/byteLength"),
+                format!(
+                    "declares {} bytes but the data has {}",
+                    buffer.length(),
+                    data.len()
+                ),
+            ));
+        }
+        buffers.push(data);
+    }
+
+    // -- textures --
+    let textures = load_textures(&gltf.document, &buffers, file, base_dir, &mut warnings)?;
+
+    // -- materials --
+    let mut ctx = Context {
+        file,
+        base_dir,
+        warnings: &mut warnings,
+    };
+    let mut materials = Vec::new();
+    for m in gltf.document.materials() {
+        materials.push(load_material(&m, &mut ctx)?);
+    }
+    let default_material = materials.len();
+    materials.push(Material::gltf_default());
+
+    // -- lights (definitions) --
+    let mut light_defs = Vec::new();
+    if let Some(lights) = gltf.document.lights() {
+        for l in lights {
+            let raw_ext = root
+                .extensions
+                .as_ref()
+                .and_then(|e| e.khr_lights_punctual.as_ref())
+                .and_then(|k| k.lights.get(l.index()))
+                .and_then(|j| j.extensions.as_ref())
+                .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok());
+            let spd = match raw_ext.as_ref().and_then(|v| v.get(spectral_ext::NAME)) {
+                Some(v) => ctx.light(v, l.index())?,
+                None => None,
+            };
+            let pointer = format!("/extensions/KHR_lights_punctual/lights/{}", l.index());
+            let intensity = l.intensity();
+            if !intensity.is_finite() || intensity < 0.0 {
+                return Err(err(
+                    &format!("{pointer}/intensity"),
+                    format!("{intensity} is not a non-negative number"),
+                ));
+            }
+            let kind = match l.kind() {
+                gltf::khr_lights_punctual::Kind::Point => PunctualKind::Point,
+                gltf::khr_lights_punctual::Kind::Directional => PunctualKind::Directional,
+                gltf::khr_lights_punctual::Kind::Spot {
+                    inner_cone_angle,
+                    outer_cone_angle,
+                } => {
+                    if !(0.0..=std::f32::consts::FRAC_PI_2).contains(&outer_cone_angle)
+                        || !(0.0..=outer_cone_angle).contains(&inner_cone_angle)
+                    {
+                        return Err(err(
+                            &format!("{pointer}/spot"),
+                            format!("cone angles must satisfy 0 ≤ inner ({inner_cone_angle}) ≤ outer ({outer_cone_angle}) ≤ π/2"),
+                        ));
+                    }
+                    PunctualKind::Spot {
+                        inner_cone_rad: inner_cone_angle,
+                        outer_cone_rad: outer_cone_angle,
+                    }
+                }
+            };
+            light_defs.push(PunctualLight {
+                name: l
+                    .name()
+                    .map_or_else(|| format!("light {}", l.index()), str::to_owned),
+                kind,
+                position: Vec3::ZERO,
+                direction: Vec3::NEG_Z,
+                intensity,
+                color: ColorSpec {
+                    rgb: Vec3::from_array(l.color()),
+                    spectrum: spd,
+                },
+            });
+        }
+    }
+
+    // -- node hierarchy --
+    let mut builder = Builder {
+        file,
+        buffers: &buffers,
+        default_material,
+        positions: Vec::new(),
+        normals: Vec::new(),
+        uvs: Vec::new(),
+        uvs1: Vec::new(),
+        tangents: Vec::new(),
+        triangles: Vec::new(),
+        triangle_materials: Vec::new(),
+        lights: Vec::new(),
+        cameras: Vec::new(),
+        stats: LoadStats::default(),
+        warnings: Vec::new(),
+    };
+    let scene = gltf
+        .document
+        .default_scene()
+        .or_else(|| gltf.document.scenes().next());
+    match scene {
+        Some(s) => {
+            for node in s.nodes() {
+                builder.visit(&node, Mat4::IDENTITY, 0, &light_defs)?;
+            }
+        }
+        None => {
+            // No scene: render every root node (nodes nobody lists as a child).
+            let mut is_child = vec![false; gltf.document.nodes().len()];
+            for n in gltf.document.nodes() {
+                for c in n.children() {
+                    is_child[c.index()] = true;
+                }
+            }
+            for n in gltf.document.nodes().filter(|n| !is_child[n.index()]) {
+                builder.visit(&n, Mat4::IDENTITY, 0, &light_defs)?;
+            }
+        }
+    }
+    warnings.extend(builder.warnings);
+    if builder.stats.degenerate_triangles > 0 {
+        warnings.push(format!(
+            "{}: skipped {} degenerate (zero-area) triangles",
+            file.display(),
+            builder.stats.degenerate_triangles
+        ));
+    }
+    let mut cameras = builder.cameras;
+    if cameras.is_empty() {
+        let (lo, hi) = builder.positions.iter().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let (lo, hi) = if lo.x <= hi.x {
+            (lo, hi)
+        } else {
+            (Vec3::splat(-1.0), Vec3::splat(1.0))
+        };
+        cameras.push(Camera::framing(lo, hi));
+    }
+    Ok(Scene {
+        source: file.to_path_buf(),
+        positions: builder.positions,
+        normals: builder.normals,
+        uvs: builder.uvs,
+        uvs1: builder.uvs1,
+        tangents: builder.tangents,
+        triangles: builder.triangles,
+        triangle_materials: builder.triangle_materials,
+        materials,
+        textures,
+        lights: builder.lights,
+        cameras,
+        warnings,
+        stats: builder.stats,
+    })
+}
+
+fn load_textures(
+    document: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    file: &Path,
+    base_dir: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Texture>, SceneError> {
+    let mut images = Vec::new();
+    for image in document.images() {
+        let pointer = format!("/images/{}", image.index());
+        let data = gltf::image::Data::from_source(image.source(), Some(base_dir), buffers)
+            .map_err(|e| SceneError::new(file, &pointer, format!("cannot load the image: {e}")))?;
+        if data.width as u64 * data.height as u64 > MAX_TEXELS {
+            return Err(SceneError::new(
+                file,
+                &pointer,
+                format!(
+                    "{}×{} texels exceeds the limit of {MAX_TEXELS}",
+                    data.width, data.height
+                ),
+            ));
+        }
+        images.push(data);
+    }
+    let mut textures = Vec::new();
+    for t in document.textures() {
+        let pointer = format!("/textures/{}", t.index());
+        let image = images.get(t.source().index()).ok_or_else(|| {
+            SceneError::new(
+                file,
+                &format!("{pointer}/source"),
+                "refers to a missing image",
+            )
+        })?;
+        let sampler = t.sampler();
+        let wrap = |w: gltf::texture::WrappingMode| match w {
+            gltf::texture::WrappingMode::ClampToEdge => Wrap::Clamp,
+            gltf::texture::WrappingMode::MirroredRepeat => Wrap::Mirror,
+            gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+        };
+        let texels = convert_texels(image).ok_or_else(|| {
+            SceneError::new(
+                file,
+                &pointer,
+                format!("unsupported pixel format {:?}", image.format),
+            )
+        })?;
+        textures.push(Texture {
+            width: image.width as usize,
+            height: image.height as usize,
+            texels,
+            wrap_u: wrap(sampler.wrap_s()),
+            wrap_v: wrap(sampler.wrap_t()),
+            nearest: matches!(
+                sampler.mag_filter(),
+                Some(gltf::texture::MagFilter::Nearest)
+            ),
+        });
+    }
+    let _ = warnings;
+    Ok(textures)
+}
+
+fn convert_texels(image: &gltf::image::Data) -> Option<Texels> {
+    use gltf::image::Format;
+    let p = &image.pixels;
+    let n = image.width as usize * image.height as usize;
+    let u16_at = |i: usize| u16::from_le_bytes([p[2 * i], p[2 * i + 1]]);
+    let f32_at =
+        |i: usize| f32::from_le_bytes([p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]]);
+    let channels = match image.format {
+        Format::R8 | Format::R16 => 1,
+        Format::R8G8 | Format::R16G16 => 2,
+        Format::R8G8B8 | Format::R16G16B16 | Format::R32G32B32FLOAT => 3,
+        Format::R8G8B8A8 | Format::R16G16B16A16 | Format::R32G32B32A32FLOAT => 4,
+    };
+    // Grey and grey+alpha expand to RGB (glTF images are RGB(A); PNG greyscale is grey).
+    let expand = |get: &dyn Fn(usize) -> f32, one: f32| -> Vec<[f32; 4]> {
+        (0..n)
+            .map(|i| {
+                let c = |k: usize| get(i * channels + k);
+                match channels {
+                    1 => [c(0), c(0), c(0), one],
+                    2 => [c(0), c(0), c(0), c(1)],
+                    3 => [c(0), c(1), c(2), one],
+                    _ => [c(0), c(1), c(2), c(3)],
+                }
+            })
+            .collect()
+    };
+    if p.len()
+        < n * channels
+            * match image.format {
+                Format::R8 | Format::R8G8 | Format::R8G8B8 | Format::R8G8B8A8 => 1,
+                Format::R16 | Format::R16G16 | Format::R16G16B16 | Format::R16G16B16A16 => 2,
+                _ => 4,
+            }
+    {
+        return None;
+    }
+    Some(match image.format {
+        Format::R8 | Format::R8G8 | Format::R8G8B8 | Format::R8G8B8A8 => Texels::U8(
+            expand(&|i| p[i] as f32, 255.0)
+                .into_iter()
+                .map(|v| v.map(|x| x as u8))
+                .collect(),
+        ),
+        Format::R16 | Format::R16G16 | Format::R16G16B16 | Format::R16G16B16A16 => Texels::U16(
+            expand(&|i| u16_at(i) as f32, 65535.0)
+                .into_iter()
+                .map(|v| v.map(|x| x as u16))
+                .collect(),
+        ),
+        _ => Texels::F32(expand(&|i| f32_at(i), 1.0)),
+    })
+}
+
+fn texture_ref(info: &gltf::texture::Info<'_>) -> TextureRef {
+    let mut r = TextureRef {
+        texture: info.texture().index(),
+        tex_coord: info.tex_coord(),
+        transform: TextureRef::IDENTITY,
+    };
+    if let Some(t) = info.texture_transform() {
+        r.transform = TextureRef::transform_from(t.offset(), t.rotation(), t.scale());
+        if let Some(tc) = t.tex_coord() {
+            r.tex_coord = tc;
+        }
+    }
+    r
+}
+
+fn unit_interval(ctx: &Context<'_>, pointer: &str, v: f32) -> Result<f32, SceneError> {
+    if v.is_finite() && (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(SceneError::new(
+            ctx.file,
+            pointer,
+            format!("{v} is outside [0, 1]"),
+        ))
+    }
+}
+
+fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Material, SceneError> {
+    let index = m.index().unwrap_or(0);
+    let p = format!("/materials/{index}");
+    let pbr = m.pbr_metallic_roughness();
+    let mut mat = Material::gltf_default();
+    mat.name = m
+        .name()
+        .map_or_else(|| format!("material {index}"), str::to_owned);
+    let bc = pbr.base_color_factor();
+    for (i, c) in bc.iter().enumerate() {
+        unit_interval(
+            ctx,
+            &format!("{p}/pbrMetallicRoughness/baseColorFactor/{i}"),
+            *c,
+        )?;
+    }
+    mat.base_color = ColorSpec::rgb(Vec3::new(bc[0], bc[1], bc[2]));
+    mat.base_alpha = bc[3];
+    mat.base_color_texture = pbr.base_color_texture().map(|t| texture_ref(&t));
+    mat.metallic = unit_interval(
+        ctx,
+        &format!("{p}/pbrMetallicRoughness/metallicFactor"),
+        pbr.metallic_factor(),
+    )?;
+    mat.roughness = unit_interval(
+        ctx,
+        &format!("{p}/pbrMetallicRoughness/roughnessFactor"),
+        pbr.roughness_factor(),
+    )?;
+    mat.metallic_roughness_texture = pbr.metallic_roughness_texture().map(|t| texture_ref(&t));
+    mat.normal_texture = m.normal_texture().map(|n| {
+        (
+            TextureRef {
+                texture: n.texture().index(),
+                tex_coord: n.tex_coord(),
+                transform: TextureRef::IDENTITY,
+            },
+            n.scale(),
+        )
+    });
+    let strength = m.emissive_strength().unwrap_or(1.0);
+    if !strength.is_finite() || strength < 0.0 {
+        return Err(SceneError::new(
+            ctx.file,
+            &format!("{p}/extensions/KHR_materials_emissive_strength/emissiveStrength"),
+            format!("{strength} is not a non-negative number"),
+        ));
+    }
+    let ef = m.emissive_factor();
+    for (i, c) in ef.iter().enumerate() {
+        unit_interval(ctx, &format!("{p}/emissiveFactor/{i}"), *c)?;
+    }
+    mat.emission = ColorSpec::rgb(Vec3::from_array(ef) * strength);
+    mat.emissive_texture = m.emissive_texture().map(|t| texture_ref(&t));
+    if let Some(t) = m.transmission() {
+        mat.transmission = unit_interval(
+            ctx,
+            &format!("{p}/extensions/KHR_materials_transmission/transmissionFactor"),
+            t.transmission_factor(),
+        )?;
+        mat.transmission_texture = t.transmission_texture().map(|t| texture_ref(&t));
+    }
+    if let Some(ior) = m.ior() {
+        if !(ior == 0.0 || (1.0..=10.0).contains(&ior)) {
+            return Err(SceneError::new(
+                ctx.file,
+                &format!("{p}/extensions/KHR_materials_ior/ior"),
+                format!("{ior} is outside [1, 10]"),
+            ));
+        }
+        // KHR_materials_ior: ior = 0 means "infinite" (full reflection); approximate by 10.
+        mat.ior = Ior::Constant(if ior == 0.0 { 10.0 } else { ior });
+    }
+    if let Some(v) = m.volume() {
+        let distance = v.attenuation_distance();
+        let color = v.attenuation_color();
+        if distance.is_finite() && distance > 0.0 && color != [1.0, 1.0, 1.0] {
+            mat.attenuation = Some(Attenuation {
+                color: ColorSpec::rgb(Vec3::from_array(color)),
+                distance,
+            });
+        }
+    }
+    if let Some(s) = m.specular() {
+        mat.specular_factor = s.specular_factor();
+        mat.specular_color = Vec3::from_array(s.specular_color_factor());
+    }
+    mat.double_sided = m.double_sided();
+    mat.alpha = match m.alpha_mode() {
+        gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+        gltf::material::AlphaMode::Mask => AlphaMode::Mask(m.alpha_cutoff().unwrap_or(0.5)),
+        gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+    };
+    if let Some(ext) = m.extension_value(spectral_ext::NAME) {
+        let s = ctx.material(ext, index)?;
+        mat.model = spectral_ext::model(&s);
+        if let Some(r) = s.reflectance {
+            mat.base_color.spectrum = Some(r);
+        }
+        if let Some(e) = s.emission {
+            if mat.emission.rgb.max_element() <= 0.0 {
+                ctx.warnings.push(format!(
+                    "{}: {p}: has an UNWEAVE_spectral emission but emissiveFactor is black; it sets the spectral shape only, so the material does not emit",
+                    ctx.file.display()
+                ));
+            }
+            mat.emission.spectrum = Some(e);
+        }
+        if let Some(ior) = s.ior {
+            mat.ior = ior;
+        }
+    }
+    Ok(mat)
+}
+
+struct Builder<'a> {
+    file: &'a Path,
+    buffers: &'a [gltf::buffer::Data],
+    default_material: usize,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+    uvs1: Vec<Vec2>,
+    tangents: Vec<Vec4>,
+    triangles: Vec<[u32; 3]>,
+    triangle_materials: Vec<u32>,
+    lights: Vec<PunctualLight>,
+    cameras: Vec<Camera>,
+    stats: LoadStats,
+    warnings: Vec<String>,
+}
+
+impl Builder<'_> {
+    fn err(&self, pointer: &str, message: impl Into<String>) -> SceneError {
+        SceneError::new(self.file, pointer, message)
+    }
+
+    fn visit(
+        &mut self,
+        node: &gltf::Node<'_>,
+        parent: Mat4,
+        depth: usize,
+        light_defs: &[PunctualLight],
+    ) -> Result<(), SceneError> {
+        let pointer = format!("/nodes/{}", node.index());
+        if depth > MAX_NODE_DEPTH {
+            return Err(self.err(
+                &pointer,
+                format!("node hierarchy deeper than {MAX_NODE_DEPTH} (a cycle?)"),
+            ));
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        if !local.is_finite() {
+            return Err(self.err(&pointer, "transform has non-finite values"));
+        }
+        let world = parent * local;
+        if let Some(mesh) = node.mesh() {
+            self.add_mesh(&mesh, world)?;
+        }
+        if let Some(light) = node.light() {
+            if let Some(def) = light_defs.get(light.index()) {
+                let mut l = def.clone();
+                l.position = world.transform_point3(Vec3::ZERO);
+                l.direction = world
+                    .transform_vector3(Vec3::NEG_Z)
+                    .normalize_or(Vec3::NEG_Z);
+                self.lights.push(l);
+            }
+        }
+        if let Some(cam) = node.camera() {
+            match cam.projection() {
+                gltf::camera::Projection::Perspective(p) => {
+                    let (scale, rotation, translation) = world.to_scale_rotation_translation();
+                    let _ = scale;
+                    self.cameras.push(Camera {
+                        name: cam
+                            .name()
+                            .map_or_else(|| format!("camera {}", cam.index()), str::to_owned),
+                        camera_to_world: Mat4::from_rotation_translation(rotation, translation),
+                        yfov_rad: p.yfov(),
+                        aspect_ratio: p.aspect_ratio(),
+                    });
+                }
+                gltf::camera::Projection::Orthographic(_) => self.warnings.push(format!(
+                    "{}: /cameras/{}: orthographic cameras are not supported; skipped",
+                    self.file.display(),
+                    cam.index()
+                )),
+            }
+        }
+        for child in node.children() {
+            self.visit(&child, world, depth + 1, light_defs)?;
+        }
+        Ok(())
+    }
+
+    /// Checks that every byte an accessor reads lies inside its buffer view and buffer.
+    fn check_accessor(&self, a: &gltf::Accessor<'_>) -> Result<(), SceneError> {
+        let pointer = format!("/accessors/{}", a.index());
+        if a.sparse().is_some() {
+            return Err(self.err(&pointer, "sparse accessors are not supported"));
+        }
+        let Some(view) = a.view() else {
+            return Ok(());
+        };
+        let buffer = self
+            .buffers
+            .get(view.buffer().index())
+            .ok_or_else(|| self.err(&pointer, "refers to a missing buffer"))?;
+        let view_end = view.offset() as u64 + view.length() as u64;
+        if view_end > buffer.len() as u64 {
+            return Err(self.err(
+                &format!("/bufferViews/{}", view.index()),
+                format!(
+                    "ends at byte {view_end}, past the end of its buffer ({} bytes)",
+                    buffer.len()
+                ),
+            ));
+        }
+        let elem = a.size() as u64;
+        let stride = view.stride().map_or(elem, |s| s as u64);
+        if a.count() > 0 {
+            let end = a.offset() as u64 + stride * (a.count() as u64 - 1) + elem;
+            if end > view.length() as u64 {
+                return Err(self.err(
+                    &pointer,
+                    format!(
+                        "reads {} elements up to byte {end}, past the end of its buffer view ({} bytes)",
+                        a.count(),
+                        view.length()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn add_mesh(&mut self, mesh: &gltf::Mesh<'_>, world: Mat4) -> Result<(), SceneError> {
+        let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+        let flips = Mat3::from_mat4(world).determinant() < 0.0;
+        for prim in mesh.primitives() {
+            let pointer = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                self.warnings.push(format!(
+                    "{}: {pointer}/mode: {:?} primitives are not rendered (only TRIANGLES)",
+                    self.file.display(),
+                    prim.mode()
+                ));
+                continue;
+            }
+            for (_, a) in prim.attributes() {
+                self.check_accessor(&a)?;
+            }
+            if let Some(i) = prim.indices() {
+                self.check_accessor(&i)?;
+            }
+            let pos_acc = prim.get(&gltf::Semantic::Positions).ok_or_else(|| {
+                self.err(
+                    &format!("{pointer}/attributes"),
+                    "has no POSITION attribute",
+                )
+            })?;
+            if pos_acc.data_type() != DataType::F32 || pos_acc.dimensions() != Dimensions::Vec3 {
+                return Err(self.err(
+                    &format!("/accessors/{}", pos_acc.index()),
+                    "POSITION must be VEC3 of FLOAT (quantized positions are not supported)",
+                ));
+            }
+            let buffers = self.buffers;
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let positions: Vec<Vec3> = reader
+                .read_positions()
+                .ok_or_else(|| self.err(&pointer, "cannot read POSITION"))?
+                .map(Vec3::from_array)
+                .collect();
+            if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+                return Err(self.err(
+                    &format!("/accessors/{}", pos_acc.index()),
+                    format!("POSITION {i} is not finite ({})", positions[i]),
+                ));
+            }
+            let n = positions.len();
+            let indices: Vec<u32> = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..n as u32).collect(),
+            };
+            if indices.len() % 3 != 0 {
+                self.warnings.push(format!(
+                    "{}: {pointer}: {} indices is not a multiple of 3; the last {} ignored",
+                    self.file.display(),
+                    indices.len(),
+                    indices.len() % 3
+                ));
+            }
+            if let Some(bad) = indices.iter().find(|&&i| i as usize >= n) {
+                return Err(self.err(
+                    &format!("{pointer}/indices"),
+                    format!("index {bad} is out of range for {n} vertices"),
+                ));
+            }
+            let normals: Option<Vec<Vec3>> = reader
+                .read_normals()
+                .map(|it| it.map(Vec3::from_array).collect());
+            let uvs: Option<Vec<Vec2>> = reader
+                .read_tex_coords(0)
+                .map(|t| t.into_f32().map(Vec2::from_array).collect());
+            let uvs1: Option<Vec<Vec2>> = reader
+                .read_tex_coords(1)
+                .map(|t| t.into_f32().map(Vec2::from_array).collect());
+            let tangents: Option<Vec<Vec4>> = reader
+                .read_tangents()
+                .map(|t| t.map(Vec4::from_array).collect());
+            for (what, len) in [
+                ("NORMAL", normals.as_ref().map(Vec::len)),
+                ("TEXCOORD_0", uvs.as_ref().map(Vec::len)),
+                ("TEXCOORD_1", uvs1.as_ref().map(Vec::len)),
+                ("TANGENT", tangents.as_ref().map(Vec::len)),
+            ] {
+                if let Some(len) = len {
+                    if len != n {
+                        return Err(self.err(
+                            &format!("{pointer}/attributes/{what}"),
+                            format!("has {len} elements but POSITION has {n}"),
+                        ));
+                    }
+                }
+            }
+            let material = prim.material().index().unwrap_or(self.default_material) as u32;
+            let world_pos: Vec<Vec3> = positions
+                .iter()
+                .map(|p| world.transform_point3(*p))
+                .collect();
+            // Without normals, glTF says flat shading: give each triangle its own vertices.
+            let flat = normals.is_none();
+            let base = self.positions.len() as u32;
+            if !flat {
+                let normals = normals.as_ref().expect("not flat");
+                self.positions.extend_from_slice(&world_pos);
+                for (i, nrm) in normals.iter().enumerate() {
+                    let w = (normal_matrix * *nrm).normalize_or_zero();
+                    let w = if w == Vec3::ZERO || !w.is_finite() {
+                        Vec3::ZERO
+                    } else {
+                        w
+                    };
+                    let _ = i;
+                    self.normals.push(w);
+                }
+                self.uvs
+                    .extend(uvs.clone().unwrap_or_else(|| vec![Vec2::ZERO; n]));
+                self.uvs1.extend(
+                    uvs1.clone()
+                        .or_else(|| uvs.clone())
+                        .unwrap_or_else(|| vec![Vec2::ZERO; n]),
+                );
+                match &tangents {
+                    Some(t) => self.tangents.extend(t.iter().map(|t| {
+                        let d = world.transform_vector3(t.truncate()).normalize_or_zero();
+                        d.extend(if flips { -t.w } else { t.w })
+                    })),
+                    None => self.tangents.extend(std::iter::repeat_n(Vec4::ZERO, n)),
+                }
+            }
+            for tri in indices.chunks_exact(3) {
+                let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+                let (pa, pb, pc) = (world_pos[a], world_pos[b], world_pos[c]);
+                let area2 = (pb - pa).cross(pc - pa).length();
+                if !(area2 > 0.0) || !area2.is_finite() {
+                    self.stats.degenerate_triangles += 1;
+                    continue;
+                }
+                let tri_idx = if flat {
+                    let ng = (pb - pa).cross(pc - pa).normalize();
+                    let ng = if flips { -ng } else { ng };
+                    let start = self.positions.len() as u32;
+                    for &v in &[a, b, c] {
+                        self.positions.push(world_pos[v]);
+                        self.normals.push(ng);
+                        self.uvs.push(uvs.as_ref().map_or(Vec2::ZERO, |u| u[v]));
+                        self.uvs1
+                            .push(uvs1.as_ref().or(uvs.as_ref()).map_or(Vec2::ZERO, |u| u[v]));
+                        self.tangents.push(Vec4::ZERO);
+                    }
+                    [start, start + 1, start + 2]
+                } else {
+                    [base + a as u32, base + b as u32, base + c as u32]
+                };
+                // Mirroring transforms flip the winding; keep counter-clockwise = front.
+                let tri_idx = if flips {
+                    [tri_idx[0], tri_idx[2], tri_idx[1]]
+                } else {
+                    tri_idx
+                };
+                self.triangles.push(tri_idx);
+                self.triangle_materials.push(material);
+                self.stats.triangles += 1;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gltf_paths_become_json_pointers() {
+        assert_eq!(
+            pointer_from_gltf_path("meshes[0].primitives[1].attributes[\"POSITION\"]"),
+            "/meshes/0/primitives/1/attributes/POSITION"
+        );
+        assert_eq!(pointer_from_gltf_path("accessors[3]"), "/accessors/3");
+    }
+}

@@ -1,0 +1,220 @@
+//! Materials as the scene describes them, before a render mode turns their colours into
+//! carrier values: glTF 2.0 metallic-roughness with its KHR extensions, and the
+//! `UNWEAVE_spectral` models (Lambertian, conductor, dielectric).
+//!
+//! Colours are kept twice where the file gives both: the glTF RGB (linear Rec.709, as glTF
+//! 2.0 §3.9.2 defines) and, optionally, a measured spectrum that replaces it in spectral mode and
+//! is projected to the working space in RGB mode.
+
+use super::texture::TextureRef;
+use crate::spectrum::Spectrum;
+use glam::Vec3;
+
+/// A colour given as linear Rec.709 RGB, optionally with a spectrum that supersedes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColorSpec {
+    /// Linear Rec.709 RGB (the glTF value).
+    pub rgb: Vec3,
+    /// A measured or designed spectrum from `UNWEAVE_spectral`, if any.
+    pub spectrum: Option<Spectrum>,
+}
+
+impl ColorSpec {
+    /// An RGB-only colour.
+    #[must_use]
+    pub fn rgb(rgb: Vec3) -> Self {
+        Self {
+            rgb,
+            spectrum: None,
+        }
+    }
+}
+
+/// Index of refraction, constant or as a function of wavelength.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ior {
+    /// Wavelength-independent IOR (glTF `KHR_materials_ior`; default 1.5).
+    Constant(f32),
+    /// Sellmeier: n² = 1 + Σ Bᵢ λ² / (λ² − Cᵢ), λ in µm, Cᵢ in µm².
+    Sellmeier {
+        /// B₁…B₃ (dimensionless).
+        b: [f32; 3],
+        /// C₁…C₃ in µm².
+        c_um2: [f32; 3],
+    },
+    /// Cauchy: n = A + B / λ², λ in µm, B in µm².
+    Cauchy {
+        /// A (dimensionless).
+        a: f32,
+        /// B in µm².
+        b_um2: f32,
+    },
+    /// Tabulated n(λ), λ in nm.
+    Tabulated(Spectrum),
+}
+
+impl Ior {
+    /// The IOR at `lambda_nm`.
+    #[inline]
+    #[must_use]
+    pub fn at(&self, lambda_nm: f32) -> f32 {
+        match self {
+            Self::Constant(n) => *n,
+            Self::Sellmeier { b, c_um2 } => {
+                let l2 = (lambda_nm * 1e-3).powi(2);
+                let n2 = 1.0 + (0..3).map(|i| b[i] * l2 / (l2 - c_um2[i])).sum::<f32>();
+                n2.max(1.0).sqrt()
+            }
+            Self::Cauchy { a, b_um2 } => a + b_um2 / (lambda_nm * 1e-3).powi(2),
+            Self::Tabulated(s) => s.eval(lambda_nm),
+        }
+    }
+
+    /// True when the IOR depends on wavelength (dispersion).
+    #[must_use]
+    pub fn is_dispersive(&self) -> bool {
+        !matches!(self, Self::Constant(_))
+    }
+}
+
+/// The scattering model of a material.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MaterialModel {
+    /// The glTF 2.0 metallic-roughness BRDF (Appendix B) with transmission/ior/specular.
+    MetalRough,
+    /// Pure Lambertian diffuse with the base colour as albedo.
+    Lambertian,
+    /// A conductor with complex IOR η + i k and the glTF roughness.
+    Conductor {
+        /// Real part η of the IOR.
+        eta: ColorSpec,
+        /// Extinction coefficient k.
+        k: ColorSpec,
+    },
+    /// A dielectric interface (smooth or rough by the glTF roughness) with the material's IOR.
+    Dielectric,
+}
+
+/// Homogeneous absorption inside a closed mesh (`KHR_materials_volume`, Beer–Lambert).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Attenuation {
+    /// Colour that white light has after travelling `distance_m` (scene units) inside.
+    pub color: ColorSpec,
+    /// Attenuation distance, in scene units.
+    pub distance: f32,
+}
+
+/// Alpha handling (glTF 2.0 §3.9.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AlphaMode {
+    /// Alpha ignored.
+    Opaque,
+    /// Transparent where alpha < cutoff.
+    Mask(f32),
+    /// Stochastic opacity = alpha.
+    Blend,
+}
+
+/// A material, as loaded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// glTF name (or `material <index>`).
+    pub name: String,
+    /// Scattering model.
+    pub model: MaterialModel,
+    /// Base colour factor (RGB) and optional measured reflectance.
+    pub base_color: ColorSpec,
+    /// Alpha of the base colour factor.
+    pub base_alpha: f32,
+    /// Base colour texture (sRGB-encoded, multiplied by the factor).
+    pub base_color_texture: Option<TextureRef>,
+    /// Metallic factor, 0–1.
+    pub metallic: f32,
+    /// Perceptual roughness, 0–1 (α = roughness²).
+    pub roughness: f32,
+    /// Metallic (B) / roughness (G) texture, linear.
+    pub metallic_roughness_texture: Option<TextureRef>,
+    /// Tangent-space normal map and its scale.
+    pub normal_texture: Option<(TextureRef, f32)>,
+    /// Emitted luminance-normalised radiance: RGB × strength in cd/m² (see `DESIGN.md`).
+    pub emission: ColorSpec,
+    /// Emissive texture (sRGB-encoded).
+    pub emissive_texture: Option<TextureRef>,
+    /// `KHR_materials_transmission` factor, 0–1.
+    pub transmission: f32,
+    /// Transmission texture (R channel).
+    pub transmission_texture: Option<TextureRef>,
+    /// Index of refraction (`KHR_materials_ior` or `UNWEAVE_spectral`).
+    pub ior: Ior,
+    /// `KHR_materials_volume` absorption.
+    pub attenuation: Option<Attenuation>,
+    /// `KHR_materials_specular` factor.
+    pub specular_factor: f32,
+    /// `KHR_materials_specular` colour (linear).
+    pub specular_color: Vec3,
+    /// glTF `doubleSided`.
+    pub double_sided: bool,
+    /// Alpha mode.
+    pub alpha: AlphaMode,
+}
+
+impl Material {
+    /// The glTF 2.0 default material (§3.9.6): white, metallic 1, roughness 1.
+    #[must_use]
+    pub fn gltf_default() -> Self {
+        Self {
+            name: "default".into(),
+            model: MaterialModel::MetalRough,
+            base_color: ColorSpec::rgb(Vec3::ONE),
+            base_alpha: 1.0,
+            base_color_texture: None,
+            metallic: 1.0,
+            roughness: 1.0,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            emission: ColorSpec::rgb(Vec3::ZERO),
+            emissive_texture: None,
+            transmission: 0.0,
+            transmission_texture: None,
+            ior: Ior::Constant(1.5),
+            attenuation: None,
+            specular_factor: 1.0,
+            specular_color: Vec3::ONE,
+            double_sided: false,
+            alpha: AlphaMode::Opaque,
+        }
+    }
+
+    /// True when the material emits light.
+    #[must_use]
+    pub fn is_emissive(&self) -> bool {
+        self.emission.rgb.max_element() > 0.0 || self.emission.spectrum.is_some()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sellmeier_bk7_matches_catalogue() {
+        // Schott N-BK7: n_d (587.56 nm) = 1.51680, n_F (486.13) = 1.52238, n_C (656.27) = 1.51432.
+        let bk7 = Ior::Sellmeier {
+            b: [1.039_612_1, 0.231_792_34, 1.010_469_5],
+            c_um2: [0.006_000_699, 0.020_017_914, 103.560_65],
+        };
+        assert!((bk7.at(587.56) - 1.51680).abs() < 2e-5);
+        assert!((bk7.at(486.13) - 1.52238).abs() < 2e-5);
+        assert!((bk7.at(656.27) - 1.51432).abs() < 2e-5);
+        assert!(bk7.is_dispersive());
+    }
+
+    #[test]
+    fn cauchy_is_a_plus_b_over_lambda_squared() {
+        let c = Ior::Cauchy {
+            a: 1.5,
+            b_um2: 0.004,
+        };
+        assert!((c.at(500.0) - (1.5 + 0.004 / 0.25)).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,182 @@
+//! Scenes: glTF 2.0 loading and validation, the `UNWEAVE_spectral` extension, materials,
+//! textures, punctual lights and cameras. A [`Scene`] is immutable once built.
+//!
+//! Units (glTF 2.0 and `DESIGN.md`): lengths in scene units (glTF metres); `KHR_lights_punctual`
+//! point and spot intensity in candela, directional in lux; emission = emissiveFactor ×
+//! emissiveTexture × `KHR_materials_emissive_strength`, in cd/m². Every error names the file and
+//! the JSON path of the offending object (`scene.gltf: /materials/3/...: ...`).
+
+mod camera;
+mod gltf_loader;
+mod material;
+mod spectral_ext;
+mod texture;
+
+pub use camera::Camera;
+pub use gltf_loader::SUPPORTED_EXTENSIONS;
+pub use material::{AlphaMode, Attenuation, ColorSpec, Ior, Material, MaterialModel};
+pub use texture::{srgb_decode, Texels, Texture, TextureRef, Wrap};
+
+use glam::{Vec2, Vec3, Vec4};
+use std::path::{Path, PathBuf};
+
+/// A scene loading error, displayed as `file: /json/path: what was expected`.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {location}{message}")]
+pub struct SceneError {
+    /// The scene file.
+    pub file: PathBuf,
+    /// JSON pointer of the offending object followed by ": ", or empty.
+    pub location: String,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+impl SceneError {
+    pub(crate) fn new(file: &Path, pointer: &str, message: impl Into<String>) -> Self {
+        Self {
+            file: file.to_path_buf(),
+            location: if pointer.is_empty() {
+                String::new()
+            } else {
+                format!("{pointer}: ")
+            },
+            message: message.into(),
+        }
+    }
+}
+
+/// Kind of a punctual light (`KHR_lights_punctual`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PunctualKind {
+    /// Point light; intensity in cd.
+    Point,
+    /// Spot light with inner and outer cone half-angles (radians); intensity in cd on axis.
+    Spot {
+        /// Inner cone angle, radians.
+        inner_cone_rad: f32,
+        /// Outer cone angle, radians.
+        outer_cone_rad: f32,
+    },
+    /// Directional light; illuminance in lux on a surface facing it.
+    Directional,
+}
+
+/// A punctual light in world space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PunctualLight {
+    /// glTF name (or `light <index>`).
+    pub name: String,
+    /// Kind and cone.
+    pub kind: PunctualKind,
+    /// World-space position (unused for directional).
+    pub position: Vec3,
+    /// World-space direction the light points to (spot axis, directional travel direction).
+    pub direction: Vec3,
+    /// Photometric scale: intensity in cd (point/spot) or illuminance in lux (directional)
+    /// multiplied into `color`; the light's luminous intensity is `intensity × Y(color)`.
+    pub intensity: f32,
+    /// Colour (linear Rec.709) and optional SPD replacing its chromaticity.
+    pub color: ColorSpec,
+}
+
+/// Counters and facts gathered while loading.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoadStats {
+    /// Triangles kept.
+    pub triangles: usize,
+    /// Degenerate (zero-area) triangles skipped.
+    pub degenerate_triangles: usize,
+}
+
+/// A loaded scene, triangles flattened to world space.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The file it came from.
+    pub source: PathBuf,
+    /// World-space vertex positions.
+    pub positions: Vec<Vec3>,
+    /// World-space unit shading normals per vertex.
+    pub normals: Vec<Vec3>,
+    /// UV set 0 per vertex (zero when absent).
+    pub uvs: Vec<Vec2>,
+    /// UV set 1 per vertex (copy of set 0 when absent).
+    pub uvs1: Vec<Vec2>,
+    /// World-space tangents with handedness in w (zero when absent).
+    pub tangents: Vec<Vec4>,
+    /// Vertex indices of each triangle.
+    pub triangles: Vec<[u32; 3]>,
+    /// Material index of each triangle.
+    pub triangle_materials: Vec<u32>,
+    /// Materials (the last one is the glTF default material when any primitive lacks one).
+    pub materials: Vec<Material>,
+    /// Textures.
+    pub textures: Vec<Texture>,
+    /// Punctual lights.
+    pub lights: Vec<PunctualLight>,
+    /// Cameras in the scene (at least one: a framing camera is added when the file has none).
+    pub cameras: Vec<Camera>,
+    /// Warnings (unsupported optional extensions, clamped values, …).
+    pub warnings: Vec<String>,
+    /// Load counters.
+    pub stats: LoadStats,
+}
+
+impl Scene {
+    /// Loads a `.gltf` (external or embedded buffers) or `.glb` file.
+    ///
+    /// # Errors
+    /// [`SceneError`] naming the file and the JSON path for invalid JSON, missing or short
+    /// buffers, accessors past their buffer, non-finite positions, unknown spectrum names,
+    /// unsupported required extensions and out-of-range values.
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        gltf_loader::load(path)
+    }
+
+    /// Loads a glTF document from memory; `name` stands for the file in errors and relative
+    /// paths (external buffers, spectrum CSVs) resolve against `base_dir`.
+    ///
+    /// # Errors
+    /// As [`Scene::load`].
+    pub fn load_from_slice(bytes: &[u8], name: &Path, base_dir: &Path) -> Result<Self, SceneError> {
+        gltf_loader::load_slice(bytes, name, base_dir)
+    }
+
+    /// Axis-aligned bounds of all vertices.
+    #[must_use]
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        self.positions.iter().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        )
+    }
+
+    /// Selects a camera by name or index.
+    ///
+    /// # Errors
+    /// A message listing the available cameras when `selector` matches none.
+    pub fn camera(&self, selector: Option<&str>) -> Result<&Camera, SceneError> {
+        let Some(sel) = selector else {
+            return Ok(&self.cameras[0]);
+        };
+        if let Ok(i) = sel.parse::<usize>() {
+            if let Some(c) = self.cameras.get(i) {
+                return Ok(c);
+            }
+        }
+        if let Some(c) = self.cameras.iter().find(|c| c.name == sel) {
+            return Ok(c);
+        }
+        let names: Vec<String> = self
+            .cameras
+            .iter()
+            .enumerate()
+            .map(|(i, c)| format!("{i}: {}", c.name))
+            .collect();
+        Err(SceneError::new(
+            &self.source,
+            "/cameras",
+            format!("no camera `{sel}`; available: {}", names.join(", ")),
+        ))
+    }
+}
