@@ -181,4 +181,94 @@ mod tests {
         );
         assert!((f0_from_ior(1.5) - 0.04).abs() < 1e-7);
     }
+
+    #[test]
+    fn brewster_angle_kills_p_polarisation() {
+        // At θB = atan(n), r_p = 0 and R = R_s / 2 with R_s = sin²(θi − θt)/sin²(θi + θt)
+        // (Fresnel's sine law, Born & Wolf eq. 1.5.(21a)). n = 1.5: R = 0.0739645.
+        let n = 1.5f64;
+        let tb = n.atan();
+        let tt = (tb.sin() / n).asin();
+        let expected = ((tb - tt).sin() / (tb + tt).sin()).powi(2) / 2.0;
+        assert!((expected - 0.073_964_5).abs() < 1e-6);
+        let r = dielectric(tb.cos() as f32, n as f32) as f64;
+        assert!((r - expected).abs() < 2e-6, "{r} vs {expected}");
+    }
+
+    #[test]
+    fn total_internal_reflection_beyond_the_critical_angle() {
+        // From inside glass (cos θ < 0), θc = asin(1/1.5) = 41.81°.
+        let tc = (1.0f32 / 1.5).asin();
+        assert_eq!(dielectric(-(tc + 0.01).cos(), 1.5), 1.0);
+        assert_eq!(dielectric(-(45f32.to_radians()).cos(), 1.5), 1.0);
+        let below = dielectric(-(tc - 0.01).cos(), 1.5);
+        assert!(below < 1.0 && below > 0.3, "{below}");
+        // Inside at normal incidence: the same 0.04 as outside.
+        assert!((dielectric(-1.0, 1.5) - 0.04).abs() < 1e-6);
+    }
+
+    #[test]
+    fn reflectance_plus_transmittance_is_one() {
+        // T from the Fresnel amplitude transmission coefficients (Born & Wolf eq. 1.5.(20)):
+        // t_s = 2 cos i / (cos i + n cos t), t_p = 2 cos i / (n cos i + cos t),
+        // T = n cos t / cos i · (t_s² + t_p²)/2. R + T must be 1.
+        let n = 1.5f64;
+        for k in 0..=18 {
+            let ti = (k as f64 * 5.0).min(89.9).to_radians();
+            let (ci, tt) = (ti.cos(), (ti.sin() / n).asin());
+            let ct = tt.cos();
+            let ts = 2.0 * ci / (ci + n * ct);
+            let tp = 2.0 * ci / (n * ci + ct);
+            let t = n * ct / ci * (ts * ts + tp * tp) / 2.0;
+            let r = dielectric(ci as f32, n as f32) as f64;
+            assert!((r + t - 1.0).abs() < 2e-6, "θ {ti}: R {r} T {t}");
+        }
+    }
+
+    /// pbrt-v3's real-arithmetic conductor Fresnel (`FrConductor`, after Born & Wolf §14.2), in f64:
+    /// an independent formulation of the complex equations.
+    fn conductor_reference(cos_i: f64, eta: f64, k: f64) -> f64 {
+        let c2 = cos_i * cos_i;
+        let s2 = 1.0 - c2;
+        let (eta2, k2) = (eta * eta, k * k);
+        let t0 = eta2 - k2 - s2;
+        let a2b2 = (t0 * t0 + 4.0 * eta2 * k2).sqrt();
+        let t1 = a2b2 + c2;
+        let a = (0.5 * (a2b2 + t0)).sqrt();
+        let t2 = 2.0 * cos_i * a;
+        let rs = (t1 - t2) / (t1 + t2);
+        let t3 = c2 * a2b2 + s2 * s2;
+        let t4 = t2 * s2;
+        let rp = rs * (t3 - t4) / (t3 + t4);
+        0.5 * (rp + rs)
+    }
+
+    #[test]
+    fn gold_at_550_nm() {
+        // Johnson & Christy 1972 (Phys. Rev. B 6, 4370), Au at 2.26 eV (548.6 nm):
+        // n = 0.43, k = 2.455. Normal-incidence reflectance ((n−1)² + k²)/((n+1)² + k²) = 0.7869.
+        let (n, k) = (0.43f32, 2.455f32);
+        let r0 = fresnel_gold(1.0, n, k);
+        assert!((r0 - 0.786_92).abs() < 1e-4, "{r0}");
+        for deg in [0.0f64, 30.0, 45.0, 60.0, 75.0, 85.0, 89.0] {
+            let c = deg.to_radians().cos();
+            let expected = conductor_reference(c, n as f64, k as f64);
+            let got = fresnel_gold(c as f32, n, k) as f64;
+            assert!((got - expected).abs() < 1e-5, "{deg}°: {got} vs {expected}");
+        }
+        // Spectral lanes are independent: a different (η, k) per lane.
+        let f = conductor(
+            0.5,
+            SampledSpectrum::new(0.43, 1.5, 0.2, 1.0),
+            SampledSpectrum::new(2.455, 0.0, 3.0, 0.0),
+        );
+        assert!((f[0] as f64 - conductor_reference(0.5, 0.43, 2.455)).abs() < 1e-5);
+        assert!((f[1] - dielectric(0.5, 1.5)).abs() < 1e-5);
+        assert!((f[2] as f64 - conductor_reference(0.5, 0.2, 3.0)).abs() < 1e-5);
+        assert!(f[3].abs() < 1e-7, "η = 1, k = 0 reflects nothing: {}", f[3]);
+    }
+
+    fn fresnel_gold(c: f32, n: f32, k: f32) -> f32 {
+        conductor(c, SampledSpectrum::splat(n), SampledSpectrum::splat(k))[0]
+    }
 }

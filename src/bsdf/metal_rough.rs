@@ -272,7 +272,11 @@ impl MetalRough {
             sample_cosine_hemisphere(u)
         } else if u_lobe < p.diffuse + p.specular {
             let wm = self.distribution.sample_wm(wo_f, u);
-            reflect(wo_f, wm)
+            let wi = reflect(wo_f, wm);
+            if wi.z <= 0.0 {
+                return None;
+            }
+            wi
         } else {
             let wm = self.distribution.sample_wm(wo_f, u);
             refract(wo_f, wm, self.interface.eta)?.0
