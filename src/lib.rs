@@ -10,9 +10,13 @@
 //! [`light`], the path tracer in [`integrator`], pixel accumulation in [`film`], and file formats
 //! in [`io`].
 
+pub mod accel;
 pub mod bsdf;
 pub mod color;
 pub mod display;
+pub mod film;
+pub mod integrator;
 pub mod io;
+pub mod light;
 pub mod scene;
 pub mod spectrum;

@@ -17,6 +17,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Render a glTF 2.0 scene to a scene-referred EXR (luminance in cd/m²).
+    Render(cli::render::RenderArgs),
     /// Colorimetry without rendering: spectra → XYZ/Lab, colour-space conversion, ΔE.
     Color(cli::color::ColorArgs),
     /// Scene-referred EXR → display image (exposure, tone curve, gamut map, LUT, SDR/HDR encoding).
@@ -26,6 +28,7 @@ enum Command {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Render(args) => cli::render::run(args),
         Command::Color(args) => cli::color::run(args),
         Command::Display(args) => cli::display::run(args),
     };

@@ -2,3 +2,5 @@
 
 pub mod color;
 pub mod display;
+pub mod preview;
+pub mod render;

@@ -180,3 +180,7 @@ impl Scene {
         ))
     }
 }
+
+/// Wavelength at which a dispersive IOR is evaluated in RGB mode: the sodium D line, 589.3 nm,
+/// where glass catalogues quote n_d.
+pub const RGB_REFERENCE_NM: f32 = 589.3;

@@ -1,0 +1,574 @@
+//! Unidirectional path tracing with next-event estimation, multiple importance sampling and
+//! Russian roulette, written once and generic over the radiance [`Carrier`].
+//!
+//! - Path length follows Mitsuba 3's `path` integrator: `max_depth` = 1 renders directly visible
+//!   emission only, 2 adds direct lighting, and so on; Russian roulette starts at `rr_depth`
+//!   (default 5, as Mitsuba) with survival probability min(max(throughput · η²), 0.95).
+//! - Emitter sampling picks a light in proportion to power and samples area lights uniformly by
+//!   area; BSDF-sampled hits on emitters are weighted by the power heuristic (Veach 1997, §9.2).
+//! - At a dispersive interface the secondary wavelengths are terminated (Wilkie et al. 2014).
+//! - Samples whose radiance is NaN, infinite or negative are counted and not splatted.
+//! - Pixels are independent and every random number comes from [`Sampler`], so the image is
+//!   bitwise identical for any number of threads.
+
+mod sampler;
+mod surface;
+
+pub use sampler::Sampler;
+pub use surface::PreparedMaterial;
+
+use crate::accel::Accel;
+use crate::film::{PixelFilter, PixelSum};
+use crate::light::{sample_triangle_barycentrics, spot_falloff, LightRef, Lights};
+use crate::scene::{Camera, PunctualKind, Scene};
+use crate::spectrum::carrier::{Carrier, ColorContext};
+use crate::spectrum::{SampledSpectrum, SampledWavelengths};
+use glam::{Vec2, Vec3, Vec4Swizzles};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use surface::{emitted, is_transparent, shade, SurfacePoint};
+
+/// Most alpha-transparent layers a ray passes through before it is stopped.
+const MAX_TRANSPARENT_LAYERS: usize = 64;
+
+/// Render settings.
+#[derive(Clone, Debug)]
+pub struct RenderSettings {
+    /// Image width, pixels.
+    pub width: usize,
+    /// Image height, pixels.
+    pub height: usize,
+    /// First sample index rendered (inclusive).
+    pub sample_start: u64,
+    /// Last sample index rendered (exclusive); spp = end − start.
+    pub sample_end: u64,
+    /// Seed of the deterministic sampler.
+    pub seed: u64,
+    /// Longest path, in Mitsuba's counting (1 = emission only).
+    pub max_depth: u32,
+    /// Depth from which Russian roulette may end paths.
+    pub rr_depth: u32,
+    /// Pixel filter.
+    pub filter: PixelFilter,
+}
+
+/// What a render produces, in the working space with luminance in cd/m².
+#[derive(Clone, Debug)]
+pub struct RenderOutput {
+    /// Width, pixels.
+    pub width: usize,
+    /// Height, pixels.
+    pub height: usize,
+    /// Linear working-space RGB per pixel, row-major, top row first.
+    pub rgb: Vec<Vec3>,
+    /// First-hit albedo (working RGB) per pixel, averaged over samples.
+    pub albedo: Vec<Vec3>,
+    /// First-hit shading normal (world) per pixel.
+    pub normal: Vec<Vec3>,
+    /// First-hit distance (scene units), infinity where nothing was hit.
+    pub depth: Vec<f32>,
+    /// Material index of the first hit of the pixel centre ray, −1 for none.
+    pub material_id: Vec<f32>,
+    /// Samples rejected for NaN, infinite or negative radiance.
+    pub invalid_samples: u64,
+    /// Samples per pixel actually rendered.
+    pub spp: u64,
+}
+
+struct Context<'a, C: Carrier> {
+    scene: &'a Scene,
+    accel: &'a Accel,
+    ctx: &'a ColorContext,
+    lights: Lights<C>,
+    materials: Vec<PreparedMaterial<C>>,
+    has_alpha: bool,
+    settings: &'a RenderSettings,
+    /// Ray offset scale: a fraction of the scene's size.
+    epsilon_scale: f32,
+}
+
+/// Per-sample first-hit AOVs.
+#[derive(Default, Clone, Copy)]
+struct FirstHit {
+    albedo: Vec3,
+    normal: Vec3,
+    depth: f32,
+    material: Option<u32>,
+}
+
+impl<C: Carrier> Context<'_, C> {
+    #[inline]
+    fn offset(&self, p: Vec3, n: Vec3, toward: Vec3) -> Vec3 {
+        let eps = self.epsilon_scale.max(p.abs().max_element() * 1e-5);
+        if n.dot(toward) >= 0.0 {
+            p + n * eps
+        } else {
+            p - n * eps
+        }
+    }
+
+    /// Closest hit that is not cut out by alpha.
+    fn intersect(
+        &self,
+        mut origin: Vec3,
+        dir: Vec3,
+        sampler: &mut Sampler,
+    ) -> Option<(SurfacePoint, f32)> {
+        let mut travelled = 0.0;
+        for _ in 0..MAX_TRANSPARENT_LAYERS {
+            let hit = self.accel.closest_hit(origin, dir, f32::INFINITY)?;
+            let sp = SurfacePoint::new(self.scene, &hit, origin, dir);
+            let m = &self.scene.materials[sp.material as usize];
+            let u = if self.has_alpha {
+                sampler.next_1d()
+            } else {
+                0.0
+            };
+            travelled += hit.t;
+            if !is_transparent(self.scene, m, &sp, u) {
+                return Some((sp, travelled));
+            }
+            origin = self.offset(sp.p, sp.ng, dir);
+        }
+        None
+    }
+
+    /// True when the segment p → p + dir·dist is free of opaque surfaces.
+    fn visible(&self, p: Vec3, dir: Vec3, dist: f32) -> bool {
+        let t_max = dist * (1.0 - 1e-4) - self.epsilon_scale;
+        if t_max <= 0.0 {
+            return true;
+        }
+        if !self.has_alpha {
+            return self.accel.unoccluded(p, dir, t_max);
+        }
+        let mut blocked = false;
+        self.accel.for_each_hit(p, dir, t_max, |hit| {
+            if blocked {
+                return;
+            }
+            let sp = SurfacePoint::new(self.scene, &hit, p, dir);
+            let m = &self.scene.materials[sp.material as usize];
+            // Shadow rays treat BLEND as a 0.5 cutoff (deterministic, no extra dimension).
+            if !is_transparent(self.scene, m, &sp, 0.5) {
+                blocked = true;
+            }
+        });
+        !blocked
+    }
+
+    /// pdf (solid angle) of sampling the area light at `sp` from `from` by emitter sampling.
+    fn area_light_pdf(&self, sp: &SurfacePoint, from: Vec3) -> f32 {
+        let pmf = self.lights.area_selection_pmf(sp.triangle);
+        if pmf == 0.0 {
+            return 0.0;
+        }
+        let tri =
+            self.scene.triangles[sp.triangle as usize].map(|v| self.scene.positions[v as usize]);
+        let area = 0.5 * (tri[1] - tri[0]).cross(tri[2] - tri[0]).length();
+        let d = sp.p - from;
+        let dist2 = d.length_squared();
+        let cos_l = sp.ng.dot(d.normalize()).abs();
+        if cos_l <= 0.0 {
+            return 0.0;
+        }
+        pmf * dist2 / (area * cos_l)
+    }
+
+    /// One camera path: film value and first-hit AOVs.
+    fn radiance(
+        &self,
+        dir0: Vec3,
+        origin0: Vec3,
+        sampler: &mut Sampler,
+        wl: &mut SampledWavelengths,
+    ) -> (SampledSpectrum, FirstHit) {
+        let scene = self.scene;
+        let mut radiance = SampledSpectrum::ZERO;
+        let mut throughput = SampledSpectrum::ONE;
+        let mut eta_scale = 1.0f32;
+        let mut origin = origin0;
+        let mut dir = dir0;
+        let mut prev_p = origin0;
+        let mut prev_pdf_bsdf = 0.0f32;
+        let mut prev_delta = true;
+        let mut first = FirstHit {
+            depth: f32::INFINITY,
+            ..FirstHit::default()
+        };
+        let max_depth = self.settings.max_depth;
+        let mut depth = 1u32;
+        loop {
+            let Some((sp, dist)) = self.intersect(origin, dir, sampler) else {
+                break;
+            };
+            let m = &scene.materials[sp.material as usize];
+            let pm = &self.materials[sp.material as usize];
+            let wo = -dir;
+            let front = sp.ng.dot(wo) > 0.0;
+            let geometric_front = {
+                let t = scene.triangles[sp.triangle as usize].map(|v| scene.positions[v as usize]);
+                (t[1] - t[0]).cross(t[2] - t[0]).dot(wo) > 0.0
+            };
+            // -- absorption inside a volume (KHR_materials_volume), leaving through a back face --
+            if !geometric_front {
+                if let Some(sigma) = &pm.sigma_a {
+                    let distance = m.attenuation.as_ref().map_or(1.0, |a| a.distance);
+                    let c = C::eval(sigma, wl);
+                    // σ_a = −ln(c)/d: transmittance over `dist` is c^(dist/d).
+                    let lnc = SampledSpectrum(glam::Vec4::new(
+                        c[0].max(1e-6).ln(),
+                        c[1].max(1e-6).ln(),
+                        c[2].max(1e-6).ln(),
+                        c[3].max(1e-6).ln(),
+                    ));
+                    throughput *= (lnc * (dist / distance)).exp();
+                }
+            }
+            if depth == 1 {
+                first.depth = dist;
+                first.normal = sp.ns;
+                first.material = Some(sp.material);
+                let base = m.base_color.rgb
+                    * m.base_color_texture.as_ref().map_or(Vec3::ONE, |t| {
+                        scene.textures[t.texture]
+                            .lookup(t, sp.uv_for(t), true)
+                            .xyz()
+                    });
+                first.albedo = self.ctx.rec709_to_working * base;
+            }
+            // -- emission hit --
+            let le = emitted::<C>(scene, self.ctx, m, pm, &sp, geometric_front, wl);
+            if !le.is_black() {
+                let weight = if prev_delta {
+                    1.0
+                } else {
+                    let pdf_light = self.area_light_pdf(&sp, prev_p);
+                    power_heuristic(prev_pdf_bsdf, pdf_light)
+                };
+                radiance += throughput * le * weight;
+            }
+            let _ = front;
+            if depth >= max_depth {
+                break;
+            }
+            let shading = shade::<C>(scene, self.ctx, m, pm, &sp, wo, wl);
+            let wo_local = shading.frame.to_local(wo);
+            if wo_local.z == 0.0 {
+                break;
+            }
+            // -- emitter sampling --
+            if !shading.bsdf.is_delta() {
+                let u_light = sampler.next_1d();
+                let u_point = sampler.next_2d();
+                if let Some(contrib) =
+                    self.sample_light(&sp, &shading, wo_local, u_light, u_point, wl)
+                {
+                    radiance += throughput * contrib;
+                }
+            } else {
+                // Keep the dimension layout identical whether or not a light is sampled.
+                let _ = (sampler.next_1d(), sampler.next_2d());
+            }
+            // -- BSDF sampling --
+            let u_lobe = sampler.next_1d();
+            let u_dir = sampler.next_2d();
+            let Some(bs) = shading.bsdf.sample(wo_local, u_lobe, u_dir) else {
+                break;
+            };
+            if bs.weight.is_black() {
+                break;
+            }
+            let wi = shading.frame.to_world(bs.wi_local);
+            // Reject directions that the geometric normal puts on the wrong side.
+            let geo_reflect = sp.ng.dot(wi) * sp.ng.dot(wo) > 0.0;
+            if geo_reflect == bs.is_transmission {
+                break;
+            }
+            throughput *= bs.weight;
+            if bs.is_transmission {
+                eta_scale *= bs.eta * bs.eta;
+                if shading.bsdf.is_dispersive() {
+                    C::terminate_secondary(wl);
+                }
+            }
+            prev_delta = bs.is_delta;
+            prev_pdf_bsdf = bs.pdf;
+            prev_p = sp.p;
+            origin = self.offset(sp.p, sp.ng, wi);
+            dir = wi;
+            depth += 1;
+            // -- Russian roulette --
+            if depth > self.settings.rr_depth {
+                let q = ((throughput * eta_scale).max_element()).min(0.95);
+                if sampler.next_1d() >= q {
+                    break;
+                }
+                throughput = throughput / q;
+            }
+        }
+        (radiance, first)
+    }
+
+    /// Next-event estimation from `sp`: contribution f · L · w / pdf (without throughput).
+    fn sample_light(
+        &self,
+        sp: &SurfacePoint,
+        shading: &surface::Shading,
+        wo_local: Vec3,
+        u_light: f32,
+        u_point: Vec2,
+        wl: &SampledWavelengths,
+    ) -> Option<SampledSpectrum> {
+        let (light, pmf) = self.lights.sample(u_light)?;
+        let scene = self.scene;
+        match light {
+            LightRef::Punctual(i) => {
+                let l = &self.lights.punctual[i];
+                let (wi, dist, falloff) = match l.kind {
+                    PunctualKind::Directional => (-l.direction, f32::INFINITY, 1.0),
+                    PunctualKind::Point | PunctualKind::Spot { .. } => {
+                        let d = l.position - sp.p;
+                        let dist2 = d.length_squared();
+                        let wi = d / dist2.sqrt();
+                        let f = match l.kind {
+                            PunctualKind::Spot {
+                                inner_cone_rad,
+                                outer_cone_rad,
+                            } => spot_falloff(l.direction.dot(-wi), inner_cone_rad, outer_cone_rad),
+                            _ => 1.0,
+                        };
+                        (wi, dist2.sqrt(), f / dist2)
+                    }
+                };
+                if falloff <= 0.0 {
+                    return None;
+                }
+                let f = shading.bsdf.eval(wo_local, shading.frame.to_local(wi));
+                if f.is_black() || !self.geometry_allows(sp, wo_local, shading, wi) {
+                    return None;
+                }
+                let origin = self.offset(sp.p, sp.ng, wi);
+                let visible = if dist.is_finite() {
+                    self.visible(origin, wi, dist)
+                } else {
+                    self.visible(origin, wi, f32::MAX / 4.0)
+                };
+                if !visible {
+                    return None;
+                }
+                let li = C::eval(&l.intensity, wl) * falloff;
+                Some(f * li / pmf)
+            }
+            LightRef::Area(i) => {
+                let a = self.lights.area[i];
+                let tri = scene.triangles[a.triangle as usize];
+                let [p0, p1, p2] = tri.map(|v| scene.positions[v as usize]);
+                let (b1, b2) = sample_triangle_barycentrics(u_point);
+                let q = (1.0 - b1 - b2) * p0 + b1 * p1 + b2 * p2;
+                let d = q - sp.p;
+                let dist2 = d.length_squared();
+                if dist2 <= 0.0 {
+                    return None;
+                }
+                let dist = dist2.sqrt();
+                let wi = d / dist;
+                let ng_l = (p1 - p0).cross(p2 - p0).normalize();
+                let cos_l = ng_l.dot(-wi);
+                let m = &scene.materials[scene.triangle_materials[a.triangle as usize] as usize];
+                if cos_l <= 0.0 && !m.double_sided {
+                    return None;
+                }
+                let pdf_light = pmf * dist2 / (a.area * cos_l.abs());
+                let f = shading.bsdf.eval(wo_local, shading.frame.to_local(wi));
+                if f.is_black() || !self.geometry_allows(sp, wo_local, shading, wi) {
+                    return None;
+                }
+                let lsp = SurfacePoint {
+                    p: q,
+                    ng: ng_l,
+                    ns: ng_l,
+                    uv: {
+                        let uvs = |set: &[Vec2]| {
+                            (1.0 - b1 - b2) * set[tri[0] as usize]
+                                + b1 * set[tri[1] as usize]
+                                + b2 * set[tri[2] as usize]
+                        };
+                        [uvs(&scene.uvs), uvs(&scene.uvs1)]
+                    },
+                    tangent: None,
+                    material: scene.triangle_materials[a.triangle as usize],
+                    triangle: a.triangle,
+                };
+                let le = emitted::<C>(
+                    scene,
+                    self.ctx,
+                    m,
+                    &self.materials[lsp.material as usize],
+                    &lsp,
+                    cos_l > 0.0,
+                    wl,
+                );
+                if le.is_black() {
+                    return None;
+                }
+                let origin = self.offset(sp.p, sp.ng, wi);
+                let to_light = q - origin;
+                if !self.visible(origin, to_light.normalize(), to_light.length()) {
+                    return None;
+                }
+                let pdf_bsdf = shading.bsdf.pdf(wo_local, shading.frame.to_local(wi));
+                let w = power_heuristic(pdf_light, pdf_bsdf);
+                Some(f * le * (w / pdf_light))
+            }
+        }
+    }
+
+    /// Light leaks through shading normals: wi must be on the side the BSDF lobe implies.
+    #[inline]
+    fn geometry_allows(
+        &self,
+        sp: &SurfacePoint,
+        wo_local: Vec3,
+        shading: &surface::Shading,
+        wi: Vec3,
+    ) -> bool {
+        let wi_local = shading.frame.to_local(wi);
+        let shading_reflect = wi_local.z * wo_local.z > 0.0;
+        let wo = shading.frame.to_world(wo_local);
+        let geo_reflect = sp.ng.dot(wi) * sp.ng.dot(wo) > 0.0;
+        shading_reflect == geo_reflect
+    }
+}
+
+/// Veach's power heuristic with β = 2.
+#[inline]
+#[must_use]
+pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
+    let (a, b) = (pdf_a * pdf_a, pdf_b * pdf_b);
+    if a + b == 0.0 {
+        0.0
+    } else if a.is_infinite() {
+        1.0
+    } else {
+        a / (a + b)
+    }
+}
+
+/// Renders `scene` with carrier `C` through `camera`. `progress` is called with the number of
+/// samples finished since its last call; `cancel` stops the render between rows.
+///
+/// Runs on the current rayon pool (the caller chooses its thread count).
+#[allow(clippy::too_many_arguments)]
+pub fn render<C: Carrier>(
+    scene: &Scene,
+    accel: &Accel,
+    ctx: &ColorContext,
+    camera: &Camera,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+) -> RenderOutput {
+    let (lo, hi) = scene.bounds();
+    let extent = if lo.x <= hi.x {
+        (hi - lo).max_element()
+    } else {
+        1.0
+    };
+    let context = Context::<C> {
+        scene,
+        accel,
+        ctx,
+        lights: Lights::new(scene, ctx),
+        materials: scene
+            .materials
+            .iter()
+            .map(|m| PreparedMaterial::new(m, ctx))
+            .collect(),
+        has_alpha: scene
+            .materials
+            .iter()
+            .any(|m| m.alpha != crate::scene::AlphaMode::Opaque),
+        settings,
+        epsilon_scale: extent * 1e-5,
+    };
+    let (w, h) = (settings.width, settings.height);
+    let aspect = w as f32 / h as f32;
+    let invalid = AtomicU64::new(0);
+    let spp = settings.sample_end.saturating_sub(settings.sample_start);
+    let origin = camera.position();
+    let rows: Vec<Vec<(PixelSum, Vec3, Vec3, f32, f32)>> = (0..h)
+        .into_par_iter()
+        .map(|y| {
+            if cancel.load(Ordering::Relaxed) {
+                return vec![
+                    (
+                        PixelSum::default(),
+                        Vec3::ZERO,
+                        Vec3::ZERO,
+                        f32::INFINITY,
+                        -1.0
+                    );
+                    w
+                ];
+            }
+            let mut row = Vec::with_capacity(w);
+            let mut bad = 0u64;
+            for x in 0..w {
+                let pixel_index = (y * w + x) as u64;
+                let mut sum = PixelSum::default();
+                let (mut albedo, mut normal) = (Vec3::ZERO, Vec3::ZERO);
+                let mut depth = f32::INFINITY;
+                let mut material = -1.0;
+                for s in settings.sample_start..settings.sample_end {
+                    let mut sampler = Sampler::new(settings.seed, pixel_index, s);
+                    let offset = settings.filter.sample_offset(sampler.next_2d());
+                    let mut wl = C::sample_wavelengths(sampler.next_1d());
+                    let film = Vec2::new(x as f32 + 0.5 + offset.x, y as f32 + 0.5 + offset.y);
+                    let ndc =
+                        Vec2::new(2.0 * film.x / w as f32 - 1.0, 1.0 - 2.0 * film.y / h as f32);
+                    let dir = camera.ray_direction(ndc, aspect);
+                    let (l, first) = context.radiance(dir, origin, &mut sampler, &mut wl);
+                    if !l.is_finite() || l.has_negative() {
+                        bad += 1;
+                        sum.count += 1;
+                        continue;
+                    }
+                    sum.add(C::to_film(ctx, l, &wl));
+                    albedo += first.albedo;
+                    normal += first.normal;
+                    if s == settings.sample_start {
+                        depth = first.depth;
+                        material = first.material.map_or(-1.0, |m| m as f32);
+                    }
+                }
+                let n = spp.max(1) as f32;
+                row.push((sum, albedo / n, normal.normalize_or_zero(), depth, material));
+            }
+            invalid.fetch_add(bad, Ordering::Relaxed);
+            progress(w as u64 * spp);
+            row
+        })
+        .collect();
+    let mut out = RenderOutput {
+        width: w,
+        height: h,
+        rgb: Vec::with_capacity(w * h),
+        albedo: Vec::with_capacity(w * h),
+        normal: Vec::with_capacity(w * h),
+        depth: Vec::with_capacity(w * h),
+        material_id: Vec::with_capacity(w * h),
+        invalid_samples: invalid.load(Ordering::Relaxed),
+        spp,
+    };
+    for row in rows {
+        for (sum, albedo, normal, depth, material) in row {
+            out.rgb.push(C::film_to_working(ctx, sum.mean()));
+            out.albedo.push(albedo);
+            out.normal.push(normal);
+            out.depth.push(depth);
+            out.material_id.push(material);
+        }
+    }
+    out
+}

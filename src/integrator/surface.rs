@@ -1,0 +1,271 @@
+//! From a ray hit to what shading needs: position, geometric and shading normals (with normal
+//! maps), UVs, and the material's BSDF and emission evaluated for a carrier.
+
+use crate::accel::Hit;
+use crate::bsdf::{Bsdf, Frame, MetalRoughParams};
+use crate::scene::{AlphaMode, Material, MaterialModel, Scene, TextureRef};
+use crate::spectrum::carrier::{Carrier, ColorContext};
+use crate::spectrum::{SampledSpectrum, SampledWavelengths};
+use glam::{Vec2, Vec3, Vec4Swizzles};
+
+/// A material's colours prepared for the carrier `C`.
+#[derive(Clone, Debug)]
+pub struct PreparedMaterial<C: Carrier> {
+    pub base_color: C::Color,
+    pub emission: C::Color,
+    pub conductor: Option<(C::Color, C::Color)>,
+    /// Absorption coefficient σ_a per scene unit, from `KHR_materials_volume`.
+    pub sigma_a: Option<C::Color>,
+    pub specular_color: C::Color,
+}
+
+impl<C: Carrier> PreparedMaterial<C> {
+    pub fn new(m: &Material, ctx: &ColorContext) -> Self {
+        let conductor = match &m.model {
+            MaterialModel::Conductor { eta, k } => {
+                Some((C::unbounded(ctx, eta), C::unbounded(ctx, k)))
+            }
+            _ => None,
+        };
+        let sigma_a = m.attenuation.as_ref().map(|a| {
+            // σ_a = −ln(c)/d (KHR_materials_volume), on the uplifted colour in spectral mode.
+            let mut spec = a.color.clone();
+            spec.rgb = spec.rgb.max(glam::Vec3::splat(1e-6));
+            let c = C::reflectance(ctx, &spec);
+            (c, a.distance)
+        });
+        Self {
+            base_color: C::reflectance(ctx, &m.base_color),
+            emission: C::emission(ctx, &m.emission),
+            conductor,
+            sigma_a: sigma_a.map(|(c, _)| c),
+            specular_color: C::reflectance(ctx, &crate::scene::ColorSpec::rgb(m.specular_color)),
+        }
+    }
+}
+
+/// Geometry of a hit point.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfacePoint {
+    pub p: Vec3,
+    /// Unit geometric normal on the triangle's front side (counter-clockwise winding).
+    pub ng: Vec3,
+    /// Unit interpolated shading normal, on the same side as `ng`.
+    pub ns: Vec3,
+    pub uv: [Vec2; 2],
+    /// Shading tangent (world, unit) if the mesh has tangents or UVs.
+    pub tangent: Option<(Vec3, f32)>,
+    pub material: u32,
+    pub triangle: u32,
+}
+
+impl SurfacePoint {
+    pub fn new(scene: &Scene, hit: &Hit, origin: Vec3, dir: Vec3) -> Self {
+        let tri = scene.triangles[hit.triangle as usize];
+        let [i0, i1, i2] = tri.map(|v| v as usize);
+        let (b1, b2) = (hit.b1, hit.b2);
+        let b0 = 1.0 - b1 - b2;
+        let (p0, p1, p2) = (
+            scene.positions[i0],
+            scene.positions[i1],
+            scene.positions[i2],
+        );
+        let ng = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
+        let n = b0 * scene.normals[i0] + b1 * scene.normals[i1] + b2 * scene.normals[i2];
+        let mut ns = n.normalize_or(ng);
+        if ns.dot(ng) < 0.0 {
+            // Shading normals on the other side of the winding: trust the normals' side.
+            ns = if n == Vec3::ZERO { ng } else { ns };
+        }
+        let lerp2 = |a: &[Vec2]| b0 * a[i0] + b1 * a[i1] + b2 * a[i2];
+        let uv = [lerp2(&scene.uvs), lerp2(&scene.uvs1)];
+        let t4 = b0 * scene.tangents[i0] + b1 * scene.tangents[i1] + b2 * scene.tangents[i2];
+        let tangent = if t4.xyz() != Vec3::ZERO {
+            Some((
+                t4.xyz().normalize(),
+                if scene.tangents[i0].w < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                },
+            ))
+        } else {
+            // From UV derivatives (Lengyel 2001) when the mesh has no TANGENT.
+            let (e1, e2) = (p1 - p0, p2 - p0);
+            let (d1, d2) = (scene.uvs[i1] - scene.uvs[i0], scene.uvs[i2] - scene.uvs[i0]);
+            let det = d1.x * d2.y - d2.x * d1.y;
+            if det.abs() > 1e-12 {
+                let t = (e1 * d2.y - e2 * d1.y) / det;
+                let b = (e2 * d1.x - e1 * d2.x) / det;
+                let w = if ng.cross(t).dot(b) < 0.0 { -1.0 } else { 1.0 };
+                t.try_normalize().map(|t| (t, w))
+            } else {
+                None
+            }
+        };
+        Self {
+            p: origin + dir * hit.t,
+            ng: if ns.dot(ng) < 0.0 { -ng } else { ng },
+            ns,
+            uv,
+            tangent,
+            material: scene.triangle_materials[hit.triangle as usize],
+            triangle: hit.triangle,
+        }
+    }
+
+    #[inline]
+    pub fn uv_for(&self, r: &TextureRef) -> Vec2 {
+        self.uv[(r.tex_coord as usize).min(1)]
+    }
+}
+
+/// Alpha of the material at the point (glTF 2.0 §3.9.4): factor × texture alpha.
+#[inline]
+pub fn alpha(scene: &Scene, m: &Material, sp: &SurfacePoint) -> f32 {
+    let mut a = m.base_alpha;
+    if let Some(t) = &m.base_color_texture {
+        a *= scene.textures[t.texture].lookup(t, sp.uv_for(t), true).w;
+    }
+    a
+}
+
+/// True when the point is cut out by alpha (MASK below cutoff, or BLEND by the random `u`).
+#[inline]
+pub fn is_transparent(scene: &Scene, m: &Material, sp: &SurfacePoint, u: f32) -> bool {
+    match m.alpha {
+        AlphaMode::Opaque => false,
+        AlphaMode::Mask(cutoff) => alpha(scene, m, sp) < cutoff,
+        AlphaMode::Blend => u >= alpha(scene, m, sp),
+    }
+}
+
+/// The BSDF at a point, its shading frame and whether it is a transmissive interface.
+pub struct Shading {
+    pub bsdf: Bsdf,
+    pub frame: Frame,
+    /// Shading normal the frame is built on.
+    pub ns: Vec3,
+}
+
+/// Builds the BSDF of material `m` at `sp` seen from direction `wo` (toward the viewer).
+#[allow(clippy::too_many_arguments)]
+pub fn shade<C: Carrier>(
+    scene: &Scene,
+    ctx: &ColorContext,
+    m: &Material,
+    pm: &PreparedMaterial<C>,
+    sp: &SurfacePoint,
+    wo: Vec3,
+    wl: &SampledWavelengths,
+) -> Shading {
+    // -- textures --
+    let mut base = C::eval(&pm.base_color, wl);
+    if let Some(t) = &m.base_color_texture {
+        let rgb = scene.textures[t.texture]
+            .lookup(t, sp.uv_for(t), true)
+            .xyz();
+        base *= C::reflectance_texel(ctx, rgb, wl);
+    }
+    let (mut metallic, mut roughness) = (m.metallic, m.roughness);
+    if let Some(t) = &m.metallic_roughness_texture {
+        let v = scene.textures[t.texture].lookup(t, sp.uv_for(t), false);
+        roughness *= v.y;
+        metallic *= v.z;
+    }
+    let mut transmission = m.transmission;
+    if let Some(t) = &m.transmission_texture {
+        transmission *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).x;
+    }
+    let mut ns = sp.ns;
+    if let (Some((t, scale)), Some((tangent, sign))) = (&m.normal_texture, sp.tangent) {
+        let v = scene.textures[t.texture].lookup(t, sp.uv_for(t), false);
+        let local = Vec3::new(
+            (2.0 * v.x - 1.0) * scale,
+            (2.0 * v.y - 1.0) * scale,
+            2.0 * v.z - 1.0,
+        );
+        let tt = (tangent - ns * ns.dot(tangent)).normalize_or_zero();
+        if tt != Vec3::ZERO {
+            let bt = ns.cross(tt) * sign;
+            let mapped = (tt * local.x + bt * local.y + ns * local.z).normalize_or_zero();
+            if mapped != Vec3::ZERO {
+                ns = mapped;
+            }
+        }
+    }
+    let is_interface = matches!(m.model, MaterialModel::Dielectric) || transmission > 0.0;
+    // Opaque surfaces shade on the viewer's side (two-sided); interfaces keep their outside.
+    if !is_interface && ns.dot(wo) < 0.0 && sp.ng.dot(wo) < 0.0 {
+        ns = -ns;
+    } else if !is_interface && sp.ng.dot(wo) < 0.0 {
+        ns = -sp.ng;
+    }
+    let alpha = roughness * roughness;
+    let bsdf = match &m.model {
+        MaterialModel::Lambertian => Bsdf::diffuse(base),
+        MaterialModel::Conductor { .. } => {
+            let (eta, k) = pm.conductor.as_ref().expect("prepared with the model");
+            Bsdf::conductor(C::eval(eta, wl), C::eval(k, wl), alpha, alpha)
+        }
+        MaterialModel::Dielectric => {
+            let dispersive =
+                C::MODE == crate::spectrum::carrier::RenderMode::Spectral && m.ior.is_dispersive();
+            let eta = if C::MODE == crate::spectrum::carrier::RenderMode::Spectral {
+                m.ior.at(wl.hero_nm())
+            } else {
+                m.ior.at(crate::scene::RGB_REFERENCE_NM)
+            };
+            Bsdf::dielectric(eta, alpha, alpha, base, dispersive)
+        }
+        MaterialModel::MetalRough => {
+            let specular_color = C::eval(&pm.specular_color, wl);
+            Bsdf::metal_rough(&MetalRoughParams {
+                base_color: base,
+                metallic,
+                roughness,
+                ior: m.ior.at(
+                    if C::MODE == crate::spectrum::carrier::RenderMode::Spectral {
+                        wl.hero_nm()
+                    } else {
+                        crate::scene::RGB_REFERENCE_NM
+                    },
+                ),
+                transmission,
+                specular_factor: m.specular_factor,
+                specular_color,
+            })
+        }
+    };
+    let frame = match sp.tangent {
+        Some((t, _)) if (t - ns * ns.dot(t)).length_squared() > 1e-8 => {
+            Frame::from_normal_tangent(ns, t)
+        }
+        _ => Frame::from_normal(ns),
+    };
+    Shading { bsdf, frame, ns }
+}
+
+/// Emitted radiance at a point toward `wo` (luminance-normalised carrier units).
+pub fn emitted<C: Carrier>(
+    scene: &Scene,
+    ctx: &ColorContext,
+    m: &Material,
+    pm: &PreparedMaterial<C>,
+    sp: &SurfacePoint,
+    front_facing: bool,
+    wl: &SampledWavelengths,
+) -> SampledSpectrum {
+    if !m.is_emissive() || (!front_facing && !m.double_sided) {
+        return SampledSpectrum::ZERO;
+    }
+    match &m.emissive_texture {
+        None => C::eval(&pm.emission, wl),
+        Some(t) => {
+            let rgb = scene.textures[t.texture]
+                .lookup(t, sp.uv_for(t), true)
+                .xyz();
+            C::emission_texel(ctx, rgb * m.emission.rgb, wl)
+        }
+    }
+}

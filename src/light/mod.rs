@@ -1,0 +1,256 @@
+//! Emitters prepared for a render: punctual lights (`KHR_lights_punctual`) and emissive
+//! triangles as area lights, with light selection proportional to estimated power.
+//!
+//! Photometric conventions (glTF 2.0 `KHR_lights_punctual`): point and spot intensity I in cd,
+//! so the illuminance at distance d facing the light is I/d² lux; a directional light's
+//! intensity is the illuminance E in lux on a surface facing it; spot lights fall off between
+//! the inner and outer cone with the extension's smooth factor
+//! `clamp((cos θ − cos θ_outer)/(cos θ_inner − cos θ_outer), 0, 1)²`. The `range` property is
+//! ignored: falloff is the physical inverse square. Emissive surfaces emit their luminance in
+//! cd/m² from the front face (both faces when the material is double-sided).
+//!
+//! Area lights are sampled uniformly by area on the chosen triangle (pdf converted to solid
+//! angle at the receiver) and combined with BSDF sampling by MIS (Veach 1997, power heuristic).
+
+use crate::scene::{PunctualKind, Scene};
+use crate::spectrum::carrier::{Carrier, ColorContext};
+use glam::{Vec2, Vec3};
+
+/// A prepared punctual light.
+#[derive(Clone, Debug)]
+pub struct Punctual<C: Carrier> {
+    /// Kind and cone.
+    pub kind: PunctualKind,
+    /// Position (point, spot).
+    pub position: Vec3,
+    /// Unit direction the light travels / points to.
+    pub direction: Vec3,
+    /// Intensity (cd, luminance-normalised carrier units) or illuminance (lux) spectrum.
+    pub intensity: C::Color,
+    /// Scalar luminous intensity (cd) or illuminance (lux), for power estimates.
+    pub photometric: f32,
+}
+
+/// A prepared emissive triangle.
+#[derive(Clone, Copy, Debug)]
+pub struct AreaTriangle {
+    /// Scene triangle index.
+    pub triangle: u32,
+    /// Area in scene units².
+    pub area: f32,
+}
+
+/// A light chosen by [`Lights::sample`].
+#[derive(Clone, Copy, Debug)]
+pub enum LightRef {
+    /// Index into `punctual`.
+    Punctual(usize),
+    /// Index into `area`.
+    Area(usize),
+}
+
+/// All emitters of a scene.
+#[derive(Clone, Debug)]
+pub struct Lights<C: Carrier> {
+    /// Punctual lights.
+    pub punctual: Vec<Punctual<C>>,
+    /// Emissive triangles.
+    pub area: Vec<AreaTriangle>,
+    /// Cumulative selection probabilities over punctual then area lights.
+    cdf: Vec<f32>,
+    /// Selection probability of each area triangle (indexed like `area`).
+    area_pmf: Vec<f32>,
+    /// For each scene triangle, its index in `area` or `u32::MAX`.
+    area_of_triangle: Vec<u32>,
+}
+
+impl<C: Carrier> Lights<C> {
+    /// Prepares the scene's emitters for the carrier `C`.
+    #[must_use]
+    pub fn new(scene: &Scene, ctx: &ColorContext) -> Self {
+        let (lo, hi) = scene.bounds();
+        let radius = if lo.x <= hi.x {
+            0.5 * (hi - lo).length()
+        } else {
+            1.0
+        };
+        let mut punctual = Vec::new();
+        let mut power = Vec::new();
+        for l in &scene.lights {
+            let mut color = l.color.clone();
+            color.rgb *= l.intensity;
+            let photometric = ColorContext::rec709_luminance(color.rgb);
+            let p = match l.kind {
+                PunctualKind::Point => 4.0 * std::f32::consts::PI * photometric,
+                PunctualKind::Spot {
+                    inner_cone_rad,
+                    outer_cone_rad,
+                } => {
+                    2.0 * std::f32::consts::PI
+                        * (1.0 - (0.5 * (inner_cone_rad + outer_cone_rad)).cos())
+                        * photometric
+                }
+                PunctualKind::Directional => std::f32::consts::PI * radius * radius * photometric,
+            };
+            power.push(p.max(0.0));
+            punctual.push(Punctual {
+                kind: l.kind,
+                position: l.position,
+                direction: l.direction.normalize_or(Vec3::NEG_Z),
+                intensity: C::emission(ctx, &color),
+                photometric,
+            });
+        }
+        let mut area = Vec::new();
+        let mut area_of_triangle = vec![u32::MAX; scene.triangles.len()];
+        let mut area_power = Vec::new();
+        for (i, tri) in scene.triangles.iter().enumerate() {
+            let m = &scene.materials[scene.triangle_materials[i] as usize];
+            if !m.is_emissive() {
+                continue;
+            }
+            let [a, b, c] = tri.map(|v| scene.positions[v as usize]);
+            let tri_area = 0.5 * (b - a).cross(c - a).length();
+            let luminance = ColorContext::rec709_luminance(m.emission.rgb);
+            let sides = if m.double_sided { 2.0 } else { 1.0 };
+            let p = std::f32::consts::PI * luminance * tri_area * sides;
+            if p <= 0.0 && m.emissive_texture.is_none() {
+                continue;
+            }
+            area_of_triangle[i] = area.len() as u32;
+            area.push(AreaTriangle {
+                triangle: i as u32,
+                area: tri_area,
+            });
+            area_power.push(p.max(1e-12));
+        }
+        power.extend(area_power);
+        let total: f32 = power.iter().sum();
+        let mut cdf = Vec::with_capacity(power.len());
+        let mut acc = 0.0;
+        for p in &power {
+            acc += if total > 0.0 {
+                p / total
+            } else {
+                1.0 / power.len() as f32
+            };
+            cdf.push(acc);
+        }
+        let np = punctual.len();
+        let area_pmf = (0..area.len())
+            .map(|i| {
+                if total > 0.0 {
+                    power[np + i] / total
+                } else {
+                    1.0 / power.len() as f32
+                }
+            })
+            .collect();
+        Self {
+            punctual,
+            area,
+            cdf,
+            area_pmf,
+            area_of_triangle,
+        }
+    }
+
+    /// True when the scene has no emitter.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.cdf.is_empty()
+    }
+
+    /// Chooses a light with probability proportional to power; returns it and its probability.
+    #[inline]
+    #[must_use]
+    pub fn sample(&self, u: f32) -> Option<(LightRef, f32)> {
+        if self.cdf.is_empty() {
+            return None;
+        }
+        let i = self
+            .cdf
+            .partition_point(|&c| c <= u)
+            .min(self.cdf.len() - 1);
+        let pmf = self.cdf[i] - if i == 0 { 0.0 } else { self.cdf[i - 1] };
+        let np = self.punctual.len();
+        Some(if i < np {
+            (LightRef::Punctual(i), pmf)
+        } else {
+            (LightRef::Area(i - np), pmf)
+        })
+    }
+
+    /// Selection probability of the area light on scene triangle `triangle` (0 if none).
+    #[inline]
+    #[must_use]
+    pub fn area_selection_pmf(&self, triangle: u32) -> f32 {
+        match self.area_of_triangle.get(triangle as usize) {
+            Some(&i) if i != u32::MAX => self.area_pmf[i as usize],
+            _ => 0.0,
+        }
+    }
+}
+
+/// Spot attenuation of `KHR_lights_punctual` for the cosine between axis and direction.
+#[inline]
+#[must_use]
+pub fn spot_falloff(cos_theta: f32, inner_cone_rad: f32, outer_cone_rad: f32) -> f32 {
+    let cos_outer = outer_cone_rad.cos();
+    let cos_inner = inner_cone_rad.cos();
+    let scale = 1.0 / (cos_inner - cos_outer).max(1e-3);
+    let t = ((cos_theta - cos_outer) * scale).clamp(0.0, 1.0);
+    t * t
+}
+
+/// Uniform point on a triangle from u ∈ [0,1)² (barycentrics b1, b2), Heitz 2019's
+/// low-distortion square-to-triangle map.
+#[inline]
+#[must_use]
+pub fn sample_triangle_barycentrics(u: Vec2) -> (f32, f32) {
+    let (mut b0, mut b1);
+    if u.x < u.y {
+        b0 = u.x / 2.0;
+        b1 = u.y - b0;
+    } else {
+        b1 = u.y / 2.0;
+        b0 = u.x - b1;
+    }
+    b0 = b0.clamp(0.0, 1.0);
+    b1 = b1.clamp(0.0, 1.0 - b0);
+    (b1, 1.0 - b0 - b1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spot_falloff_follows_the_extension() {
+        let (inner, outer) = (0.2f32, 0.5f32);
+        assert_eq!(spot_falloff(1.0, inner, outer), 1.0);
+        assert_eq!(spot_falloff(inner.cos(), inner, outer), 1.0);
+        assert_eq!(spot_falloff(outer.cos(), inner, outer), 0.0);
+        let mid = 0.5 * (inner.cos() + outer.cos());
+        assert!((spot_falloff(mid, inner, outer) - 0.25).abs() < 1e-5);
+    }
+
+    #[test]
+    fn triangle_sampling_is_uniform() {
+        // Mean of uniform barycentrics is (1/3, 1/3).
+        let n = 256;
+        let mut s = Vec2::ZERO;
+        for i in 0..n {
+            for j in 0..n {
+                let (b1, b2) = sample_triangle_barycentrics(Vec2::new(
+                    (i as f32 + 0.5) / n as f32,
+                    (j as f32 + 0.5) / n as f32,
+                ));
+                assert!(b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 + 1e-6);
+                s += Vec2::new(b1, b2);
+            }
+        }
+        s /= (n * n) as f32;
+        assert!((s - Vec2::splat(1.0 / 3.0)).length() < 1e-3, "{s}");
+    }
+}
