@@ -278,7 +278,7 @@ fn chi2(name: &str, bsdf: &Bsdf, wo: Vec3) -> Result<Chi2Outcome, String> {
         if !wi.is_finite() || (wi.length() - 1.0).abs() > 1e-4 {
             return Err(format!("{name}: sampled a non-unit direction {wi:?}"));
         }
-        if !(s.pdf > 0.0) || !s.weight.is_finite() || s.weight.has_negative() {
+        if s.pdf.is_nan() || s.pdf <= 0.0 || !s.weight.is_finite() || s.weight.has_negative() {
             return Err(format!("{name}: bad sample {s:?}"));
         }
         if s.is_transmission != (wi.z * wo.z < 0.0) {
@@ -773,7 +773,7 @@ fn eval_is_reciprocal() {
                 continue;
             }
             // The transmissive glTF material is one-sided for its opaque part: only test from outside.
-            if b == 8 && (wo.z < 0.0 || wi.z < 0.0) && !(wo.z * wi.z < 0.0) {
+            if b == 8 && (wo.z < 0.0 || wi.z < 0.0) && wo.z * wi.z >= 0.0 {
                 continue;
             }
             let side = |w: Vec3| if w.z > 0.0 { 1.0 } else { eta };
@@ -809,9 +809,14 @@ fn eval_is_reciprocal() {
 }
 
 fn albedo(bsdf: &Bsdf, wo: Vec3, eta_scale: f32) -> [f64; 4] {
-    // ∫ eval dωi, with transmitted values multiplied by η′² (undoing the radiance scaling).
+    albedo_lanes(bsdf, wo, eta_scale, 1)
+}
+
+/// ∫ eval dωi for the first `lanes` lanes, with transmitted values multiplied by η′² (undoing
+/// the radiance scaling).
+fn albedo_lanes(bsdf: &Bsdf, wo: Vec3, eta_scale: f32, lanes: usize) -> [f64; 4] {
     let mut out = [0.0; 4];
-    for (l, o) in out.iter_mut().enumerate() {
+    for (l, o) in out.iter_mut().enumerate().take(lanes) {
         *o = integrate_sphere(|wi| {
             let f = bsdf.eval(wo, wi)[l] as f64;
             if wi.z * wo.z < 0.0 {
@@ -905,10 +910,10 @@ fn white_furnace() {
     }
     // A nearly smooth gold conductor reflects its Fresnel reflectance.
     let gold = Bsdf::conductor(gold_eta(), gold_k(), 0.02, 0.02);
-    let a = albedo(&gold, wo_at(0.0), 1.0);
-    for l in 0..4 {
+    let a = albedo_lanes(&gold, wo_at(0.0), 1.0, 4);
+    for (l, a) in a.iter().enumerate() {
         let (n, k) = (gold_eta()[l] as f64, gold_k()[l] as f64);
         let r = ((n - 1.0).powi(2) + k * k) / ((n + 1.0).powi(2) + k * k);
-        assert!((a[l] - r).abs() < 5e-3, "lane {l}: {} vs R0 = {r}", a[l]);
+        assert!((a - r).abs() < 5e-3, "lane {l}: {a} vs R0 = {r}");
     }
 }

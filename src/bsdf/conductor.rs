@@ -85,7 +85,7 @@ impl Conductor {
             return None;
         }
         let pdf = self.distribution.pdf_reflection(wo, wi);
-        if !(pdf > 0.0) {
+        if pdf.is_nan() || pdf <= 0.0 {
             return None;
         }
         Some(BsdfSample {

@@ -153,7 +153,7 @@ impl Dielectric {
             }
             let pdf = d.d_visible(wo, wm) / (4.0 * wo.dot(wm).abs()) * r;
             let f = d.d(wm) * d.g(wo, wi) * r / (4.0 * wo.z.abs());
-            if !(pdf > 0.0) {
+            if pdf.is_nan() || pdf <= 0.0 {
                 return None;
             }
             Some(BsdfSample {
@@ -174,7 +174,7 @@ impl Dielectric {
             let ft = t * d.d(wm) * d.g(wo, wi) * (wi.dot(wm) * wo.dot(wm)).abs()
                 / (wo.z.abs() * denom * denom)
                 / (etap * etap);
-            if !(pdf > 0.0) {
+            if pdf.is_nan() || pdf <= 0.0 {
                 return None;
             }
             Some(BsdfSample {

@@ -213,7 +213,7 @@ impl MetalRough {
             0.0
         };
         let sum = diffuse + specular + transmission;
-        if !(sum > 0.0) {
+        if sum.is_nan() || sum <= 0.0 {
             return LobeProbabilities {
                 diffuse: 0.0,
                 specular: 1.0,
@@ -283,7 +283,7 @@ impl MetalRough {
         };
         let wi = Vec3::new(wi_f.x, wi_f.y, wi_f.z * s);
         let pdf = self.pdf(wo, wi);
-        if !(pdf > 0.0) {
+        if pdf.is_nan() || pdf <= 0.0 {
             return None;
         }
         let f = self.eval(wo, wi);
