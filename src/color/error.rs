@@ -34,8 +34,9 @@ pub enum ColorError {
 }
 
 impl ColorError {
-    /// An [`ColorError::UnknownName`] listing the up to three `known` names nearest to `name`.
-    pub(crate) fn unknown(kind: &'static str, name: &str, known: &[&'static str]) -> Self {
+    /// A [`ColorError::UnknownName`] listing the up to three `known` names nearest to `name`
+    /// (case-insensitive edit distance).
+    pub fn unknown(kind: &'static str, name: &str, known: &[&'static str]) -> Self {
         let wanted = name.to_ascii_lowercase();
         let mut scored: Vec<(usize, &'static str)> = known
             .iter()

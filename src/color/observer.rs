@@ -220,7 +220,7 @@ impl Observer {
     pub fn xyz_bar_f32(&self, lambda_nm: f32) -> Vec3 {
         let t = lambda_nm - self.first_nm as f32;
         let last = (self.xyz_bar_f32.len() - 1) as f32;
-                if t.is_nan() || t < 0.0 || t > last {
+        if t.is_nan() || t < 0.0 || t > last {
             return Vec3::ZERO;
         }
         let i = (t as usize).min(self.xyz_bar_f32.len() - 2);
