@@ -1,0 +1,267 @@
+//! Shared helpers for render tests: build small glTF scenes in memory and render them.
+#![allow(dead_code)]
+
+use serde_json::{json, Value};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use unweave::accel::Accel;
+use unweave::color::{Observer, RgbSpace};
+use unweave::film::PixelFilter;
+use unweave::integrator::{render, RenderOutput, RenderSettings};
+use unweave::scene::Scene;
+use unweave::spectrum::carrier::{Carrier, ColorContext};
+
+/// A glTF document under construction: quads and boxes with materials, lights, a camera.
+#[derive(Default)]
+pub struct GltfBuilder {
+    blob: Vec<u8>,
+    accessors: Vec<Value>,
+    views: Vec<Value>,
+    meshes: Vec<Value>,
+    nodes: Vec<Value>,
+    pub materials: Vec<Value>,
+    lights: Vec<Value>,
+    cameras: Vec<Value>,
+    pub extensions_used: Vec<&'static str>,
+}
+
+impl GltfBuilder {
+    fn push_accessor(
+        &mut self,
+        bytes: &[u8],
+        count: usize,
+        kind: &str,
+        component: u32,
+        target: u32,
+        minmax: Option<([f32; 3], [f32; 3])>,
+    ) -> usize {
+        while self.blob.len() % 4 != 0 {
+            self.blob.push(0);
+        }
+        let offset = self.blob.len();
+        self.blob.extend_from_slice(bytes);
+        self.views.push(
+            json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len(), "target": target}),
+        );
+        let mut a = json!({"bufferView": self.views.len() - 1, "componentType": component, "count": count, "type": kind});
+        if let Some((lo, hi)) = minmax {
+            a["min"] = json!(lo);
+            a["max"] = json!(hi);
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    /// A triangle mesh (world-space positions, counter-clockwise front faces) with a material.
+    pub fn mesh(&mut self, positions: &[[f32; 3]], triangles: &[[u32; 3]], material: usize) {
+        let mut pb = Vec::new();
+        let mut lo = [f32::MAX; 3];
+        let mut hi = [f32::MIN; 3];
+        for p in positions {
+            for k in 0..3 {
+                pb.extend_from_slice(&p[k].to_le_bytes());
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let pa = self.push_accessor(&pb, positions.len(), "VEC3", 5126, 34962, Some((lo, hi)));
+        let mut ib = Vec::new();
+        for t in triangles {
+            for i in t {
+                ib.extend_from_slice(&i.to_le_bytes());
+            }
+        }
+        let ia = self.push_accessor(&ib, triangles.len() * 3, "SCALAR", 5125, 34963, None);
+        self.meshes.push(json!({"primitives": [{"attributes": {"POSITION": pa}, "indices": ia, "material": material}]}));
+        self.nodes.push(json!({"mesh": self.meshes.len() - 1}));
+    }
+
+    /// An axis-aligned square of half-size `h` centred at `c`, facing +`normal_axis` (0, 1, 2) or
+    /// its negative when `negative`.
+    pub fn square(
+        &mut self,
+        c: [f32; 3],
+        h: f32,
+        normal_axis: usize,
+        negative: bool,
+        material: usize,
+    ) {
+        let (u, v) = ((normal_axis + 1) % 3, (normal_axis + 2) % 3);
+        let mut pts = Vec::new();
+        for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            let mut p = c;
+            p[u] += a * h;
+            p[v] += b * h;
+            pts.push(p);
+        }
+        let tris: &[[u32; 3]] = if negative {
+            &[[0, 2, 1], [0, 3, 2]]
+        } else {
+            &[[0, 1, 2], [0, 2, 3]]
+        };
+        self.mesh(&pts, tris, material);
+    }
+
+    /// A Lambertian material (UNWEAVE_spectral model) with grey albedo and optional emission.
+    pub fn lambertian(
+        &mut self,
+        albedo: [f32; 3],
+        emission_cd_m2: Option<([f32; 3], f32)>,
+        spectral: Option<Value>,
+    ) -> usize {
+        self.use_ext("UNWEAVE_spectral");
+        let mut ext = json!({"model": "lambertian"});
+        if let Some(Value::Object(extra)) = spectral {
+            for (k, v) in extra {
+                ext[k] = v;
+            }
+        }
+        let mut m = json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [albedo[0], albedo[1], albedo[2], 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0},
+            "extensions": {"UNWEAVE_spectral": ext}
+        });
+        if let Some((rgb, strength)) = emission_cd_m2 {
+            m["emissiveFactor"] = json!(rgb);
+            m["extensions"]["KHR_materials_emissive_strength"] =
+                json!({"emissiveStrength": strength});
+            self.use_ext("KHR_materials_emissive_strength");
+        }
+        self.materials.push(m);
+        self.materials.len() - 1
+    }
+
+    pub fn use_ext(&mut self, e: &'static str) {
+        if !self.extensions_used.contains(&e) {
+            self.extensions_used.push(e);
+        }
+    }
+
+    /// A punctual light node at `position` with a rotation quaternion (x, y, z, w).
+    pub fn light(&mut self, light: Value, position: [f32; 3], rotation: [f32; 4]) {
+        self.use_ext("KHR_lights_punctual");
+        self.lights.push(light);
+        self.nodes.push(json!({"translation": position, "rotation": rotation, "extensions": {"KHR_lights_punctual": {"light": self.lights.len() - 1}}}));
+    }
+
+    /// A perspective camera at `position` with rotation (x, y, z, w) and vertical fov.
+    pub fn camera(&mut self, position: [f32; 3], rotation: [f32; 4], yfov_rad: f32) {
+        self.cameras.push(json!({"type": "perspective", "perspective": {"yfov": yfov_rad, "znear": 0.001, "aspectRatio": 1.0}}));
+        self.nodes.push(json!({"translation": position, "rotation": rotation, "camera": self.cameras.len() - 1}));
+    }
+
+    pub fn to_json(&self) -> String {
+        use base64_encode as b64;
+        let mut doc = json!({
+            "asset": {"version": "2.0"},
+            "scene": 0,
+            "scenes": [{"nodes": (0..self.nodes.len()).collect::<Vec<_>>()}],
+            "nodes": self.nodes,
+            "meshes": self.meshes,
+            "materials": self.materials,
+            "accessors": self.accessors,
+            "bufferViews": self.views,
+            "buffers": [{"byteLength": self.blob.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(&self.blob))}],
+            "extensionsUsed": self.extensions_used,
+        });
+        if !self.cameras.is_empty() {
+            doc["cameras"] = json!(self.cameras);
+        }
+        if !self.lights.is_empty() {
+            doc["extensions"] = json!({"KHR_lights_punctual": {"lights": self.lights}});
+        }
+        doc.to_string()
+    }
+
+    pub fn scene(&self) -> Scene {
+        Scene::load_from_slice(
+            self.to_json().as_bytes(),
+            Path::new("test.gltf"),
+            Path::new("."),
+        )
+        .expect("test scene loads")
+    }
+}
+
+/// Standard base64 (RFC 4648) for data URIs.
+pub fn base64_encode(data: &[u8]) -> String {
+    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for chunk in data.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for i in 0..4 {
+            if i <= chunk.len() {
+                s.push(T[(n >> (18 - 6 * i) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+/// Quaternion (x, y, z, w) rotating the camera's −Z onto world −Y (looking straight down).
+pub const LOOK_DOWN: [f32; 4] = [
+    -std::f32::consts::FRAC_1_SQRT_2,
+    0.0,
+    0.0,
+    std::f32::consts::FRAC_1_SQRT_2,
+];
+/// Identity rotation.
+pub const IDENTITY: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
+
+pub struct Options {
+    pub res: usize,
+    pub spp: u64,
+    pub max_depth: u32,
+    pub rr_depth: u32,
+    pub seed: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            res: 8,
+            spp: 64,
+            max_depth: 8,
+            rr_depth: 5,
+            seed: 1,
+        }
+    }
+}
+
+/// Renders `scene` with carrier `C` in linear sRGB, CIE 1931 2°.
+pub fn render_scene<C: Carrier>(scene: &Scene, o: &Options) -> RenderOutput {
+    let accel = Accel::build(&scene.positions, &scene.triangles);
+    let ctx = ColorContext::new(RgbSpace::srgb(), Observer::cie1931_2());
+    let settings = RenderSettings {
+        width: o.res,
+        height: o.res,
+        sample_start: 0,
+        sample_end: o.spp,
+        seed: o.seed,
+        max_depth: o.max_depth,
+        rr_depth: o.rr_depth,
+        filter: PixelFilter::Box,
+    };
+    let camera = scene.camera(None).unwrap().clone();
+    render::<C>(
+        scene,
+        &accel,
+        &ctx,
+        &camera,
+        &settings,
+        &|_| {},
+        &AtomicBool::new(false),
+    )
+}
+
+/// Mean luminance (cd/m²) over the whole image (sRGB working space).
+pub fn mean_luminance(out: &RenderOutput) -> f64 {
+    let k = glam::Vec3::new(0.212_639, 0.715_169, 0.072_192);
+    out.rgb.iter().map(|c| c.dot(k) as f64).sum::<f64>() / out.rgb.len() as f64
+}

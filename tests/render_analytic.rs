@@ -1,0 +1,342 @@
+//! Analytic radiometry and photometry, rendered with both carriers (issue 3, "Done when").
+//!
+//! Each scene has a closed-form answer: Lambertian radiance L = ρ E / π with E the illuminance in
+//! lux (E = I cos θ / d² for a point light of I cd), directly seen emitters read their
+//! luminance, and a closed Lambertian enclosure with uniform emission Le converges to
+//! Le / (1 − ρ) (the white furnace).
+
+mod common;
+
+use common::*;
+use serde_json::json;
+use std::f32::consts::PI;
+use unweave::spectrum::carrier::{Carrier, Rgb, Spectral};
+
+fn within(measured: f64, expected: f64, rel: f64, what: &str) {
+    let e = (measured - expected).abs() / expected.abs().max(1e-12);
+    assert!(
+        e <= rel,
+        "{what}: measured {measured}, expected {expected} (rel. error {e:.4} > {rel})"
+    );
+}
+
+/// A large grey plane at y = 0 seen from above by a narrow camera.
+fn plane_scene(rho: f32, camera_height: f32) -> GltfBuilder {
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([rho; 3], None, None);
+    g.square([0.0, 0.0, 0.0], 50.0, 1, false, m);
+    g.camera([0.0, camera_height, 0.0], LOOK_DOWN, 0.002);
+    g
+}
+
+fn point_light<C: Carrier>() {
+    let (i_cd, d, rho) = (250.0f32, 2.0f32, 0.5f32);
+    let mut g = plane_scene(rho, 5.0);
+    g.light(
+        json!({"type": "point", "intensity": i_cd}),
+        [0.0, d, 0.0],
+        IDENTITY,
+    );
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            max_depth: 2,
+            spp: 16,
+            ..Options::default()
+        },
+    );
+    within(
+        mean_luminance(&out),
+        (rho * i_cd / (PI * d * d)) as f64,
+        0.01,
+        "point light",
+    );
+}
+
+#[test]
+fn point_light_on_lambertian_plane_spectral() {
+    point_light::<Spectral>();
+}
+
+#[test]
+fn point_light_on_lambertian_plane_rgb() {
+    point_light::<Rgb>();
+}
+
+fn directional<C: Carrier>() {
+    let (e_lux, rho) = (1000.0f32, 0.3f32);
+    let mut g = plane_scene(rho, 5.0);
+    g.light(
+        json!({"type": "directional", "intensity": e_lux}),
+        [0.0, 1.0, 0.0],
+        LOOK_DOWN,
+    );
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            max_depth: 2,
+            spp: 16,
+            ..Options::default()
+        },
+    );
+    within(
+        mean_luminance(&out),
+        (rho * e_lux / PI) as f64,
+        0.01,
+        "directional head-on",
+    );
+    // 60° from the normal: rotate the light's −Z (down) by 60° about X.
+    let a = -PI / 2.0 + PI / 3.0;
+    let q = [(a / 2.0).sin(), 0.0, 0.0, (a / 2.0).cos()];
+    let mut g = plane_scene(rho, 5.0);
+    g.light(
+        json!({"type": "directional", "intensity": e_lux}),
+        [0.0, 1.0, 0.0],
+        q,
+    );
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            max_depth: 2,
+            spp: 16,
+            ..Options::default()
+        },
+    );
+    within(
+        mean_luminance(&out),
+        (rho * e_lux * 0.5 / PI) as f64,
+        0.01,
+        "directional at 60°",
+    );
+}
+
+#[test]
+fn directional_light_gives_rho_e_over_pi_spectral() {
+    directional::<Spectral>();
+}
+
+#[test]
+fn directional_light_gives_rho_e_over_pi_rgb() {
+    directional::<Rgb>();
+}
+
+/// A spot light 2 units above the plane pointing down; the camera looks at a point at angle θ
+/// from the axis, where E = I · falloff(θ) · cos θ / r² with KHR_lights_punctual's falloff.
+fn spot<C: Carrier>() {
+    let (i_cd, h, rho) = (400.0f32, 2.0f32, 0.8f32);
+    let (inner, outer) = (0.3f32, 0.6f32);
+    for theta in [0.0f32, 0.2, 0.45, 0.7] {
+        let x = h * theta.tan();
+        let mut g = GltfBuilder::default();
+        let m = g.lambertian([rho; 3], None, None);
+        g.square([0.0, 0.0, 0.0], 50.0, 1, false, m);
+        g.camera([x, 5.0, 0.0], LOOK_DOWN, 0.002);
+        g.light(json!({"type": "spot", "intensity": i_cd, "spot": {"innerConeAngle": inner, "outerConeAngle": outer}}), [0.0, h, 0.0], LOOK_DOWN);
+        let out = render_scene::<C>(
+            &g.scene(),
+            &Options {
+                max_depth: 2,
+                spp: 8,
+                ..Options::default()
+            },
+        );
+        let r2 = h * h + x * x;
+        let cos = h / r2.sqrt();
+        let t = ((theta.cos() - outer.cos()) / (inner.cos() - outer.cos())).clamp(0.0, 1.0);
+        let expected = rho * i_cd * t * t * cos / r2 / PI;
+        let measured = mean_luminance(&out);
+        if expected == 0.0 {
+            assert!(measured < 1e-6, "outside the cone: {measured}");
+        } else {
+            within(
+                measured,
+                expected as f64,
+                0.015,
+                &format!("spot at θ = {theta}"),
+            );
+        }
+    }
+}
+
+#[test]
+fn spot_light_cone_and_falloff_spectral() {
+    spot::<Spectral>();
+}
+
+#[test]
+fn spot_light_cone_and_falloff_rgb() {
+    spot::<Rgb>();
+}
+
+fn emissive_quad<C: Carrier>() {
+    let l = 1234.0f32;
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], l)), None);
+    // Faces +Y, seen from above.
+    g.square([0.0, 0.0, 0.0], 10.0, 1, false, m);
+    g.camera([0.0, 3.0, 0.0], LOOK_DOWN, 0.3);
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            spp: 256,
+            ..Options::default()
+        },
+    );
+    // Exact in RGB; in spectral mode only the wavelength sampling noise remains (~0.1 %).
+    within(mean_luminance(&out), l as f64, 0.005, "emissive quad");
+}
+
+#[test]
+fn emissive_quad_reads_its_luminance_spectral() {
+    emissive_quad::<Spectral>();
+}
+
+#[test]
+fn emissive_quad_reads_its_luminance_rgb() {
+    emissive_quad::<Rgb>();
+}
+
+/// Radiance is invariant with distance: a lit plane looks equally bright from 2 and 20 units.
+fn distance_invariance<C: Carrier>() {
+    let mut near = plane_scene(0.5, 2.0);
+    near.light(
+        json!({"type": "directional", "intensity": 500.0}),
+        [0.0, 1.0, 0.0],
+        LOOK_DOWN,
+    );
+    let mut far = plane_scene(0.5, 20.0);
+    far.light(
+        json!({"type": "directional", "intensity": 500.0}),
+        [0.0, 1.0, 0.0],
+        LOOK_DOWN,
+    );
+    let o = Options {
+        max_depth: 2,
+        spp: 16,
+        ..Options::default()
+    };
+    let a = mean_luminance(&render_scene::<C>(&near.scene(), &o));
+    let b = mean_luminance(&render_scene::<C>(&far.scene(), &o));
+    within(a, b, 0.01, "near vs far");
+}
+
+#[test]
+fn radiance_is_invariant_with_distance_spectral() {
+    distance_invariance::<Spectral>();
+}
+
+#[test]
+fn radiance_is_invariant_with_distance_rgb() {
+    distance_invariance::<Rgb>();
+}
+
+/// A closed box, inward-facing Lambertian walls of albedo ρ emitting Le: L = Le / (1 − ρ).
+fn furnace<C: Carrier>(rho: f32) {
+    let le = 10.0f32;
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([rho; 3], Some(([1.0, 1.0, 1.0], le)), None);
+    for axis in 0..3 {
+        let mut c = [0.0f32; 3];
+        c[axis] = -1.0;
+        g.square(c, 1.0, axis, false, m); // at −1 facing +axis (inward)
+        c[axis] = 1.0;
+        g.square(c, 1.0, axis, true, m); // at +1 facing −axis
+    }
+    g.camera([0.0, 0.0, 0.0], IDENTITY, 1.0);
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            res: 16,
+            spp: 256,
+            max_depth: 1000,
+            rr_depth: 5,
+            seed: 3,
+        },
+    );
+    within(
+        mean_luminance(&out),
+        (le / (1.0 - rho)) as f64,
+        0.01,
+        &format!("furnace ρ = {rho}"),
+    );
+}
+
+#[test]
+fn white_furnace_converges_spectral() {
+    furnace::<Spectral>(0.5);
+    furnace::<Spectral>(0.8);
+}
+
+#[test]
+fn white_furnace_converges_rgb() {
+    furnace::<Rgb>(0.5);
+    furnace::<Rgb>(0.8);
+}
+
+/// A flat grey plane lit by a D65 spectral emitter quad: both modes see the same XYZ.
+#[test]
+fn spectral_and_rgb_agree_on_a_flat_grey_scene_under_d65() {
+    let mut g = GltfBuilder::default();
+    let grey = g.lambertian([0.4; 3], None, Some(json!({"reflectance": "constant:0.4"})));
+    g.square([0.0, 0.0, 0.0], 3.0, 1, false, grey);
+    let lamp = g.lambertian(
+        [0.0; 3],
+        Some(([1.0, 1.0, 1.0], 800.0)),
+        Some(json!({"emission": "D65"})),
+    );
+    g.square([0.0, 2.0, 0.0], 0.5, 1, true, lamp);
+    g.camera(
+        [0.0, 1.0, 2.5],
+        [(-0.35f32).sin(), 0.0, 0.0, (-0.35f32).cos()],
+        0.8,
+    );
+    let scene = g.scene();
+    let o = Options {
+        res: 16,
+        spp: 256,
+        ..Options::default()
+    };
+    let s = render_scene::<Spectral>(&scene, &o);
+    let r = render_scene::<Rgb>(&scene, &o);
+    let (ls, lr) = (mean_luminance(&s), mean_luminance(&r));
+    within(ls, lr, 0.01, "spectral vs rgb luminance");
+    // Chromaticity: both neutral (D65 white ⇒ R ≈ G ≈ B in linear sRGB).
+    let mean = |o: &unweave::integrator::RenderOutput| {
+        o.rgb.iter().fold(glam::Vec3::ZERO, |a, c| a + *c) / o.rgb.len() as f32
+    };
+    let (ms, mr) = (mean(&s), mean(&r));
+    for k in 0..3 {
+        within(ms[k] as f64, mr[k] as f64, 0.015, &format!("channel {k}"));
+    }
+}
+
+/// The image is bitwise identical with 1 and 2 threads.
+#[test]
+fn image_is_identical_for_any_thread_count() {
+    let scene = unweave::scene::Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/cornell-box.gltf"
+    )))
+    .unwrap();
+    let o = Options {
+        res: 32,
+        spp: 4,
+        ..Options::default()
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| render_scene::<Spectral>(&scene, &o));
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| render_scene::<Spectral>(&scene, &o));
+    assert!(one
+        .rgb
+        .iter()
+        .zip(&two.rgb)
+        .all(|(a, b)| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)));
+    assert!(one.rgb.iter().any(|c| c.max_element() > 0.0));
+}

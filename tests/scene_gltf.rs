@@ -1,0 +1,270 @@
+//! Real glTF files nobody on the project wrote load and render in both modes; malformed files
+//! fail with one line naming the file and the JSON path, without a panic or an output file.
+
+mod common;
+
+use common::*;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use unweave::scene::Scene;
+use unweave::spectrum::carrier::{Rgb, Spectral};
+
+fn shared(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data")
+        .join(p)
+}
+
+#[test]
+fn every_shared_model_loads_and_renders_in_both_modes() {
+    let models: Value =
+        serde_json::from_str(&std::fs::read_to_string(shared("gltf/models.json")).unwrap())
+            .unwrap();
+    let models = models.as_array().unwrap();
+    assert!(models.len() >= 16);
+    for m in models {
+        let path = shared(m["dir"].as_str().unwrap()).join(m["main"].as_str().unwrap());
+        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let expected = m["triangles_scene_instanced"].as_u64().unwrap() as usize;
+        assert_eq!(
+            scene.stats.triangles + scene.stats.degenerate_triangles,
+            expected,
+            "{}",
+            path.display()
+        );
+        let o = Options {
+            res: 12,
+            spp: 2,
+            max_depth: 4,
+            ..Options::default()
+        };
+        for out in [
+            render_scene::<Spectral>(&scene, &o),
+            render_scene::<Rgb>(&scene, &o),
+        ] {
+            assert!(out.rgb.iter().all(|c| c.is_finite()), "{}", path.display());
+        }
+    }
+}
+
+#[test]
+fn punctual_lights_and_cameras_are_read() {
+    let lamp = Scene::load(&shared("gltf/LightsPunctualLamp/LightsPunctualLamp.gltf")).unwrap();
+    assert_eq!(lamp.lights.len(), 5);
+    let car = Scene::load(&shared("gltf/ToyCar/ToyCar.gltf")).unwrap();
+    assert!(car.cameras.len() >= 2, "ToyCar has several cameras");
+    assert!(car.camera(Some("1")).is_ok());
+    assert!(car
+        .camera(Some("no such camera"))
+        .unwrap_err()
+        .to_string()
+        .contains("available"));
+}
+
+fn write_temp(dir: &Path, name: &str, text: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("unweave-test-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A one-triangle document as JSON, for corrupting.
+fn triangle_doc() -> Value {
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.5; 3], None, None);
+    g.mesh(
+        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        &[[0, 1, 2]],
+        m,
+    );
+    serde_json::from_str(&g.to_json()).unwrap()
+}
+
+/// Runs `unweave render` on `scene`, expects failure, returns stderr; checks no output appeared.
+fn render_fails(scene: &Path) -> String {
+    let out_exr = scene.with_extension("exr");
+    let out = Command::new(env!("CARGO_BIN_EXE_unweave"))
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out_exr.to_str().unwrap(),
+            "--spp",
+            "1",
+            "--res",
+            "4x4",
+            "-q",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(
+        !out.status.success(),
+        "expected failure for {}",
+        scene.display()
+    );
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    assert!(!out_exr.exists(), "an output file was left behind");
+    let leftovers: Vec<_> = std::fs::read_dir(scene.parent().unwrap())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(errors.len(), 1, "one error line expected: {stderr}");
+    errors[0].to_string()
+}
+
+#[test]
+fn invalid_json_names_file_and_line() {
+    let d = temp_dir("json");
+    let p = write_temp(
+        &d,
+        "bad.gltf",
+        "{\n  \"asset\": {\"version\": \"2.0\"},\n  \"nodes\": [ oops ]\n}\n",
+    );
+    let e = render_fails(&p);
+    assert!(e.contains("bad.gltf") && e.contains("line 3"), "{e}");
+}
+
+#[test]
+fn missing_bin_names_the_buffer() {
+    let d = temp_dir("bin");
+    let mut doc = triangle_doc();
+    doc["buffers"][0]["uri"] = json!("missing.bin");
+    let p = write_temp(&d, "nobin.gltf", &doc.to_string());
+    let e = render_fails(&p);
+    assert!(
+        e.contains("nobin.gltf") && e.contains("/buffers/0") && e.contains("missing.bin"),
+        "{e}"
+    );
+}
+
+#[test]
+fn accessor_past_its_buffer_is_refused() {
+    let d = temp_dir("acc");
+    let mut doc = triangle_doc();
+    doc["accessors"][0]["count"] = json!(1000);
+    let p = write_temp(&d, "acc.gltf", &doc.to_string());
+    let e = render_fails(&p);
+    assert!(
+        e.contains("acc.gltf") && e.contains("/accessors/0") && e.contains("past the end"),
+        "{e}"
+    );
+}
+
+#[test]
+fn nan_positions_are_refused() {
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.5; 3], None, None);
+    g.mesh(
+        &[[0.0, 0.0, 0.0], [f32::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        &[[0, 1, 2]],
+        m,
+    );
+    // The min/max of a NaN accessor are not valid JSON numbers; drop them.
+    let mut doc: Value =
+        serde_json::from_str(&g.to_json().replace("NaN", "0")).unwrap_or_else(|_| {
+            let text = g.to_json();
+            serde_json::from_str(&text.replace("null", "0")).unwrap()
+        });
+    // POSITION needs min/max to pass glTF validation; give finite ones so the NaN is in the data.
+    doc["accessors"][0]["min"] = json!([0.0, 0.0, 0.0]);
+    doc["accessors"][0]["max"] = json!([1.0, 1.0, 0.0]);
+    let d = temp_dir("nan");
+    let p = write_temp(&d, "nan.gltf", &doc.to_string());
+    let e = render_fails(&p);
+    assert!(
+        e.contains("nan.gltf") && e.contains("/accessors/0") && e.contains("not finite"),
+        "{e}"
+    );
+}
+
+#[test]
+fn degenerate_triangles_are_skipped_and_counted() {
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.5; 3], None, None);
+    g.mesh(
+        &[
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [2.0, 0.0, 0.0],
+        ],
+        &[[0, 1, 2], [0, 1, 3], [2, 2, 2]],
+        m,
+    );
+    let s = g.scene();
+    assert_eq!(s.stats.triangles, 1);
+    assert_eq!(s.stats.degenerate_triangles, 2);
+    assert!(s.warnings.iter().any(|w| w.contains("2 degenerate")));
+}
+
+#[test]
+fn unknown_spectrum_name_lists_neighbours() {
+    let mut doc = triangle_doc();
+    doc["materials"][0]["extensions"]["UNWEAVE_spectral"]["reflectance"] =
+        json!("colorchecker:dark_skn");
+    let d = temp_dir("spec");
+    let p = write_temp(&d, "spec.gltf", &doc.to_string());
+    let e = render_fails(&p);
+    assert!(
+        e.contains("/materials/0/extensions/UNWEAVE_spectral/reflectance")
+            && e.contains("colorchecker:dark_skin"),
+        "{e}"
+    );
+}
+
+#[test]
+fn unsupported_required_extension_is_named() {
+    let mut doc = triangle_doc();
+    doc["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
+    doc["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
+    let d = temp_dir("ext");
+    let p = write_temp(&d, "ext.gltf", &doc.to_string());
+    let e = render_fails(&p);
+    assert!(
+        e.contains("/extensionsRequired/0") && e.contains("KHR_draco_mesh_compression"),
+        "{e}"
+    );
+}
+
+#[test]
+fn optional_unsupported_extension_is_a_warning() {
+    let clearcoat = Scene::load(&shared("gltf/ClearCoatTest/ClearCoatTest.glb")).unwrap();
+    assert!(clearcoat
+        .warnings
+        .iter()
+        .any(|w| w.contains("KHR_materials_clearcoat")));
+}
+
+#[test]
+fn out_of_range_factor_names_the_property() {
+    let mut doc = triangle_doc();
+    doc["materials"][0]["pbrMetallicRoughness"]["roughnessFactor"] = json!(1.7);
+    let d = temp_dir("range");
+    let p = write_temp(&d, "range.gltf", &doc.to_string());
+    let e = render_fails(&p);
+    assert!(
+        e.contains("/materials/0/pbrMetallicRoughness/roughnessFactor: 1.7 is outside [0, 1]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn truncated_glb_fails_cleanly() {
+    let bytes = std::fs::read(shared("gltf/Box/Box.glb")).unwrap();
+    let d = temp_dir("glb");
+    let p = d.join("cut.glb");
+    std::fs::write(&p, &bytes[..bytes.len() / 2]).unwrap();
+    let e = render_fails(&p);
+    assert!(e.contains("cut.glb"), "{e}");
+}
