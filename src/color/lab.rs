@@ -138,6 +138,16 @@ mod tests {
     }
 
     #[test]
+    fn branches_join_at_epsilon() {
+        // At Y/Yn = ε = (6/29)³ the cube root is 6/29, so L* = 116·6/29 − 16 = 8 exactly, and
+        // just above ε the cube-root branch applies (CIE 015:2018 eq. 8.1a).
+        assert!((lightness(216.0 / 24389.0) - 8.0).abs() < 1e-12);
+        let t = 0.00887;
+        assert!((lightness(t) - (116.0 * t.cbrt() - 16.0)).abs() < 1e-12);
+        assert!((lightness(216.0 / 24389.0 - 1e-12) - 8.0).abs() < 1e-8);
+    }
+
+    #[test]
     fn dark_branch_and_white() {
         // Below ε the linear branch: L* = κ Y/Yn (CIE 015:2018 eq. 8.1b), e.g. Y/Yn = 0.001 → 0.9033.
         assert!((lightness(0.001) - 0.903_296_3).abs() < 1e-6);
