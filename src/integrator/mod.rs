@@ -198,14 +198,10 @@ impl<C: Carrier> Context<'_, C> {
         };
         let max_depth = self.settings.max_depth;
         let mut depth = 1u32;
-        loop {
-            let Some((sp, dist)) = self.intersect(origin, dir, sampler) else {
-                break;
-            };
+        while let Some((sp, dist)) = self.intersect(origin, dir, sampler) {
             let m = &scene.materials[sp.material as usize];
             let pm = &self.materials[sp.material as usize];
             let wo = -dir;
-            let front = sp.ng.dot(wo) > 0.0;
             let geometric_front = {
                 let t = scene.triangles[sp.triangle as usize].map(|v| scene.positions[v as usize]);
                 (t[1] - t[0]).cross(t[2] - t[0]).dot(wo) > 0.0
@@ -248,7 +244,6 @@ impl<C: Carrier> Context<'_, C> {
                 };
                 radiance += throughput * le * weight;
             }
-            let _ = front;
             if depth >= max_depth {
                 break;
             }
@@ -441,6 +436,28 @@ impl<C: Carrier> Context<'_, C> {
     }
 }
 
+/// One pixel's accumulated samples and first-hit AOVs.
+#[derive(Clone, Copy, Debug)]
+struct PixelResult {
+    sum: PixelSum,
+    albedo: Vec3,
+    normal: Vec3,
+    depth: f32,
+    material: f32,
+}
+
+impl Default for PixelResult {
+    fn default() -> Self {
+        Self {
+            sum: PixelSum::default(),
+            albedo: Vec3::ZERO,
+            normal: Vec3::ZERO,
+            depth: f32::INFINITY,
+            material: -1.0,
+        }
+    }
+}
+
 /// Veach's power heuristic with β = 2.
 #[inline]
 #[must_use]
@@ -497,20 +514,11 @@ pub fn render<C: Carrier>(
     let invalid = AtomicU64::new(0);
     let spp = settings.sample_end.saturating_sub(settings.sample_start);
     let origin = camera.position();
-    let rows: Vec<Vec<(PixelSum, Vec3, Vec3, f32, f32)>> = (0..h)
+    let rows: Vec<Vec<PixelResult>> = (0..h)
         .into_par_iter()
         .map(|y| {
             if cancel.load(Ordering::Relaxed) {
-                return vec![
-                    (
-                        PixelSum::default(),
-                        Vec3::ZERO,
-                        Vec3::ZERO,
-                        f32::INFINITY,
-                        -1.0
-                    );
-                    w
-                ];
+                return vec![PixelResult::default(); w];
             }
             let mut row = Vec::with_capacity(w);
             let mut bad = 0u64;
@@ -543,7 +551,13 @@ pub fn render<C: Carrier>(
                     }
                 }
                 let n = spp.max(1) as f32;
-                row.push((sum, albedo / n, normal.normalize_or_zero(), depth, material));
+                row.push(PixelResult {
+                    sum,
+                    albedo: albedo / n,
+                    normal: normal.normalize_or_zero(),
+                    depth,
+                    material,
+                });
             }
             invalid.fetch_add(bad, Ordering::Relaxed);
             progress(w as u64 * spp);
@@ -562,12 +576,12 @@ pub fn render<C: Carrier>(
         spp,
     };
     for row in rows {
-        for (sum, albedo, normal, depth, material) in row {
-            out.rgb.push(C::film_to_working(ctx, sum.mean()));
-            out.albedo.push(albedo);
-            out.normal.push(normal);
-            out.depth.push(depth);
-            out.material_id.push(material);
+        for px in row {
+            out.rgb.push(C::film_to_working(ctx, px.sum.mean()));
+            out.albedo.push(px.albedo);
+            out.normal.push(px.normal);
+            out.depth.push(px.depth);
+            out.material_id.push(px.material);
         }
     }
     out

@@ -144,8 +144,6 @@ pub fn is_transparent(scene: &Scene, m: &Material, sp: &SurfacePoint, u: f32) ->
 pub struct Shading {
     pub bsdf: Bsdf,
     pub frame: Frame,
-    /// Shading normal the frame is built on.
-    pub ns: Vec3,
 }
 
 /// Builds the BSDF of material `m` at `sp` seen from direction `wo` (toward the viewer).
@@ -243,7 +241,7 @@ pub fn shade<C: Carrier>(
         }
         _ => Frame::from_normal(ns),
     };
-    Shading { bsdf, frame, ns }
+    Shading { bsdf, frame }
 }
 
 /// Emitted radiance at a point toward `wo` (luminance-normalised carrier units).

@@ -829,7 +829,7 @@ impl Builder<'_> {
                 let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
                 let (pa, pb, pc) = (world_pos[a], world_pos[b], world_pos[c]);
                 let area2 = (pb - pa).cross(pc - pa).length();
-                if !(area2 > 0.0) || !area2.is_finite() {
+                if area2.is_nan() || area2 <= 0.0 || !area2.is_finite() {
                     self.stats.degenerate_triangles += 1;
                     continue;
                 }
