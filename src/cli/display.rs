@@ -1,10 +1,415 @@
-//! `unweave display` (placeholder until implemented).
+//! `unweave display` (scene-referred EXR → display image) and `unweave lut` (identity strips,
+//! strip → .cube, baking, applying). [`DisplayOptions`] is the reusable option set that
+//! `unweave render --png` flattens in.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use clap::{Args, Subcommand};
+use glam::DVec3;
+use unweave::display::lut::{identity_strip, lut_from_strip, Interpolation};
+use unweave::display::{
+    bake_lut, render_to_display, CubeFile, DisplayEncoding, DisplayImage, DisplayTransform,
+    Exposure, GamutMap, LutGrade, LutPlacement, Shaper, ToneCurve, ToneOn,
+};
+use unweave::io::{read_exr, read_png, write_png, PngColour};
+
+const DISPLAY_HELP: &str = "\
+UNITS AND PIPELINE
+  The input EXR is scene-referred linear RGB: primaries from its `chromaticities` attribute
+  (Rec.709/D65 when absent), luminance Y in cd/m² (multiplied by `whiteLuminance` when present).
+  exposure (cd/m² → scene value, 0.18 = middle grey) → tone curve → gamut map → display encoding
+  → 8-bit PNG (TPDF-dithered) / 16-bit PNG / half-float EXR. The chosen exposure is printed as
+  EV100 so a run can be repeated with --exposure ev100:<value>.
+
+EXPOSURE (--exposure)
+  ev:<stops>                     scale 2^stops (ev:0 = file values as they are)
+  ev100:<EV>                     photographic EV at ISO 100; L_sat = 1.2·2^EV cd/m² → 1.0
+  camera:iso=100,shutter=0.01,aperture=8
+                                 ISO 12232 saturation-based: L_sat = 78·N²/(0.65·S·t) → 1.0
+  nits:<L>                       L cd/m² → scene value 1.0
+  auto:log-average[,key=0.18]    Reinhard 2002: log-average luminance → key   (default)
+  auto:histogram[,p=50][,low=5,high=95][,key=0.18]
+                                 percentile (median) of luminance → key; robust to highlights
+  auto:lighting[,key=0.18]       incident-light metering from the render's `albedo` layer:
+                                 an 18 % grey card in the dominant light → 0.18
+
+TONE CURVES (--tonemap NAME[:k=v,...])
+  clip  reinhard  reinhard-extended[:white=4]  drago[:bias=0.85,lmax=..]
+  hable2010[:exposure-bias=2,white=11.2]  hable-piecewise[:toe-strength=0.5,toe-length=0.5,
+  shoulder-strength=2,shoulder-length=0.5,shoulder-angle=1,gamma=1]
+  day[:white=8,black=0,toe=0.2,shoulder=0.95,cross=0.4]
+  lottes[:contrast=1.6,shoulder=0.977,hdr-max=8,mid-in=0.18,mid-out=0.267]
+  aces-narkowicz  aces-hill  agx[:look=base|punchy|golden]  khronos-pbr-neutral (default)
+  frostbite[:hue-shift=0,knee=0.5]  (hue-preserving, in ICtCp)
+  --tonemap-on rgb|luminance: per channel (default) or on luminance with RGB scaled.
+
+GAMUT MAPPING (--gamut-map)
+  clip | desaturate (constant luminance and hue, to the boundary) |
+  compress[:threshold=0.8,power=1.2] (smooth chroma compression near the boundary, default)
+
+DISPLAYS (--display)
+  srgb (default; IEC 61966-2-1, 80 cd/m² white)   bt1886[:lw=100,lb=0.1]   gamma2.2
+  hdr10[:peak=1000,white=203]  Rec.2020 + SMPTE ST 2084 PQ, 16-bit PNG with cICP 9/16/0/1
+  hlg[:peak=1000,white=203]    Rec.2020 + BT.2100 HLG, 16-bit PNG with cICP 9/18/0/1
+  scrgb[:white=80,peak=1000]   linear BT.709, 1.0 = 80 cd/m², half-float EXR
+
+LUTS
+  --lut look.cube               display-referred: applied to the encoded signal
+  --lut look.cube --shaper log2[:min=-10,max=6.5] | pq[:scale=100] | sqrt[:max=16] | sqrt2[:max=16]
+                                scene-referred: shaper → LUT → inverse shaper, before the tone curve
+  --lut baked.cube --baked [--shaper ..]
+                                a LUT from `unweave lut bake`: replaces tone curve, gamut map, encoding
+
+EXAMPLES
+  unweave display render.exr -o render.png
+  unweave display render.exr -o hdr.png --display hdr10:peak=1000 --tonemap frostbite
+  unweave display render.exr -o card.png --exposure auto:lighting --tonemap agx
+  unweave display render.exr -o out.png --exposure camera:iso=400,shutter=0.02,aperture=2.8
+  unweave display render.exr -o scrgb.exr --display scrgb";
+
+/// The scene-to-screen options, shared by `unweave display` and `unweave render --png`.
+#[derive(Args, Debug, Clone)]
+pub struct DisplayOptions {
+    /// Exposure: ev:<stops>, ev100:<EV>, camera:iso=..,shutter=<s>,aperture=<N>, nits:<cd/m²>,
+    /// auto:log-average[,key=], auto:histogram[,p=][,low=,high=], auto:lighting.
+    #[arg(long, value_name = "METHOD", default_value = "auto:log-average")]
+    pub exposure: Exposure,
+    /// Tone curve NAME[:param=value,...] (see the list below).
+    #[arg(long, value_name = "CURVE", default_value = "khronos-pbr-neutral")]
+    pub tonemap: ToneCurve,
+    /// Apply the tone curve per RGB channel or to luminance.
+    #[arg(long, value_name = "rgb|luminance", default_value = "rgb")]
+    pub tonemap_on: ToneOn,
+    /// Gamut mapping: clip, desaturate, compress[:threshold=,power=].
+    #[arg(long, value_name = "METHOD", default_value = "compress")]
+    pub gamut_map: GamutMap,
+    /// A .cube LUT (display-referred unless --shaper or --baked).
+    #[arg(long, value_name = "FILE.cube")]
+    pub lut: Option<PathBuf>,
+    /// Shaper for a scene-referred or baked LUT: log2[:min=,max=], pq[:scale=], sqrt[:max=], sqrt2[:max=].
+    #[arg(long, value_name = "SHAPER")]
+    pub shaper: Option<Shaper>,
+    /// The LUT was baked by `unweave lut bake` (it replaces tone curve, gamut map and encoding).
+    #[arg(long, requires = "lut")]
+    pub baked: bool,
+    /// 3D LUT interpolation: trilinear or tetrahedral.
+    #[arg(long, value_name = "METHOD", default_value = "tetrahedral")]
+    pub lut_interpolation: Interpolation,
+    /// Display: srgb, bt1886[:lw=,lb=], gamma2.2, hdr10[:peak=,white=], hlg[:peak=,white=], scrgb[:white=,peak=].
+    #[arg(long, value_name = "DISPLAY", default_value = "srgb")]
+    pub display: DisplayEncoding,
+    /// Bits per PNG sample: 8 or 16 (HDR10/HLG are always 16).
+    #[arg(long, value_name = "8|16", default_value_t = 8)]
+    pub bits: u8,
+    /// Do not dither before 8-bit quantisation (dithering is on by default).
+    #[arg(long)]
+    pub no_dither: bool,
+    /// The EXR layer holding the beauty RGB ("" = the main layer).
+    #[arg(long, value_name = "NAME", default_value = "")]
+    pub layer: String,
+}
+
+impl DisplayOptions {
+    /// Builds the library transform (reads the LUT file if any).
+    ///
+    /// # Errors
+    /// Bad `--bits`, an unreadable or malformed LUT.
+    pub fn to_transform(&self) -> anyhow::Result<DisplayTransform> {
+        if self.bits != 8 && self.bits != 16 {
+            bail!("--bits {}: expected 8 or 16", self.bits);
+        }
+        let lut = match &self.lut {
+            None => {
+                if self.shaper.is_some() {
+                    bail!("--shaper needs --lut (it shapes scene values for a LUT)");
+                }
+                None
+            }
+            Some(path) => {
+                let cube = CubeFile::read(path)?;
+                let placement = match (self.baked, self.shaper) {
+                    (true, shaper) => LutPlacement::Baked(shaper.unwrap_or(default_shaper())),
+                    (false, Some(shaper)) => LutPlacement::Scene(shaper),
+                    (false, None) => LutPlacement::Display,
+                };
+                Some(LutGrade {
+                    cube,
+                    interpolation: self.lut_interpolation,
+                    placement,
+                })
+            }
+        };
+        Ok(DisplayTransform {
+            exposure: self.exposure.clone(),
+            tone: self.tonemap.clone(),
+            tone_on: self.tonemap_on,
+            gamut: self.gamut_map,
+            lut,
+            display: self.display,
+            bits: self.bits,
+            dither: !self.no_dither,
+            layer: self.layer.clone(),
+        })
+    }
+}
+
+fn default_shaper() -> Shaper {
+    Shaper::Log2 {
+        min_stops: -10.0,
+        max_stops: 6.5,
+    }
+}
 
 /// Arguments of `unweave display`.
-#[derive(clap::Args)]
-pub struct DisplayArgs {}
+#[derive(Args, Debug)]
+#[command(after_long_help = DISPLAY_HELP, after_help = "Run with --help for units, the option syntax and examples.")]
+pub struct DisplayArgs {
+    /// Scene-referred input EXR (any float/half layout, luminance in cd/m²).
+    #[arg(value_name = "IN.exr")]
+    pub input: PathBuf,
+    /// Output: .png for srgb/bt1886/gamma2.2/hdr10/hlg, .exr for scrgb.
+    #[arg(short, long, value_name = "OUT.png|OUT.exr")]
+    pub output: PathBuf,
+    /// The display transform options.
+    #[command(flatten)]
+    pub options: DisplayOptions,
+}
+
+fn check_output(path: &Path, display: &DisplayEncoding) -> anyhow::Result<()> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let want = if display.is_exr() { "exr" } else { "png" };
+    if ext != want {
+        bail!(
+            "{}: --display {} writes {}; name the output *.{want}",
+            path.display(),
+            display_name(display),
+            if display.is_exr() {
+                "a half-float EXR"
+            } else {
+                "a PNG"
+            }
+        );
+    }
+    Ok(())
+}
+
+fn display_name(d: &DisplayEncoding) -> &'static str {
+    match d {
+        DisplayEncoding::Srgb => "srgb",
+        DisplayEncoding::Bt1886 { .. } => "bt1886",
+        DisplayEncoding::Gamma22 => "gamma2.2",
+        DisplayEncoding::Hdr10 { .. } => "hdr10",
+        DisplayEncoding::Hlg { .. } => "hlg",
+        DisplayEncoding::Scrgb { .. } => "scrgb",
+    }
+}
+
+/// Renders a display image from a scene-referred EXR file and writes it; prints the exposure.
+///
+/// # Errors
+/// Unreadable input, bad options, missing layers, unwritable output.
+pub fn display_file(
+    input: &Path,
+    output: &Path,
+    options: &DisplayOptions,
+) -> anyhow::Result<DisplayImage> {
+    let transform = options.to_transform()?;
+    check_output(output, &transform.display)?;
+    let image = read_exr(input)?;
+    let out =
+        render_to_display(&image, &transform).with_context(|| format!("{}", input.display()))?;
+    eprintln!("exposure: {}", out.exposure);
+    for w in &out.warnings {
+        eprintln!("warning: {w}");
+    }
+    out.write(output)?;
+    Ok(out)
+}
 
 /// Runs `unweave display`.
-pub fn run(_args: DisplayArgs) -> anyhow::Result<()> {
-    anyhow::bail!("unweave display is not implemented yet")
+pub fn run(args: DisplayArgs) -> anyhow::Result<()> {
+    display_file(&args.input, &args.output, &args.options)?;
+    eprintln!("wrote {}", args.output.display());
+    Ok(())
+}
+
+/// Arguments of `unweave lut`.
+// `main.rs` wires `Command::Lut(cli::display::LutArgs)` → [`run_lut`]; until then unused.
+#[allow(dead_code)]
+#[derive(Args, Debug)]
+pub struct LutArgs {
+    #[command(subcommand)]
+    command: LutCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum LutCommand {
+    /// Write the identity LUT as a 2-D strip image (Selan 2005) to grade in any image editor:
+    /// N slices of N×N side by side (blue = slice, red = column, green = row).
+    Identity {
+        /// Lattice points per axis (2–256).
+        #[arg(long, default_value_t = 32)]
+        size: usize,
+        /// Bits per sample of the strip PNG (8 or 16).
+        #[arg(long, default_value_t = 16)]
+        bits: u8,
+        /// Output PNG.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Pack an edited identity strip back into a 3-D .cube LUT.
+    FromImage {
+        /// The edited strip PNG (N²×N pixels).
+        input: PathBuf,
+        /// Output .cube.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Bake tone curve, gamut map and encoding (and an optional --lut grade) into one LUT,
+    /// indexed by --shaper values of exposed scene RGB in the display primaries.
+    Bake {
+        /// Output .cube.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Lattice points per axis.
+        #[arg(long, default_value_t = 33)]
+        size: usize,
+        /// Largest scene value, for drago.
+        #[arg(long, default_value_t = 16.0)]
+        scene_max: f64,
+        /// The display transform to bake (exposure is not baked).
+        #[command(flatten)]
+        options: DisplayOptions,
+    },
+    /// Apply a LUT: to a PNG's code values (display-referred), or to an EXR as a baked LUT
+    /// (exposure → shaper → LUT → signal).
+    Apply {
+        /// Input PNG or EXR.
+        input: PathBuf,
+        /// Output PNG.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// The display options (--lut is required).
+        #[command(flatten)]
+        options: DisplayOptions,
+    },
+}
+
+/// Runs `unweave lut`.
+#[allow(dead_code)]
+pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
+    match args.command {
+        LutCommand::Identity { size, bits, output } => {
+            if !(2..=256).contains(&size) {
+                bail!("--size {size}: expected 2..=256");
+            }
+            if bits != 8 && bits != 16 {
+                bail!("--bits {bits}: expected 8 or 16");
+            }
+            let (w, h, rgb) = identity_strip(size, bits);
+            write_png(&output, w, h, &rgb, bits, PngColour::Srgb)?;
+            eprintln!("wrote {} ({w}×{h}, {size}³ identity)", output.display());
+        }
+        LutCommand::FromImage { input, output } => {
+            let png = read_png(&input)?;
+            let lut = lut_from_strip(&input, png.width, png.height, &png.rgb, png.bits)?;
+            let title = format!(
+                "from {}",
+                input
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .unwrap_or("strip")
+            );
+            CubeFile {
+                title: Some(title),
+                lut1d: None,
+                lut3d: Some(lut),
+            }
+            .write(&output)?;
+            eprintln!("wrote {}", output.display());
+        }
+        LutCommand::Bake {
+            output,
+            size,
+            scene_max,
+            options,
+        } => {
+            if !(2..=256).contains(&size) {
+                bail!("--size {size}: expected 2..=256");
+            }
+            let mut options = options;
+            let shaper = options.shaper.take().unwrap_or(default_shaper());
+            if options.baked {
+                bail!("--baked: the input of a bake must be an ordinary grade");
+            }
+            let transform = options.to_transform()?;
+            let lut = bake_lut(&transform, shaper, size, scene_max);
+            let title = format!(
+                "unweave bake: {:?} on {}",
+                transform.tone,
+                display_name(&transform.display)
+            );
+            CubeFile {
+                title: Some(title),
+                lut1d: None,
+                lut3d: Some(lut),
+            }
+            .write(&output)?;
+            eprintln!(
+                "wrote {} (apply with --lut {} --baked --shaper <the same shaper>)",
+                output.display(),
+                output.display()
+            );
+        }
+        LutCommand::Apply {
+            input,
+            output,
+            options,
+        } => {
+            let Some(lut_path) = options.lut.clone() else {
+                bail!("unweave lut apply needs --lut FILE.cube")
+            };
+            let ext = input
+                .extension()
+                .and_then(|e| e.to_str())
+                .unwrap_or("")
+                .to_ascii_lowercase();
+            if ext == "png" {
+                let png = read_png(&input)?;
+                let cube = CubeFile::read(&lut_path)?;
+                let max = f64::from((1u32 << png.bits) - 1);
+                let rgb: Vec<u16> = png
+                    .rgb
+                    .chunks_exact(3)
+                    .flat_map(|p| {
+                        let v = DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])) / max;
+                        let o = cube
+                            .apply(v, options.lut_interpolation)
+                            .clamp(DVec3::ZERO, DVec3::ONE)
+                            * max;
+                        [o.x.round() as u16, o.y.round() as u16, o.z.round() as u16]
+                    })
+                    .collect();
+                let colour = match png.cicp {
+                    Some([9, 16, ..]) => PngColour::Bt2100Pq,
+                    Some([9, 18, ..]) => PngColour::Bt2100Hlg,
+                    Some([1, 1, ..]) => PngColour::Bt1886,
+                    Some([1, 4, ..]) => PngColour::Gamma22,
+                    _ => PngColour::Srgb,
+                };
+                write_png(&output, png.width, png.height, &rgb, png.bits, colour)?;
+            } else {
+                let mut options = options;
+                options.baked = true;
+                display_file(&input, &output, &options)?;
+            }
+            eprintln!("wrote {}", output.display());
+        }
+    }
+    Ok(())
 }

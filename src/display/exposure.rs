@@ -362,7 +362,7 @@ mod tests {
         let mut sorted = lum.clone();
         sorted.sort_by(f64::total_cmp);
         let median = sorted[sorted.len() / 2];
-        lum.extend(std::iter::repeat(10_000.0).take(100));
+        lum.extend(std::iter::repeat_n(10_000.0, 100));
         let s = resolve("auto:histogram", &lum, None);
         assert!(
             (s * median / 0.18 - 1.0).abs() < 0.02,

@@ -89,7 +89,10 @@ mod tests {
         })
         .unwrap_err();
         assert!(err.to_string().contains("out.txt"), "{err}");
-        assert!(err.to_string().contains("disk on fire"), "{err}");
+        let cause = std::error::Error::source(&err)
+            .map(ToString::to_string)
+            .unwrap_or_default();
+        assert!(cause.contains("disk on fire"), "{cause}");
         assert_eq!(std::fs::read(&path).unwrap(), b"old");
         assert!(!temporary_path(&path).exists());
         let missing = dir.join("no/such/dir/out.txt");

@@ -18,8 +18,9 @@ use std::path::PathBuf;
 /// An error reading or writing an image file; always names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
-    /// The operating system refused a read, write, fsync or rename.
-    #[error("{}: {source}", path.display())]
+    /// The operating system refused a read, write, fsync or rename. The message is the path;
+    /// the OS error is the [`std::error::Error::source`] (printed by `{:#}` in the CLI).
+    #[error("{}", path.display())]
     Io {
         /// The file concerned.
         path: PathBuf,
