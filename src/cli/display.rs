@@ -99,9 +99,9 @@ pub struct DisplayOptions {
     /// Display: srgb, bt1886[:lw=,lb=], gamma2.2, hdr10[:peak=,white=], hlg[:peak=,white=], scrgb[:white=,peak=].
     #[arg(long, value_name = "DISPLAY", default_value = "srgb")]
     pub display: DisplayEncoding,
-    /// Bits per PNG sample: 8 or 16 (HDR10/HLG are always 16).
-    #[arg(long, value_name = "8|16", default_value_t = 8)]
-    pub bits: u8,
+    /// Bits per PNG sample: 8 or 16 [default: 8 for SDR; HDR10/HLG are always 16].
+    #[arg(long, value_name = "8|16")]
+    pub bits: Option<u8>,
     /// Do not dither before 8-bit quantisation (dithering is on by default).
     #[arg(long)]
     pub no_dither: bool,
@@ -116,9 +116,12 @@ impl DisplayOptions {
     /// # Errors
     /// Bad `--bits`, an unreadable or malformed LUT.
     pub fn to_transform(&self) -> anyhow::Result<DisplayTransform> {
-        if self.bits != 8 && self.bits != 16 {
-            bail!("--bits {}: expected 8 or 16", self.bits);
-        }
+        let bits = match self.bits {
+            None if self.display.needs_16_bit() => 16,
+            None => 8,
+            Some(b @ (8 | 16)) => b,
+            Some(b) => bail!("--bits {b}: expected 8 or 16"),
+        };
         let lut = match &self.lut {
             None => {
                 if self.shaper.is_some() {
@@ -147,7 +150,7 @@ impl DisplayOptions {
             gamut: self.gamut_map,
             lut,
             display: self.display,
-            bits: self.bits,
+            bits,
             dither: !self.no_dither,
             layer: self.layer.clone(),
         })
