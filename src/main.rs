@@ -23,6 +23,10 @@ enum Command {
     Color(cli::color::ColorArgs),
     /// Scene-referred EXR → display image (exposure, tone curve, gamut map, LUT, SDR/HDR encoding).
     Display(cli::display::DisplayArgs),
+    /// Write the scene for Mitsuba 3 (XML + PLY) for the radiometric cross-check.
+    ExportMitsuba(cli::export_mitsuba::ExportMitsubaArgs),
+    /// Merge the parts of a split render (--sample-range) into one EXR, weighted by their spp.
+    Merge(cli::merge::MergeArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -31,6 +35,8 @@ fn main() -> std::process::ExitCode {
         Command::Render(args) => cli::render::run(args),
         Command::Color(args) => cli::color::run(args),
         Command::Display(args) => cli::display::run(args),
+        Command::ExportMitsuba(args) => cli::export_mitsuba::run(args),
+        Command::Merge(args) => cli::merge::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

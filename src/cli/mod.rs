@@ -2,5 +2,6 @@
 
 pub mod color;
 pub mod display;
-pub mod preview;
+pub mod export_mitsuba;
+pub mod merge;
 pub mod render;

@@ -7,6 +7,8 @@
 
 pub mod atomic;
 pub mod exr;
+pub mod merge;
+pub mod mitsuba;
 pub mod png;
 
 pub use self::atomic::write_atomically;

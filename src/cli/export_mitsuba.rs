@@ -1,0 +1,135 @@
+//! `unweave export-mitsuba`: glTF scene → Mitsuba 3 XML + binary PLY meshes, for the radiometric
+//! cross-check (`docs/crosscheck.md`). The writer is `unweave::io::mitsuba`.
+
+use anyhow::{bail, Context as _, Result};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+use unweave::io::mitsuba::{build, write, ExportOptions, SpectraMode};
+use unweave::scene::Scene;
+
+/// How colours are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SpectraArg {
+    /// Every reflectance and emission as the exact sampled spectrum unweave uses.
+    Explicit,
+    /// RGB-only colours as Mitsuba `rgb` (Mitsuba's own uplifting); measured spectra stay explicit.
+    Rgb,
+}
+
+/// Arguments of `unweave export-mitsuba`.
+#[derive(Args, Debug)]
+#[command(
+    after_long_help = "EXAMPLES:\n  unweave export-mitsuba scenes/cornell-box.gltf -o /tmp/cbox --spp 64 --res 256x256\n  python3 -c \"import mitsuba as mi; mi.set_variant('scalar_spectral'); mi.Bitmap(mi.render(mi.load_file('/tmp/cbox/scene.xml'))).write('m.exr')\"\n\nUNITS: the film is XYZ with a box filter; its Y equals unweave's luminance in cd/m^2\n(explicit emission spectra are scaled by 1/MI_CIE_Y_NORMALIZATION = 106.75026; see docs/crosscheck.md).\nThe XML declares $spp, $width, $height, $max_depth and $rr_depth defaults that mi.load_file(..., spp=N) overrides."
+)]
+pub struct ExportMitsubaArgs {
+    /// glTF 2.0 scene (.gltf or .glb).
+    pub scene: PathBuf,
+    /// Output directory (created): scene.xml, meshes/*.ply, export.json.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Samples per pixel written as the XML default.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Film resolution WxH (default: the camera's aspect ratio, 512 wide, as `unweave render`).
+    #[arg(long, value_name = "WxH")]
+    pub res: Option<String>,
+    /// Longest path as Mitsuba counts it (same as `unweave render --max-depth`).
+    #[arg(long, default_value_t = 8)]
+    pub max_depth: u32,
+    /// Russian-roulette start depth (same as `unweave render --rr-depth`).
+    #[arg(long, default_value_t = 5)]
+    pub rr_depth: u32,
+    /// How colours are written.
+    #[arg(long, value_enum, default_value_t = SpectraArg::Explicit)]
+    pub spectra: SpectraArg,
+    /// Camera by name or index (default: the first).
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// Exit with an error when the export is not comparable (approximated or dropped features).
+    #[arg(long)]
+    pub strict: bool,
+}
+
+fn parse_res(s: &str) -> Result<(usize, usize)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--res {s}: expected WxH, e.g. 256x256"))?;
+    let parse = |v: &str, what: &str| -> Result<usize> {
+        v.trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (1..=16384).contains(n))
+            .with_context(|| format!("--res {s}: {what} `{v}` is not a whole number in 1–16384"))
+    };
+    Ok((parse(w, "width")?, parse(h, "height")?))
+}
+
+/// Runs `unweave export-mitsuba`.
+pub fn run(args: ExportMitsubaArgs) -> Result<()> {
+    if args.spp == 0 {
+        bail!("--spp 0: must be at least 1");
+    }
+    if args.max_depth == 0 {
+        bail!("--max-depth 0: must be at least 1 (1 = directly visible emission)");
+    }
+    let scene = Scene::load(&args.scene)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    let camera = scene.camera(args.camera.as_deref())?.clone();
+    let (width, height) = match &args.res {
+        Some(r) => parse_res(r)?,
+        None => {
+            let aspect = camera
+                .aspect_ratio
+                .filter(|a| a.is_finite() && *a > 0.0)
+                .unwrap_or(1.0);
+            (512, ((512.0 / aspect).round() as usize).max(1))
+        }
+    };
+    let opts = ExportOptions {
+        spp: args.spp,
+        width,
+        height,
+        max_depth: args.max_depth,
+        rr_depth: args.rr_depth,
+        spectra: match args.spectra {
+            SpectraArg::Explicit => SpectraMode::Explicit,
+            SpectraArg::Rgb => SpectraMode::Rgb,
+        },
+    };
+    let export = build(&scene, &camera, &opts);
+    let xml = write(&export, &opts, &args.output)?;
+    for w in &export.warnings {
+        eprintln!("warning: {w}");
+    }
+    eprintln!(
+        "{}: {} meshes, {} punctual lights, {width}x{height}, {} spp, max depth {}, --spectra {}; {}",
+        xml.display(),
+        export.meshes.len(),
+        scene.lights.len(),
+        args.spp,
+        args.max_depth,
+        opts.spectra.name(),
+        if export.comparable {
+            "comparable".to_owned()
+        } else {
+            format!(
+                "NOT comparable ({} warnings{})",
+                export.warnings.len(),
+                if export.approximations.is_empty() {
+                    String::new()
+                } else {
+                    format!(", approximated materials: {}", export.approximations.join(", "))
+                }
+            )
+        }
+    );
+    if args.strict && !export.comparable {
+        bail!(
+            "{}: the export is not comparable (see the warnings above)",
+            args.scene.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,659 @@
+//! Mitsuba 3 scene export: a loaded [`Scene`] as Mitsuba 3 XML (scene format version 3.0.0)
+//! with one binary little-endian PLY per material (positions, normals, UVs), for the
+//! radiometric cross-check (`docs/crosscheck.md`, `tools/crosscheck.py`).
+//!
+//! # Units: one Mitsuba film Y unit is one cd/m²
+//!
+//! Mitsuba 3's spectral `hdrfilm` with `pixel_format="xyz"` reports
+//! Y = ∫ ȳ(λ) L(λ) dλ · `MI_CIE_Y_NORMALIZATION`, with `MI_CIE_Y_NORMALIZATION` =
+//! 1 / 106.750 259 4 (Mitsuba 3.9.1, `include/mitsuba/core/spectrum.h`) and ȳ its CIE 1931 2°
+//! table (∫ ȳ dλ = 106.857 nm over 360–830 nm at 1 nm, the same table unweave uses). It knows
+//! nothing of K_m = 683 lm/W. unweave's carriers are luminance-normalised (see
+//! `spectrum::carrier`): a spectrum L_u with ∫ ȳ L_u dλ = Y cd/m². Hence
+//!
+//! * **explicit spectra** (every emission written as sampled values): Mitsuba radiance =
+//!   L_u(λ) × [`MITSUBA_EMISSION_SCALE`] (= 1/`MI_CIE_Y_NORMALIZATION` = 106.750 26) gives film
+//!   Y = ∫ ȳ L_u = Y cd/m². Measured: a constant radiance 1 in Mitsuba gives Y = 1.00100 =
+//!   106.857/106.750, as this factor predicts. Reflectances, η and k are dimensionless and
+//!   written unscaled.
+//! * **RGB emitters** (`--spectra rgb`): Mitsuba turns an RGB radiance into its sRGB uplift times
+//!   D65 normalised to unit luminance, so RGB (1, 1, 1) × L is film Y = L, the same number
+//!   unweave reads as L cd/m² — the RGB value is written as is.
+//!
+//! The same factors apply to point-light intensity (cd) and directional irradiance (lux).
+//!
+//! # Mapping (see `docs/crosscheck.md`)
+//!
+//! Lambertian → `diffuse`; conductor → `conductor` / `roughconductor` (GGX, α = roughness², as
+//! the renderer defines it; η, k as spectra); constant-IOR dielectric → `dielectric` /
+//! `roughdielectric` with the base colour as `specular_transmittance` (unweave tints transmission
+//! only); glTF metallic-roughness → `principled` (an approximation, noted in the XML and the
+//! summary). Opaque BSDFs are wrapped in `twosided`, since unweave shades opaque surfaces on the
+//! viewer's side. Anything not expressible (textures, dispersion, volumes, alpha, double-sided
+//! emitters, smooth spot falloff) is a warning naming the object and makes the export not
+//! comparable.
+
+use super::atomic::write_atomically;
+use super::IoError;
+use crate::color::{Observer, RgbSpace};
+use crate::scene::{Camera, ColorSpec, Ior, Material, MaterialModel, PunctualKind, Scene};
+use crate::spectrum::carrier::{Carrier, ColorContext, Spectral, SpectralColor};
+use crate::spectrum::{SampledWavelengths, Spectrum, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+use glam::{Vec3, Vec4};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Mitsuba radiance per unit of unweave's luminance-normalised spectral radiance:
+/// 1 / `MI_CIE_Y_NORMALIZATION` of Mitsuba 3.9.1 (see the module docs).
+pub const MITSUBA_EMISSION_SCALE: f32 = 106.750_26;
+
+/// How colours are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpectraMode {
+    /// Every reflectance and emission as the exact sampled spectrum unweave uses in spectral
+    /// mode (RGB ones uplifted with unweave's sRGB table): tests light transport alone.
+    Explicit,
+    /// RGB-only colours as Mitsuba `rgb` (Mitsuba's own uplifting runs); measured spectra
+    /// stay explicit. Tests unweave's uplifting against Mitsuba's as well.
+    Rgb,
+}
+
+impl SpectraMode {
+    /// `"explicit"` or `"rgb"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Explicit => "explicit",
+            Self::Rgb => "rgb",
+        }
+    }
+}
+
+/// Render settings written into the XML.
+#[derive(Clone, Debug)]
+pub struct ExportOptions {
+    /// Samples per pixel (the XML default `$spp`).
+    pub spp: u32,
+    /// Film width, pixels.
+    pub width: usize,
+    /// Film height, pixels.
+    pub height: usize,
+    /// Longest path, counted as Mitsuba (and `unweave render --max-depth`) count it.
+    pub max_depth: u32,
+    /// Russian-roulette start depth (`rr_depth` of Mitsuba's `path`).
+    pub rr_depth: u32,
+    /// How colours are written.
+    pub spectra: SpectraMode,
+}
+
+/// One PLY to write.
+#[derive(Clone, Debug)]
+pub struct PlyMesh {
+    /// Path relative to the export directory (`meshes/…`).
+    pub relative_path: String,
+    /// File contents.
+    pub bytes: Vec<u8>,
+}
+
+/// A complete export held in memory.
+#[derive(Clone, Debug)]
+pub struct MitsubaExport {
+    /// `scene.xml`.
+    pub xml: String,
+    /// The meshes it references.
+    pub meshes: Vec<PlyMesh>,
+    /// Things that could not be expressed exactly, each naming the object.
+    pub warnings: Vec<String>,
+    /// Materials mapped to an approximate Mitsuba BSDF (also in `warnings`).
+    pub approximations: Vec<String>,
+    /// True when nothing was approximated or dropped: a statistical comparison is meaningful.
+    pub comparable: bool,
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn comment(s: &str) -> String {
+    s.replace("--", "- -")
+}
+
+fn sanitise(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .take(40)
+        .collect();
+    if s.is_empty() {
+        "mesh".into()
+    } else {
+        s
+    }
+}
+
+/// Knots of every tabulated component of `s` inside 360–830 nm.
+fn collect_knots(s: &Spectrum, out: &mut Vec<f32>) {
+    match s {
+        Spectrum::Tabulated(t) => out.extend(
+            t.wavelengths_nm()
+                .iter()
+                .copied()
+                .filter(|l| (LAMBDA_MIN_NM..=LAMBDA_MAX_NM).contains(l)),
+        ),
+        Spectrum::Product(a, b) => {
+            collect_knots(a, out);
+            collect_knots(b, out);
+        }
+        Spectrum::Scaled(_, a) => collect_knots(a, out),
+        Spectrum::Constant(_) | Spectrum::Blackbody { .. } => {}
+    }
+}
+
+/// The wavelengths (nm) at which a prepared colour is written: every nm over 360–830 nm
+/// (unweave's uplift illuminant is itself linear between 1 nm samples) plus the knots of any
+/// tabulated curve, so narrow lines (lasers) survive.
+#[must_use]
+pub fn sample_grid_nm(color: &SpectralColor) -> Vec<f32> {
+    let mut grid: Vec<f32> = (0..=((LAMBDA_MAX_NM - LAMBDA_MIN_NM) as usize))
+        .map(|i| LAMBDA_MIN_NM + i as f32)
+        .collect();
+    if let SpectralColor::Curve(s) = color {
+        collect_knots(s, &mut grid);
+    }
+    grid.sort_by(f32::total_cmp);
+    grid.dedup_by(|a, b| (*a - *b).abs() < 1e-4);
+    grid
+}
+
+/// `(λ nm, value)` pairs of a prepared spectral colour times `scale`, as unweave's spectral
+/// carrier evaluates it.
+#[must_use]
+pub fn sample_spectral_color(color: &SpectralColor, scale: f32) -> Vec<(f32, f32)> {
+    sample_grid_nm(color)
+        .into_iter()
+        .map(|l| {
+            let wl = SampledWavelengths {
+                lambda_nm: Vec4::splat(l),
+                pdf: Vec4::ONE,
+            };
+            (l, <Spectral as Carrier>::eval(color, &wl)[0] * scale)
+        })
+        .collect()
+}
+
+/// A Mitsuba `<spectrum>` element from sampled pairs (a single value when constant).
+fn spectrum_element(name: &str, pairs: &[(f32, f32)]) -> String {
+    let first = pairs.first().map_or(0.0, |p| p.1);
+    if pairs.iter().all(|p| p.1 == first) {
+        return format!(r#"<spectrum name="{name}" value="{first}"/>"#);
+    }
+    let mut v = String::new();
+    for (i, (l, x)) in pairs.iter().enumerate() {
+        if i > 0 {
+            v.push_str(", ");
+        }
+        let _ = write!(v, "{l}:{x}");
+    }
+    format!(r#"<spectrum name="{name}" value="{v}"/>"#)
+}
+
+fn rgb_element(name: &str, rgb: Vec3) -> String {
+    format!(
+        r#"<rgb name="{name}" value="{}, {}, {}"/>"#,
+        rgb.x, rgb.y, rgb.z
+    )
+}
+
+struct Writer<'a> {
+    ctx: ColorContext,
+    opts: &'a ExportOptions,
+    warnings: Vec<String>,
+    approximations: Vec<String>,
+    comparable: bool,
+}
+
+impl Writer<'_> {
+    fn not_comparable(&mut self, message: String) {
+        self.comparable = false;
+        self.warnings.push(message);
+    }
+
+    fn reflectance(&self, name: &str, c: &ColorSpec) -> String {
+        if self.opts.spectra == SpectraMode::Rgb && c.spectrum.is_none() {
+            return rgb_element(name, c.rgb.clamp(Vec3::ZERO, Vec3::ONE));
+        }
+        let prepared = Spectral::reflectance(&self.ctx, c);
+        spectrum_element(name, &sample_spectral_color(&prepared, 1.0))
+    }
+
+    fn unbounded(&self, name: &str, c: &ColorSpec) -> String {
+        let prepared = Spectral::unbounded(&self.ctx, c);
+        spectrum_element(name, &sample_spectral_color(&prepared, 1.0))
+    }
+
+    /// Emitted radiance / intensity / irradiance, in units where film Y is unweave's number.
+    fn emission(&self, name: &str, c: &ColorSpec) -> String {
+        if self.opts.spectra == SpectraMode::Rgb && c.spectrum.is_none() {
+            return rgb_element(name, c.rgb.max(Vec3::ZERO));
+        }
+        let prepared = Spectral::emission(&self.ctx, c);
+        spectrum_element(
+            name,
+            &sample_spectral_color(&prepared, MITSUBA_EMISSION_SCALE),
+        )
+    }
+
+    fn material_checks(&mut self, m: &Material) {
+        let textures = [
+            ("baseColorTexture", m.base_color_texture.is_some()),
+            (
+                "metallicRoughnessTexture",
+                m.metallic_roughness_texture.is_some(),
+            ),
+            ("normalTexture", m.normal_texture.is_some()),
+            ("emissiveTexture", m.emissive_texture.is_some()),
+            ("transmissionTexture", m.transmission_texture.is_some()),
+        ];
+        for (what, present) in textures {
+            if present {
+                self.not_comparable(format!(
+                    "material `{}`: {what} is not exported (constant factors only)",
+                    m.name
+                ));
+            }
+        }
+        if m.attenuation.is_some() {
+            self.not_comparable(format!(
+                "material `{}`: KHR_materials_volume absorption is not exported",
+                m.name
+            ));
+        }
+        if !matches!(m.alpha, crate::scene::AlphaMode::Opaque) {
+            self.not_comparable(format!(
+                "material `{}`: alpha mask/blend is not exported (treated as opaque)",
+                m.name
+            ));
+        }
+        if m.is_emissive() && m.double_sided {
+            self.not_comparable(format!(
+                "material `{}`: double-sided emission; Mitsuba's area emitter emits from the front face only",
+                m.name
+            ));
+        }
+        if m.ior.is_dispersive()
+            && matches!(
+                m.model,
+                MaterialModel::Dielectric | MaterialModel::MetalRough
+            )
+            && (matches!(m.model, MaterialModel::Dielectric) || m.transmission > 0.0)
+        {
+            self.not_comparable(format!(
+                "material `{}`: dispersive IOR written as its value at {} nm (Mitsuba's dielectric has a scalar IOR)",
+                m.name,
+                crate::scene::RGB_REFERENCE_NM
+            ));
+        }
+    }
+
+    fn ior(m: &Material) -> f32 {
+        match m.ior {
+            Ior::Constant(n) => n,
+            _ => m.ior.at(crate::scene::RGB_REFERENCE_NM),
+        }
+    }
+
+    /// The `<bsdf>` element of a material.
+    fn bsdf(&mut self, m: &Material) -> String {
+        let alpha = m.roughness * m.roughness;
+        let rough = alpha > 0.0;
+        let inner = match &m.model {
+            MaterialModel::Lambertian => format!(
+                "<bsdf type=\"diffuse\">\n        {}\n      </bsdf>",
+                self.reflectance("reflectance", &m.base_color)
+            ),
+            MaterialModel::Conductor { eta, k } => {
+                let head = if rough {
+                    format!(
+                        "<bsdf type=\"roughconductor\">\n        <string name=\"distribution\" value=\"ggx\"/>\n        <float name=\"alpha\" value=\"{alpha}\"/>\n        <boolean name=\"sample_visible\" value=\"true\"/>"
+                    )
+                } else {
+                    "<bsdf type=\"conductor\">".to_owned()
+                };
+                format!(
+                    "{head}\n        {}\n        {}\n      </bsdf>",
+                    self.unbounded("eta", eta),
+                    self.unbounded("k", k)
+                )
+            }
+            MaterialModel::Dielectric => {
+                let head = if rough {
+                    format!(
+                        "<bsdf type=\"roughdielectric\">\n        <string name=\"distribution\" value=\"ggx\"/>\n        <float name=\"alpha\" value=\"{alpha}\"/>\n        <boolean name=\"sample_visible\" value=\"true\"/>"
+                    )
+                } else {
+                    "<bsdf type=\"dielectric\">".to_owned()
+                };
+                return format!(
+                    "{head}\n        <float name=\"int_ior\" value=\"{}\"/>\n        <float name=\"ext_ior\" value=\"1\"/>\n        {}\n      </bsdf>",
+                    Self::ior(m),
+                    self.reflectance("specular_transmittance", &m.base_color)
+                );
+            }
+            MaterialModel::MetalRough => {
+                let note = format!(
+                    "material `{}`: glTF metallic-roughness (Appendix B) approximated by Mitsuba `principled` (Disney diffuse with retro-reflection instead of Lambertian, Disney specular instead of the glTF Fresnel mix; KHR_materials_specular ignored)",
+                    m.name
+                );
+                self.approximations.push(m.name.clone());
+                self.not_comparable(note.clone());
+                let body = format!(
+                    "<!-- approximation: {} -->\n      <bsdf type=\"principled\">\n        {}\n        <float name=\"metallic\" value=\"{}\"/>\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>\n      </bsdf>",
+                    comment(&note),
+                    self.reflectance("base_color", &m.base_color),
+                    m.metallic,
+                    m.roughness.max(1e-3),
+                    Self::ior(m),
+                    m.transmission
+                );
+                if m.transmission > 0.0 {
+                    // A transmissive interface keeps its outside: no two-sided wrapper.
+                    return body;
+                }
+                body
+            }
+        };
+        format!("<bsdf type=\"twosided\">\n      {inner}\n    </bsdf>")
+    }
+}
+
+/// Binary little-endian PLY with `x y z nx ny nz u v` per vertex and `uchar`/`int` faces, as
+/// Mitsuba 3's `ply` shape reads it. Normals are left out when any is zero or not finite
+/// (Mitsuba then uses face normals).
+#[must_use]
+pub fn ply_bytes(
+    positions: &[Vec3],
+    normals: Option<&[Vec3]>,
+    uvs: &[glam::Vec2],
+    triangles: &[[u32; 3]],
+) -> Vec<u8> {
+    let mut header = String::new();
+    let _ = write!(
+        header,
+        "ply\nformat binary_little_endian 1.0\ncomment written by unweave export-mitsuba\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
+        positions.len()
+    );
+    if normals.is_some() {
+        header.push_str("property float nx\nproperty float ny\nproperty float nz\n");
+    }
+    let _ = write!(
+        header,
+        "property float u\nproperty float v\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        triangles.len()
+    );
+    let stride = if normals.is_some() { 32 } else { 20 };
+    let mut out =
+        Vec::with_capacity(header.len() + positions.len() * stride + triangles.len() * 13);
+    out.extend_from_slice(header.as_bytes());
+    for (i, p) in positions.iter().enumerate() {
+        for v in p.to_array() {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        if let Some(n) = normals {
+            for v in n[i].to_array() {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        let uv = uvs.get(i).copied().unwrap_or_default();
+        out.extend_from_slice(&uv.x.to_le_bytes());
+        out.extend_from_slice(&uv.y.to_le_bytes());
+    }
+    for t in triangles {
+        out.push(3);
+        for v in t {
+            out.extend_from_slice(&(*v as i32).to_le_bytes());
+        }
+    }
+    out
+}
+
+fn vec3(v: Vec3) -> String {
+    format!("{}, {}, {}", v.x, v.y, v.z)
+}
+
+/// Builds the Mitsuba scene for `scene` seen through `camera`.
+#[must_use]
+pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExport {
+    let mut w = Writer {
+        ctx: ColorContext::new(RgbSpace::srgb(), Observer::cie1931_2()),
+        opts,
+        warnings: Vec::new(),
+        approximations: Vec::new(),
+        comparable: true,
+    };
+    let (lo, hi) = scene.bounds();
+    let radius = if lo.x <= hi.x {
+        (0.5 * (hi - lo).length()).max(1e-6)
+    } else {
+        1.0
+    };
+    let cam_dist = if lo.x <= hi.x {
+        (camera.position() - 0.5 * (lo + hi)).length()
+    } else {
+        0.0
+    };
+    let near = (1e-5 * radius).max(1e-7);
+    let far = 1e3 * (radius + cam_dist);
+
+    let mut xml = String::new();
+    let _ = writeln!(
+        xml,
+        "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<!-- Written by unweave {} export-mitsuba from {} (--spectra {}).\n     Film Y is in cd/m2 (see docs/crosscheck.md): explicit emission spectra are unweave's\n     luminance-normalised radiance x {MITSUBA_EMISSION_SCALE} (= 1/MI_CIE_Y_NORMALIZATION). -->\n<scene version=\"3.0.0\">",
+        env!("CARGO_PKG_VERSION"),
+        comment(&scene.source.display().to_string()),
+        opts.spectra.name()
+    );
+    let _ = writeln!(
+        xml,
+        "  <default name=\"spp\" value=\"{}\"/>\n  <default name=\"width\" value=\"{}\"/>\n  <default name=\"height\" value=\"{}\"/>\n  <default name=\"max_depth\" value=\"{}\"/>\n  <default name=\"rr_depth\" value=\"{}\"/>",
+        opts.spp, opts.width, opts.height, opts.max_depth, opts.rr_depth
+    );
+    xml.push_str(
+        "  <integrator type=\"path\">\n    <integer name=\"max_depth\" value=\"$max_depth\"/>\n    <integer name=\"rr_depth\" value=\"$rr_depth\"/>\n    <boolean name=\"hide_emitters\" value=\"false\"/>\n  </integrator>\n",
+    );
+
+    // -- camera: glTF looks down −Z with +Y up; Mitsuba's look-at takes the target point --
+    let eye = camera.position();
+    let forward = camera
+        .camera_to_world
+        .transform_vector3(Vec3::NEG_Z)
+        .normalize();
+    let up = camera
+        .camera_to_world
+        .transform_vector3(Vec3::Y)
+        .normalize();
+    let _ = writeln!(
+        xml,
+        "  <sensor type=\"perspective\">\n    <!-- camera `{}` -->\n    <string name=\"fov_axis\" value=\"y\"/>\n    <float name=\"fov\" value=\"{}\"/>\n    <float name=\"near_clip\" value=\"{near}\"/>\n    <float name=\"far_clip\" value=\"{far}\"/>\n    <transform name=\"to_world\">\n      <lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>\n    </transform>\n    <sampler type=\"independent\">\n      <integer name=\"sample_count\" value=\"$spp\"/>\n    </sampler>\n    <film type=\"hdrfilm\">\n      <integer name=\"width\" value=\"$width\"/>\n      <integer name=\"height\" value=\"$height\"/>\n      <string name=\"pixel_format\" value=\"xyz\"/>\n      <string name=\"component_format\" value=\"float32\"/>\n      <rfilter type=\"box\"/>\n    </film>\n  </sensor>",
+        comment(&camera.name),
+        camera.yfov_rad.to_degrees(),
+        vec3(eye),
+        vec3(eye + forward),
+        vec3(up)
+    );
+
+    // -- shapes: one PLY per material --
+    let mut meshes = Vec::new();
+    let mut by_material: Vec<Vec<usize>> = vec![Vec::new(); scene.materials.len()];
+    for (t, &m) in scene.triangle_materials.iter().enumerate() {
+        if let Some(list) = by_material.get_mut(m as usize) {
+            list.push(t);
+        }
+    }
+    for (mi, tris) in by_material.iter().enumerate() {
+        if tris.is_empty() {
+            continue;
+        }
+        let m = &scene.materials[mi];
+        w.material_checks(m);
+        let mut remap = vec![u32::MAX; scene.positions.len()];
+        let (mut pos, mut nrm, mut uv, mut faces) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for &t in tris {
+            let mut face = [0u32; 3];
+            for (k, &v) in scene.triangles[t].iter().enumerate() {
+                let v = v as usize;
+                if remap[v] == u32::MAX {
+                    remap[v] = pos.len() as u32;
+                    pos.push(scene.positions[v]);
+                    nrm.push(scene.normals.get(v).copied().unwrap_or(Vec3::ZERO));
+                    uv.push(scene.uvs.get(v).copied().unwrap_or_default());
+                }
+                face[k] = remap[v];
+            }
+            faces.push(face);
+        }
+        let normals_ok = nrm
+            .iter()
+            .all(|n| n.is_finite() && (n.length() - 1.0).abs() < 1e-2);
+        let relative_path = format!("meshes/{mi:03}-{}.ply", sanitise(&m.name));
+        meshes.push(PlyMesh {
+            relative_path: relative_path.clone(),
+            bytes: ply_bytes(&pos, normals_ok.then_some(&nrm[..]), &uv, &faces),
+        });
+        let bsdf = w.bsdf(m);
+        let _ = writeln!(
+            xml,
+            "  <!-- material {mi}: `{}`, {} triangles -->\n  <shape type=\"ply\">\n    <string name=\"filename\" value=\"{}\"/>\n    {bsdf}",
+            comment(&m.name),
+            faces.len(),
+            escape(&relative_path)
+        );
+        if m.is_emissive() {
+            let _ = writeln!(
+                xml,
+                "    <emitter type=\"area\">\n      {}\n    </emitter>",
+                w.emission("radiance", &m.emission)
+            );
+        }
+        xml.push_str("  </shape>\n");
+    }
+
+    // -- punctual lights (KHR_lights_punctual): cd and lux, same scale as emission --
+    for l in &scene.lights {
+        let mut color = l.color.clone();
+        color.rgb *= l.intensity;
+        match l.kind {
+            PunctualKind::Point => {
+                let _ = writeln!(
+                    xml,
+                    "  <!-- point light `{}`: {} cd -->\n  <emitter type=\"point\">\n    <point name=\"position\" value=\"{}\"/>\n    {}\n  </emitter>",
+                    comment(&l.name),
+                    ColorContext::rec709_luminance(color.rgb),
+                    vec3(l.position),
+                    w.emission("intensity", &color)
+                );
+            }
+            PunctualKind::Spot {
+                inner_cone_rad,
+                outer_cone_rad,
+            } => {
+                let axis = l.direction.normalize_or(Vec3::NEG_Z);
+                let cos_inner = inner_cone_rad.cos();
+                let all_inside = scene.positions.iter().all(|p| {
+                    let d = (*p - l.position).normalize_or_zero();
+                    d.dot(axis) >= cos_inner
+                });
+                if !all_inside {
+                    w.not_comparable(format!(
+                        "spot light `{}`: KHR_lights_punctual's smooth falloff between the inner ({:.2}°) and outer ({:.2}°) cone differs from Mitsuba's spot (linear in angle); geometry lies outside the inner cone",
+                        l.name,
+                        inner_cone_rad.to_degrees(),
+                        outer_cone_rad.to_degrees()
+                    ));
+                }
+                let up = if axis.cross(Vec3::Y).length() > 1e-3 {
+                    Vec3::Y
+                } else {
+                    Vec3::X
+                };
+                let _ = writeln!(
+                    xml,
+                    "  <!-- spot light `{}`: {} cd on axis -->\n  <emitter type=\"spot\">\n    <transform name=\"to_world\">\n      <lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>\n    </transform>\n    <float name=\"cutoff_angle\" value=\"{}\"/>\n    <float name=\"beam_width\" value=\"{}\"/>\n    {}\n  </emitter>",
+                    comment(&l.name),
+                    ColorContext::rec709_luminance(color.rgb),
+                    vec3(l.position),
+                    vec3(l.position + axis),
+                    vec3(up),
+                    outer_cone_rad.to_degrees(),
+                    inner_cone_rad.to_degrees(),
+                    w.emission("intensity", &color)
+                );
+            }
+            PunctualKind::Directional => {
+                let _ = writeln!(
+                    xml,
+                    "  <!-- directional light `{}`: {} lux -->\n  <emitter type=\"directional\">\n    <vector name=\"direction\" value=\"{}\"/>\n    {}\n  </emitter>",
+                    comment(&l.name),
+                    ColorContext::rec709_luminance(color.rgb),
+                    vec3(l.direction.normalize_or(Vec3::NEG_Z)),
+                    w.emission("irradiance", &color)
+                );
+            }
+        }
+    }
+    xml.push_str("</scene>\n");
+    MitsubaExport {
+        xml,
+        meshes,
+        warnings: w.warnings,
+        approximations: w.approximations,
+        comparable: w.comparable,
+    }
+}
+
+/// Writes `dir/scene.xml`, `dir/meshes/*.ply` and `dir/export.json` (options, warnings and
+/// whether the export is comparable) atomically, creating the directories.
+///
+/// # Errors
+/// [`IoError::Io`] naming the directory or file that could not be created or written.
+pub fn write(export: &MitsubaExport, opts: &ExportOptions, dir: &Path) -> Result<PathBuf, IoError> {
+    let meshes_dir = dir.join("meshes");
+    std::fs::create_dir_all(&meshes_dir).map_err(|source| IoError::Io {
+        path: meshes_dir.clone(),
+        source,
+    })?;
+    for m in &export.meshes {
+        write_atomically(&dir.join(&m.relative_path), |f| {
+            std::io::Write::write_all(f, &m.bytes)
+        })?;
+    }
+    let summary = serde_json::json!({
+        "comparable": export.comparable,
+        "warnings": export.warnings,
+        "approximations": export.approximations,
+        "spectra": opts.spectra.name(),
+        "spp": opts.spp,
+        "width": opts.width,
+        "height": opts.height,
+        "max_depth": opts.max_depth,
+        "rr_depth": opts.rr_depth,
+        "mitsuba_emission_scale": MITSUBA_EMISSION_SCALE,
+        "meshes": export.meshes.iter().map(|m| m.relative_path.clone()).collect::<Vec<_>>(),
+    });
+    write_atomically(&dir.join("export.json"), |f| {
+        std::io::Write::write_all(
+            f,
+            serde_json::to_string_pretty(&summary)
+                .expect("serialisable")
+                .as_bytes(),
+        )
+    })?;
+    let xml_path = dir.join("scene.xml");
+    write_atomically(&xml_path, |f| {
+        std::io::Write::write_all(f, export.xml.as_bytes())
+    })?;
+    Ok(xml_path)
+}

@@ -1,0 +1,373 @@
+//! `io::mitsuba` export tests that need no Python: units of the written spectra against an
+//! independent integration with the CIE 1931 2° table from `../shared/data` and Mitsuba 3.9.1's
+//! `MI_CIE_Y_NORMALIZATION` (1/106.7502594, `include/mitsuba/core/spectrum.h`), the binary PLY
+//! layout parsed back, camera and BSDF mapping, warnings, and export of every third-party scene.
+
+use glam::Vec3;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use unweave::io::mitsuba::{build, write, ExportOptions, MitsubaExport, SpectraMode};
+use unweave::scene::Scene;
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/");
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+/// Mitsuba 3.9.1 `MI_CIE_Y_NORMALIZATION` (printed by `mitsuba.MI_CIE_Y_NORMALIZATION`).
+const MI_CIE_Y_NORMALIZATION: f64 = 0.009_367_658_735_689_113;
+
+fn opts(spectra: SpectraMode) -> ExportOptions {
+    ExportOptions {
+        spp: 16,
+        width: 64,
+        height: 48,
+        max_depth: 6,
+        rr_depth: 4,
+        spectra,
+    }
+}
+
+fn export(path: &str, spectra: SpectraMode) -> (Scene, MitsubaExport) {
+    let scene = Scene::load(&Path::new(ROOT).join(path)).unwrap();
+    let cam = scene.cameras[0].clone();
+    let e = build(&scene, &cam, &opts(spectra));
+    (scene, e)
+}
+
+/// CIE 1931 2° ȳ at 1 nm, 360–830 nm, from the CIE CSV.
+fn ybar() -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(format!("{DATA}cmfs/cie1931_2deg_xyz.csv")).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("wavelength"))
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap()).collect();
+            (v.len() >= 3).then(|| (v[0], v[2]))
+        })
+        .collect()
+}
+
+/// The `(λ, value)` pairs of the `<spectrum name="{name}" value="...">` after `anchor` in `xml`.
+fn spectrum_after(xml: &str, anchor: &str, name: &str) -> Vec<(f64, f64)> {
+    let start = xml
+        .find(anchor)
+        .unwrap_or_else(|| panic!("no `{anchor}` in the XML"));
+    let tag = format!("<spectrum name=\"{name}\" value=\"");
+    let s = start + xml[start..].find(&tag).expect("spectrum element") + tag.len();
+    let body = &xml[s..s + xml[s..].find('"').unwrap()];
+    if !body.contains(':') {
+        let v: f64 = body.parse().unwrap();
+        return vec![(360.0, v), (830.0, v)];
+    }
+    body.split(", ")
+        .map(|p| {
+            let (l, v) = p.split_once(':').unwrap();
+            (l.parse().unwrap(), v.parse().unwrap())
+        })
+        .collect()
+}
+
+/// Linear interpolation of pairs at λ (zero outside, as Mitsuba's `irregular` spectrum).
+fn interp(pairs: &[(f64, f64)], l: f64) -> f64 {
+    if l < pairs[0].0 || l > pairs[pairs.len() - 1].0 {
+        return 0.0;
+    }
+    let i = pairs
+        .partition_point(|p| p.0 <= l)
+        .clamp(1, pairs.len() - 1);
+    let (a, b) = (pairs[i - 1], pairs[i]);
+    if b.0 == a.0 {
+        return a.1;
+    }
+    a.1 + (b.1 - a.1) * (l - a.0) / (b.0 - a.0)
+}
+
+/// Mitsuba's film Y of a spectral radiance written in the XML: ∫ ȳ L dλ × MI_CIE_Y_NORMALIZATION.
+fn mitsuba_film_y(pairs: &[(f64, f64)]) -> f64 {
+    ybar()
+        .iter()
+        .map(|&(l, y)| y * interp(pairs, l))
+        .sum::<f64>()
+        * MI_CIE_Y_NORMALIZATION
+}
+
+#[test]
+fn explicit_rgb_emission_has_mitsuba_film_y_equal_to_cd_per_m2() {
+    // Cornell box light: emissiveFactor × strength = (18.387, 13.9873, 6.75357); Rec.709 Y =
+    // 0.2126729 R + 0.7151522 G + 0.0721750 B (IEC 61966-2-1) = 14.4001 cd/m².
+    let (_, e) = export("scenes/cornell-box.gltf", SpectraMode::Explicit);
+    let pairs = spectrum_after(&e.xml, "<emitter type=\"area\">", "radiance");
+    let y_cd_m2 = 0.212_672_9 * 18.387 + 0.715_152_2 * 13.9873 + 0.072_175 * 6.75357;
+    let y = mitsuba_film_y(&pairs);
+    assert!(
+        (y / y_cd_m2 - 1.0).abs() < 2e-3,
+        "film Y {y} vs {y_cd_m2} cd/m²"
+    );
+    assert!(e.comparable, "{:?}", e.warnings);
+}
+
+#[test]
+fn explicit_measured_emission_has_mitsuba_film_y_equal_to_cd_per_m2() {
+    // conductor.gltf: emissiveFactor (1, 1, 1) × 20 with the D65 SPD: 20 cd/m².
+    let (_, e) = export("tests/scenes/conductor.gltf", SpectraMode::Explicit);
+    let pairs = spectrum_after(&e.xml, "<emitter type=\"area\">", "radiance");
+    let y = mitsuba_film_y(&pairs);
+    assert!((y / 20.0 - 1.0).abs() < 2e-3, "film Y {y} vs 20 cd/m²");
+    // D65 shape: the CIE table (relative, 5 nm) has S(560) = 100 and S(460) = 117.812.
+    let ratio = interp(&pairs, 460.0) / interp(&pairs, 560.0);
+    assert!((ratio - 1.178_12).abs() < 1e-3, "{ratio}");
+}
+
+#[test]
+fn point_light_intensity_is_scaled_like_emission() {
+    // punctual.gltf: point light, intensity 2 cd, colour white, SPD = illuminant A.
+    let (_, e) = export("tests/scenes/punctual.gltf", SpectraMode::Explicit);
+    let pairs = spectrum_after(&e.xml, "<emitter type=\"point\">", "intensity");
+    let y = mitsuba_film_y(&pairs);
+    assert!((y / 2.0 - 1.0).abs() < 2e-3, "{y}");
+    // Illuminant A rises monotonically toward the red.
+    assert!(interp(&pairs, 700.0) > 2.0 * interp(&pairs, 450.0));
+    assert!(e.xml.contains("<emitter type=\"directional\">"));
+    assert!(e.comparable, "{:?}", e.warnings);
+}
+
+#[test]
+fn rgb_mode_writes_rgb_values_and_keeps_measured_spectra() {
+    let (_, e) = export("scenes/cornell-box.gltf", SpectraMode::Rgb);
+    // Mitsuba's cornell_box() light: RGB radiance (18.387, 13.9873, 6.75357), written as is.
+    let tag = "<rgb name=\"radiance\" value=\"";
+    let s = e.xml.find(tag).expect("rgb radiance") + tag.len();
+    let rgb: Vec<f64> = e.xml[s..s + e.xml[s..].find('"').unwrap()]
+        .split(", ")
+        .map(|v| v.parse().unwrap())
+        .collect();
+    for (a, b) in rgb.iter().zip([18.387, 13.9873, 6.75357]) {
+        assert!((a / b - 1.0).abs() < 1e-6, "{rgb:?}");
+    }
+    assert!(e
+        .xml
+        .contains("<rgb name=\"reflectance\" value=\"0.570068, 0.0430135, 0.0443706\"/>"));
+    let (_, p) = export("tests/scenes/punctual.gltf", SpectraMode::Rgb);
+    // ColorChecker patches have measured reflectances: still explicit spectra.
+    let dark_skin = spectrum_after(&p.xml, "`dark_skin`", "reflectance");
+    // ColorChecker N Ohta dark skin at 600 nm: 0.138 (../shared/data/reflectances/
+    // colorchecker_n_ohta.csv, row 600; ISO 17321-1), written at its own knot.
+    let r600 = interp(&dark_skin, 600.0);
+    assert!((r600 - 0.138).abs() < 1e-6, "{r600}");
+}
+
+#[test]
+fn explicit_reflectance_is_the_uplifted_curve_and_bounded() {
+    let (_, e) = export("scenes/cornell-box.gltf", SpectraMode::Explicit);
+    let red = spectrum_after(&e.xml, "`red`", "reflectance");
+    assert_eq!(red.len(), 471, "1 nm over 360–830 nm");
+    assert!(red.iter().all(|p| (0.0..=1.0).contains(&p.1)));
+    // The uplifted red wall (sRGB 0.570, 0.043, 0.044) is dark below 550 nm and bright above 620.
+    assert!(interp(&red, 650.0) > 0.5 && interp(&red, 480.0) < 0.1);
+}
+
+#[test]
+fn tabulated_knots_survive_and_ends_are_held() {
+    // An inline emission with a 0.2 nm wide line at 532.1 nm and a range 400–700 nm: the knots
+    // must be written exactly and the end values held to 360 and 830 nm (unweave's convention).
+    let gltf = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/punctual.gltf")).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&gltf).unwrap();
+    doc["extensions"]["KHR_lights_punctual"]["lights"][0]["extensions"]["UNWEAVE_spectral"]
+        ["spd"] = serde_json::json!({
+        "wavelengths": [400.0, 532.0, 532.1, 532.2, 700.0],
+        "values": [0.1, 0.1, 5.0, 0.1, 0.3]
+    });
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let scene = Scene::load_from_slice(&bytes, Path::new("laser.gltf"), Path::new(ROOT)).unwrap();
+    let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
+    let pairs = spectrum_after(&e.xml, "<emitter type=\"point\">", "intensity");
+    let at = |l: f64| pairs.iter().find(|p| (p.0 - l).abs() < 1e-4).map(|p| p.1);
+    let peak = at(532.1).expect("knot 532.1 written");
+    let base = at(532.0).expect("knot 532.0 written");
+    assert!((peak / base - 50.0).abs() < 1e-3, "{peak} / {base}");
+    assert!(
+        (at(360.0).unwrap() / base - 1.0).abs() < 1e-5,
+        "held at 360 nm"
+    );
+    assert!(
+        (at(830.0).unwrap() / base - 3.0).abs() < 1e-5,
+        "held at 830 nm"
+    );
+}
+
+/// Parses a binary little-endian PLY as written: (positions, normals?, faces).
+fn parse_ply(bytes: &[u8]) -> (Vec<Vec3>, bool, Vec<[u32; 3]>) {
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
+    let header = std::str::from_utf8(&bytes[..end]).unwrap();
+    assert!(header.starts_with("ply\nformat binary_little_endian 1.0\n"));
+    let count = |what: &str| -> usize {
+        header
+            .lines()
+            .find_map(|l| l.strip_prefix(what))
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap()
+    };
+    let (nv, nf) = (count("element vertex "), count("element face "));
+    let normals = header.contains("property float nx");
+    let floats = if normals { 8 } else { 5 };
+    let f = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let mut pos = Vec::new();
+    for i in 0..nv {
+        let o = end + i * floats * 4;
+        pos.push(Vec3::new(f(o), f(o + 4), f(o + 8)));
+    }
+    let mut faces = Vec::new();
+    let mut o = end + nv * floats * 4;
+    for _ in 0..nf {
+        assert_eq!(bytes[o], 3);
+        let i =
+            |k: usize| i32::from_le_bytes(bytes[o + 1 + 4 * k..o + 5 + 4 * k].try_into().unwrap());
+        faces.push([i(0) as u32, i(1) as u32, i(2) as u32]);
+        o += 13;
+    }
+    assert_eq!(o, bytes.len(), "no trailing bytes");
+    (pos, normals, faces)
+}
+
+#[test]
+fn ply_meshes_hold_every_triangle_in_world_space() {
+    let (scene, e) = export("tests/scenes/dielectric.gltf", SpectraMode::Explicit);
+    let mut exported = Vec::new();
+    for m in &e.meshes {
+        let (pos, normals, faces) = parse_ply(&m.bytes);
+        assert!(normals);
+        assert!(e.xml.contains(&m.relative_path));
+        exported.extend(faces.iter().map(|f| f.map(|v| pos[v as usize])));
+    }
+    assert_eq!(exported.len(), scene.triangles.len());
+    let mut original: Vec<[Vec3; 3]> = scene
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| scene.positions[v as usize]))
+        .collect();
+    let key = |t: &[Vec3; 3]| {
+        let c = (t[0] + t[1] + t[2]) / 3.0;
+        (c.x, c.y, c.z)
+    };
+    original.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+    exported.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+    for (a, b) in original.iter().zip(&exported) {
+        assert_eq!(a, b, "same vertices in the same (winding) order");
+    }
+}
+
+#[test]
+fn camera_film_and_integrator_match_the_options() {
+    let (scene, e) = export("scenes/cornell-box.gltf", SpectraMode::Explicit);
+    let x = &e.xml;
+    // Mitsuba's cornell_box(): camera at (0, 0, 3.9) looking toward −z, fov 39.3077° vertical.
+    assert!(x.contains("<lookat origin=\"0, 0, 3.9\" target=\"0, 0, 2.9\" up=\"0, 1, 0\"/>"));
+    let fov = scene.cameras[0].yfov_rad.to_degrees();
+    assert!((fov - 39.3077).abs() < 1e-3);
+    assert!(x.contains(&format!("<float name=\"fov\" value=\"{fov}\"/>")));
+    assert!(x.contains("<string name=\"fov_axis\" value=\"y\"/>"));
+    for (name, v) in [
+        ("spp", "16"),
+        ("width", "64"),
+        ("height", "48"),
+        ("max_depth", "6"),
+        ("rr_depth", "4"),
+    ] {
+        assert!(
+            x.contains(&format!("<default name=\"{name}\" value=\"{v}\"/>")),
+            "{name}"
+        );
+    }
+    assert!(x.contains("<string name=\"pixel_format\" value=\"xyz\"/>"));
+    assert!(x.contains("<rfilter type=\"box\"/>"));
+}
+
+#[test]
+fn bsdf_mapping_uses_ggx_alpha_as_roughness_squared() {
+    let (_, c) = export("tests/scenes/conductor.gltf", SpectraMode::Explicit);
+    assert!(c.xml.contains("<bsdf type=\"roughconductor\">"));
+    assert!(
+        c.xml
+            .contains("<float name=\"alpha\" value=\"0.16000001\"/>")
+            || c.xml.contains("<float name=\"alpha\" value=\"0.16\"/>")
+    );
+    let eta = spectrum_after(&c.xml, "roughconductor", "eta");
+    // Inline gold η at 500 nm is 0.97 (tests/scenes/conductor.gltf).
+    assert!((interp(&eta, 500.0) - 0.97).abs() < 1e-6);
+    let (_, d) = export("tests/scenes/dielectric.gltf", SpectraMode::Explicit);
+    assert!(d.xml.contains("<bsdf type=\"roughdielectric\">"));
+    assert!(d.xml.contains("<bsdf type=\"dielectric\">"));
+    assert!(d.xml.contains("<float name=\"int_ior\" value=\"1.5\"/>"));
+    assert!(d.comparable, "{:?}", d.warnings);
+}
+
+#[test]
+fn approximations_and_unsupported_features_are_reported() {
+    // MetalRoughSpheresNoTextures: glTF metallic-roughness materials → principled, not comparable.
+    let path = PathBuf::from(DATA).join("gltf/MetalRoughSpheresNoTextures");
+    let file = std::fs::read_dir(&path)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "gltf" || x == "glb"))
+        .unwrap();
+    let scene = Scene::load(&file).unwrap();
+    let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
+    assert!(!e.comparable);
+    assert!(!e.approximations.is_empty());
+    assert!(e.xml.contains("<!-- approximation: material `"));
+    assert!(e.xml.contains("<bsdf type=\"principled\">"));
+    // A spot light whose cone does not cover the scene: falloff differs, warned by name.
+    let gltf = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/punctual.gltf")).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&gltf).unwrap();
+    doc["extensions"]["KHR_lights_punctual"]["lights"][0] = serde_json::json!({
+        "name": "narrow-spot", "type": "spot", "intensity": 5.0,
+        "spot": { "innerConeAngle": 0.2, "outerConeAngle": 0.4 }
+    });
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let scene = Scene::load_from_slice(&bytes, Path::new("spot.gltf"), Path::new(ROOT)).unwrap();
+    let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
+    assert!(!e.comparable);
+    assert!(
+        e.warnings.iter().any(|w| w.contains("`narrow-spot`")),
+        "{:?}",
+        e.warnings
+    );
+    assert!(
+        e.xml
+            .contains("<float name=\"cutoff_angle\" value=\"22.918312\"/>"),
+        "outer 0.4 rad"
+    );
+}
+
+#[test]
+fn every_shared_gltf_scene_exports() {
+    let models: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{DATA}gltf/models.json")).unwrap())
+            .unwrap();
+    let dir = std::env::temp_dir().join(format!("unweave-mitsuba-test-{}", std::process::id()));
+    let mut counts = HashMap::new();
+    for m in models.as_array().unwrap() {
+        let file = Path::new(DATA)
+            .join(m["dir"].as_str().unwrap())
+            .join(m["main"].as_str().unwrap());
+        let scene = Scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
+        let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
+        let triangles: usize = e.meshes.iter().map(|p| parse_ply(&p.bytes).2.len()).sum();
+        assert_eq!(triangles, scene.triangles.len(), "{}", file.display());
+        assert!(e.xml.trim_end().ends_with("</scene>"));
+        assert!(
+            !e.xml.contains("NaN") && !e.xml.contains(":inf") && !e.xml.contains("=\"inf"),
+            "{}",
+            file.display()
+        );
+        let out = dir.join(m["name"].as_str().unwrap());
+        let xml = write(&e, &opts(SpectraMode::Explicit), &out).unwrap();
+        assert!(xml.is_file() && out.join("export.json").is_file());
+        counts.insert(m["name"].as_str().unwrap().to_owned(), e.warnings.len());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(counts.len(), 16);
+}

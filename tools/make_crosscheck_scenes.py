@@ -1,0 +1,240 @@
+#!/usr/bin/env python3
+"""Writes the small analytic scenes of the Mitsuba cross-check into tests/scenes/ (glTF 2.0, embedded
+buffers, standard library only). Generated files: do not edit, re-run this script.
+
+  conductor.gltf   rough GGX gold sphere (eta/k inline spectra) on a grey Lambertian floor, under a
+                   rectangular area light with the built-in D65 SPD (measured emission spectrum).
+  dielectric.gltf  rough (roughness 0.3) and smooth constant-IOR 1.5 glass spheres in front of a
+                   red/green Lambertian backdrop, under an area light with RGB emission.
+  punctual.gltf    point light with illuminant A's SPD and a directional light (RGB) over a floor
+                   of ColorChecker patches (built-in measured reflectances), in a white box.
+
+Usage: python3 tools/make_crosscheck_scenes.py [OUTDIR]   (default tests/scenes)
+"""
+import base64
+import json
+import math
+import os
+import struct
+import sys
+
+# Gold optical constants, rounded from Johnson & Christy (1972), Phys. Rev. B 6, 4370, Table 1 (the test
+# compares unweave with Mitsuba on the same numbers, so only their shape matters here).
+GOLD_NM = [360, 400, 450, 500, 550, 600, 650, 700, 750, 830]
+GOLD_ETA = [1.70, 1.66, 1.50, 0.97, 0.35, 0.22, 0.17, 0.16, 0.16, 0.18]
+GOLD_K = [1.90, 1.96, 1.88, 1.87, 2.50, 3.00, 3.50, 3.95, 4.40, 5.10]
+
+
+class Builder:
+    def __init__(self):
+        self.bin = bytearray()
+        self.views, self.accessors, self.meshes, self.nodes = [], [], [], []
+        self.materials = []
+
+    def _view(self, data, target):
+        while len(self.bin) % 4:
+            self.bin.append(0)
+        off = len(self.bin)
+        self.bin += data
+        self.views.append({"buffer": 0, "byteOffset": off, "byteLength": len(data), "target": target})
+        return len(self.views) - 1
+
+    def _accessor(self, values, comps, ctype, target, minmax=False):
+        fmt = "<" + ("f" if ctype == 5126 else "I") * (len(values) * comps)
+        flat = [x for v in values for x in v] if comps > 1 else list(values)
+        view = self._view(struct.pack(fmt, *flat), target)
+        acc = {"bufferView": view, "componentType": ctype, "count": len(values),
+               "type": {1: "SCALAR", 3: "VEC3", 2: "VEC2"}[comps]}
+        if minmax:
+            acc["min"] = [min(v[i] for v in values) for i in range(comps)]
+            acc["max"] = [max(v[i] for v in values) for i in range(comps)]
+        self.accessors.append(acc)
+        return len(self.accessors) - 1
+
+    def material(self, m):
+        self.materials.append(m)
+        return len(self.materials) - 1
+
+    def mesh(self, name, positions, normals, indices, material):
+        pa = self._accessor(positions, 3, 5126, 34962, minmax=True)
+        na = self._accessor(normals, 3, 5126, 34962)
+        ia = self._accessor(indices, 1, 5125, 34963)
+        self.meshes.append({"name": name, "primitives": [
+            {"attributes": {"POSITION": pa, "NORMAL": na}, "indices": ia, "material": material}]})
+        self.nodes.append({"name": name, "mesh": len(self.meshes) - 1})
+
+    def quad(self, name, corner, edge_u, edge_v, material):
+        """Parallelogram corner + s*edge_u + t*edge_v, front face along edge_u x edge_v."""
+        n = norm(cross(edge_u, edge_v))
+        p = [corner, add(corner, edge_u), add(add(corner, edge_u), edge_v), add(corner, edge_v)]
+        self.mesh(name, p, [n] * 4, [0, 1, 2, 0, 2, 3], material)
+
+    def sphere(self, name, center, radius, material, nu=48, nv=24):
+        pos, nrm, idx = [], [], []
+        for j in range(nv + 1):
+            th = math.pi * j / nv
+            for i in range(nu + 1):
+                ph = 2 * math.pi * i / nu
+                d = (math.sin(th) * math.cos(ph), math.cos(th), -math.sin(th) * math.sin(ph))
+                pos.append(add(center, scale(d, radius)))
+                nrm.append(d)
+        for j in range(nv):
+            for i in range(nu):
+                a, b = j * (nu + 1) + i, (j + 1) * (nu + 1) + i
+                if j != 0:
+                    idx += [a, b, a + 1]
+                if j != nv - 1:
+                    idx += [a + 1, b, b + 1]
+        self.mesh(name, pos, nrm, idx, material)
+
+    def camera(self, eye, yfov_deg, aspect):
+        # Looking down -Z (no rotation needed for these scenes).
+        self.cameras = [{"type": "perspective", "name": "camera",
+                         "perspective": {"yfov": math.radians(yfov_deg), "aspectRatio": aspect,
+                                         "znear": 0.01, "zfar": 100.0}}]
+        self.nodes.append({"name": "camera", "camera": 0, "translation": list(eye)})
+
+    def write(self, path, lights=None, extra_nodes=()):
+        nodes = self.nodes + list(extra_nodes)
+        doc = {
+            "asset": {"version": "2.0", "generator": "unweave tools/make_crosscheck_scenes.py (do not edit)"},
+            "extensionsUsed": ["UNWEAVE_spectral", "KHR_materials_emissive_strength"]
+            + (["KHR_lights_punctual"] if lights else []),
+            "scene": 0,
+            "scenes": [{"nodes": list(range(len(nodes)))}],
+            "nodes": nodes,
+            "meshes": self.meshes,
+            "materials": self.materials,
+            "cameras": self.cameras,
+            "accessors": self.accessors,
+            "bufferViews": self.views,
+            "buffers": [{"byteLength": len(self.bin),
+                         "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(self.bin)).decode()}],
+        }
+        if lights:
+            doc["extensions"] = {"KHR_lights_punctual": {"lights": lights}}
+        with open(path, "w") as f:
+            json.dump(doc, f, indent=1)
+            f.write("\n")
+
+
+def add(a, b):
+    return tuple(x + y for x, y in zip(a, b))
+
+
+def scale(a, s):
+    return tuple(x * s for x in a)
+
+
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def norm(a):
+    n = math.sqrt(sum(x * x for x in a))
+    return tuple(x / n for x in a)
+
+
+def lambertian(name, rgb, reflectance=None):
+    ext = {"model": "lambertian"}
+    if reflectance is not None:
+        ext["reflectance"] = reflectance
+    return {"name": name, "pbrMetallicRoughness": {"baseColorFactor": list(rgb) + [1.0], "metallicFactor": 0.0,
+                                                   "roughnessFactor": 1.0},
+            "extensions": {"UNWEAVE_spectral": ext}}
+
+
+def emitter(name, rgb, strength, spd=None):
+    m = lambertian(name, (0.0, 0.0, 0.0))
+    peak = max(rgb)
+    m["emissiveFactor"] = [c / peak for c in rgb]
+    m["extensions"]["KHR_materials_emissive_strength"] = {"emissiveStrength": strength * peak}
+    if spd is not None:
+        m["extensions"]["UNWEAVE_spectral"]["emission"] = spd
+    return m
+
+
+def box(b, white, size=1.0):
+    """Floor, ceiling and back wall of a box [-size, size]^3 (sides open), faces pointing inward."""
+    s = size
+    b.quad("floor", (-s, -s, s), (2 * s, 0, 0), (0, 0, -2 * s), white)
+    b.quad("ceiling", (-s, s, -s), (2 * s, 0, 0), (0, 0, 2 * s), white)
+    b.quad("back", (-s, -s, -s), (2 * s, 0, 0), (0, 2 * s, 0), white)
+
+
+def conductor_scene(out):
+    b = Builder()
+    grey = b.material(lambertian("grey", (0.5, 0.5, 0.5)))
+    gold = b.material({"name": "gold", "pbrMetallicRoughness": {"metallicFactor": 1.0, "roughnessFactor": 0.4},
+                       "extensions": {"UNWEAVE_spectral": {"model": "conductor", "conductor": {
+                           "eta": {"wavelengths": GOLD_NM, "values": GOLD_ETA},
+                           "k": {"wavelengths": GOLD_NM, "values": GOLD_K}}}}})
+    light = b.material(emitter("d65-light", (1.0, 1.0, 1.0), 20.0, spd="D65"))
+    box(b, grey)
+    b.sphere("gold-sphere", (0.0, -0.55, 0.0), 0.45, gold)
+    b.quad("light", (-0.4, 0.99, -0.4), (0.8, 0, 0), (0, 0, 0.8), light)  # faces down
+    b.camera((0.0, 0.0, 3.4), 40.0, 1.0)
+    b.write(os.path.join(out, "conductor.gltf"))
+
+
+def dielectric_scene(out):
+    b = Builder()
+    white = b.material(lambertian("white", (0.8, 0.8, 0.8)))
+    red = b.material(lambertian("red", (0.7, 0.1, 0.08)))
+    green = b.material(lambertian("green", (0.1, 0.6, 0.15)))
+    rough = b.material({"name": "rough-glass", "pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 1],
+                                                                        "roughnessFactor": 0.3},
+                        "extensions": {"UNWEAVE_spectral": {"model": "dielectric"}}})
+    smooth = b.material({"name": "smooth-glass", "pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 1],
+                                                                          "roughnessFactor": 0.0},
+                         "extensions": {"UNWEAVE_spectral": {"model": "dielectric"}}})
+    light = b.material(emitter("light", (1.0, 0.85, 0.6), 15.0))
+    box(b, white)
+    b.quad("red-back-left", (-1, -1, -0.999), (1, 0, 0), (0, 2, 0), red)
+    b.quad("green-back-right", (0, -1, -0.999), (1, 0, 0), (0, 2, 0), green)
+    b.sphere("rough-sphere", (-0.45, -0.6, 0.1), 0.38, rough)
+    b.sphere("smooth-sphere", (0.45, -0.6, 0.1), 0.38, smooth)
+    b.quad("light", (-0.35, 0.99, -0.35), (0.7, 0, 0), (0, 0, 0.7), light)  # faces down
+    b.camera((0.0, 0.0, 3.4), 40.0, 1.0)
+    b.write(os.path.join(out, "dielectric.gltf"))
+
+
+def punctual_scene(out):
+    b = Builder()
+    white = b.material(lambertian("white", (0.8, 0.8, 0.8)))
+    patches = ["dark_skin", "light_skin", "blue_sky", "foliage", "orange", "purplish_blue",
+               "moderate_red", "yellow_green", "cyan"]
+    for k, name in enumerate(patches):
+        m = b.material(lambertian(name, (0.5, 0.5, 0.5), reflectance="colorchecker:" + name))
+        i, j = k % 3, k // 3
+        x0, z0 = -0.9 + 0.6 * i, 0.9 - 0.6 * j
+        b.quad("patch-" + name, (x0, -0.999, z0), (0.58, 0, 0), (0, 0, -0.58), m)
+    box(b, white)
+    b.camera((0.0, 0.0, 3.4), 40.0, 1.0)
+    lights = [
+        {"name": "point-A", "type": "point", "color": [1.0, 1.0, 1.0], "intensity": 2.0,
+         "extensions": {"UNWEAVE_spectral": {"spd": "A"}}},
+        {"name": "sun", "type": "directional", "color": [1.0, 0.95, 0.9], "intensity": 1.5},
+    ]
+    # The directional light points along its node's -Z: rotate -Z toward (0.3, -1, -0.4).
+    d = norm((0.3, -1.0, -0.4))
+    axis = norm(cross((0, 0, -1), d))
+    ang = math.acos(-d[2])
+    q = [axis[0] * math.sin(ang / 2), axis[1] * math.sin(ang / 2), axis[2] * math.sin(ang / 2), math.cos(ang / 2)]
+    extra = [
+        {"name": "point-A", "translation": [0.2, 0.6, 0.3], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+        {"name": "sun", "rotation": q, "extensions": {"KHR_lights_punctual": {"light": 1}}},
+    ]
+    b.write(os.path.join(out, "punctual.gltf"), lights=lights, extra_nodes=extra)
+
+
+def main():
+    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "tests", "scenes")
+    os.makedirs(out, exist_ok=True)
+    conductor_scene(out)
+    dielectric_scene(out)
+    punctual_scene(out)
+
+
+if __name__ == "__main__":
+    main()
