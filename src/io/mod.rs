@@ -7,7 +7,6 @@
 
 pub mod atomic;
 pub mod exr;
-pub mod merge;
 pub mod mitsuba;
 pub mod png;
 
