@@ -3,5 +3,5 @@
 pub mod color;
 pub mod display;
 pub mod export_mitsuba;
-pub mod preview;
+pub mod merge;
 pub mod render;

@@ -4,12 +4,12 @@ use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 use unweave::accel::Accel;
 use unweave::color::{Observer, RgbSpace};
 use unweave::film::PixelFilter;
-use unweave::integrator::{render, RenderOutput, RenderSettings};
+use unweave::integrator::{Film, RenderOutput, RenderSettings, Renderer};
 use unweave::io::exr::{write_exr, AttributeValue, ExrImage, ExrLayer};
 use unweave::scene::Scene;
 use unweave::spectrum::carrier::{Carrier, ColorContext, RenderMode, Rgb, Spectral};
@@ -101,15 +101,29 @@ pub struct RenderArgs {
     /// Extra EXR layers, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub aov: Vec<AovArg>,
-    /// Also write a quick sRGB preview PNG (log-average auto exposure, Reinhard curve).
+    /// Also write a display-referred PNG through the scene-to-screen transform (options below,
+    /// as in `unweave display`).
     #[arg(long)]
     pub png: Option<PathBuf>,
+    /// In spectral mode, also write the radiance as N equal bands over 360–830 nm, in
+    /// W·sr⁻¹·m⁻²·nm⁻¹, as spectral OpenEXR channels `S0.<λ>nm` (Fichet, Pacanowski & Wilkie 2021).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub spectral_bands: usize,
+    /// Write a resumable checkpoint (beside the output, `<output>.ckpt`) every SECONDS.
+    #[arg(long, value_name = "SECONDS")]
+    pub checkpoint: Option<f64>,
+    /// Continue a checkpointed render of the same scene and settings up to --spp.
+    #[arg(long, value_name = "STATE")]
+    pub resume: Option<PathBuf>,
     /// Write timing and counters as JSON (render_seconds, load_seconds, build_seconds, …).
     #[arg(long)]
     pub stats: Option<PathBuf>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Options of the --png display transform.
+    #[command(flatten)]
+    pub display: crate::cli::display::DisplayOptions,
 }
 
 fn parse_res(s: &str) -> Result<(usize, usize)> {
@@ -168,6 +182,29 @@ fn check_writable(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Set by the first SIGINT/SIGTERM: finish the pass in flight, write what is done, stop.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            // Second signal: leave at once, without touching the output.
+            eprintln!("\ninterrupted twice: exiting without writing");
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupt: finishing the samples in flight and writing the image (press Ctrl-C again to quit at once)");
+    });
+}
+
+/// FNV-1a, 64 bit: a stable hash of the scene bytes and every setting that changes pixels.
+fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
 /// Runs `unweave render`.
 pub fn run(args: RenderArgs) -> Result<()> {
     check_writable(&args.output)?;
@@ -180,6 +217,17 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if args.max_depth == 0 {
         bail!("--max-depth 0: must be at least 1 (1 = directly visible emission)");
     }
+    if args.spectral_bands > 0 && (args.mode != ModeArg::Spectral || args.spectral_bands > 470) {
+        bail!(
+            "--spectral-bands {}: needs --mode spectral and 1–470 bands",
+            args.spectral_bands
+        );
+    }
+    if let Some(c) = args.checkpoint {
+        if !(c.is_finite() && c > 0.0) {
+            bail!("--checkpoint {c}: expected a positive number of seconds");
+        }
+    }
     let working = RgbSpace::by_name(&args.working_space)
         .map_err(|e| anyhow::anyhow!("--working-space: {e}"))?;
     let observer =
@@ -190,13 +238,20 @@ pub fn run(args: RenderArgs) -> Result<()> {
     };
 
     let t_load = Instant::now();
-    let scene = match &args.scene {
-        Some(path) => Scene::load(path)?,
-        None => Scene::load_from_slice(
-            CORNELL_BOX_GLTF,
-            Path::new("cornell-box.gltf (built-in)"),
-            Path::new("."),
-        )?,
+    let (scene, scene_bytes) = match &args.scene {
+        Some(path) => {
+            let bytes = std::fs::read(path)
+                .map_err(|e| anyhow::anyhow!("{}: cannot read the scene: {e}", path.display()))?;
+            (Scene::load(path)?, bytes)
+        }
+        None => (
+            Scene::load_from_slice(
+                CORNELL_BOX_GLTF,
+                Path::new("cornell-box.gltf (built-in)"),
+                Path::new("."),
+            )?,
+            CORNELL_BOX_GLTF.to_vec(),
+        ),
     };
     let load_seconds = t_load.elapsed().as_secs_f64();
     for w in &scene.warnings {
@@ -213,6 +268,18 @@ pub fn run(args: RenderArgs) -> Result<()> {
             (512, ((512.0 / aspect).round() as usize).max(1))
         }
     };
+    let settings_text = format!(
+        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} camera={:?} working={} observer={} bands={}",
+        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.camera, working.name, args.observer, args.spectral_bands
+    );
+    let settings_hash = format!(
+        "{:016x}",
+        fnv1a(
+            settings_text.as_bytes(),
+            fnv1a(&scene_bytes, 0xcbf2_9ce4_8422_2325)
+        )
+    );
+
     let t_build = Instant::now();
     let accel = Accel::build(&scene.positions, &scene.triangles);
     let build_seconds = t_build.elapsed().as_secs_f64();
@@ -231,11 +298,36 @@ pub fn run(args: RenderArgs) -> Result<()> {
         },
     };
     let ctx = ColorContext::new(working, observer);
+    let mode = match args.mode {
+        ModeArg::Spectral => RenderMode::Spectral,
+        ModeArg::Rgb => RenderMode::Rgb,
+    };
+    let mut film = match &args.resume {
+        Some(state) => {
+            let (film, next) = checkpoint::read(state, &settings_hash)?;
+            if next != sample_start + film.spp || film.width != width || film.height != height {
+                bail!(
+                    "{}: the checkpoint does not continue this render's sample range",
+                    state.display()
+                );
+            }
+            if film.spp >= sample_end - sample_start {
+                eprintln!(
+                    "{}: already has {} spp; writing the image",
+                    state.display(),
+                    film.spp
+                );
+            }
+            film
+        }
+        None => Film::new(width, height, args.spectral_bands),
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("cannot start the worker threads")?;
-    let total = (width * height) as u64 * (sample_end - sample_start);
+    let first_sample = sample_start + film.spp;
+    let total = (width * height) as u64 * (sample_end - first_sample.min(sample_end));
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -245,30 +337,66 @@ pub fn run(args: RenderArgs) -> Result<()> {
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent}% {human_pos}/{human_len} samples, {per_sec}, ETA {eta}")
             .expect("valid template"),
     );
-    let cancel = AtomicBool::new(false);
-    let progress = |n: u64| bar.inc(n);
+    install_interrupt_handler();
+    let checkpoint_path = args.output.with_extension("ckpt");
     let t_render = Instant::now();
-    let mode = match args.mode {
-        ModeArg::Spectral => RenderMode::Spectral,
-        ModeArg::Rgb => RenderMode::Rgb,
-    };
-    let out = pool.install(|| match mode {
-        RenderMode::Spectral => {
-            render::<Spectral>(&scene, &accel, &ctx, &camera, &settings, &progress, &cancel)
-        }
-        RenderMode::Rgb => {
-            render::<Rgb>(&scene, &accel, &ctx, &camera, &settings, &progress, &cancel)
-        }
-    });
+    pool.install(|| match mode {
+        RenderMode::Spectral => progressive::<Spectral>(
+            &scene,
+            &accel,
+            &ctx,
+            &camera,
+            &settings,
+            &mut film,
+            first_sample,
+            &bar,
+            args.checkpoint,
+            &checkpoint_path,
+            &settings_hash,
+        ),
+        RenderMode::Rgb => progressive::<Rgb>(
+            &scene,
+            &accel,
+            &ctx,
+            &camera,
+            &settings,
+            &mut film,
+            first_sample,
+            &bar,
+            args.checkpoint,
+            &checkpoint_path,
+            &settings_hash,
+        ),
+    })?;
     let render_seconds = t_render.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let paths = (width * height) as f64 * (sample_end - sample_start) as f64;
-    let paths_per_second = paths / render_seconds.max(1e-9);
+    let interrupted = INTERRUPTED.load(Ordering::SeqCst);
+    if args.checkpoint.is_some() || interrupted {
+        checkpoint::write(
+            &checkpoint_path,
+            &film,
+            sample_start + film.spp,
+            &settings_hash,
+        )?;
+    }
+    let out = match mode {
+        RenderMode::Spectral => film.output::<Spectral>(&ctx),
+        RenderMode::Rgb => film.output::<Rgb>(&ctx),
+    };
+    let rendered = (width * height) as f64 * (sample_start + film.spp - first_sample) as f64;
+    let paths_per_second = rendered / render_seconds.max(1e-9);
 
-    let exr = to_exr(&args, &scene, &out, working, mode, &ctx, render_seconds);
+    let mut exr = to_exr(&args, &scene, &out, working, mode, &ctx, render_seconds);
+    exr.attributes.push((
+        "unweave:settingsHash".into(),
+        AttributeValue::Text(settings_hash.clone()),
+    ));
+    if film.spectral_bands > 0 {
+        add_spectral_layers(&mut exr, &film);
+    }
     write_exr(&args.output, &exr)?;
     if let Some(png) = &args.png {
-        crate::cli::preview::write_preview(png, &out, working)?;
+        crate::cli::display::display_file(&args.output, png, &args.display)?;
     }
     eprintln!(
         "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s), {:.2} M paths/s{}",
@@ -301,8 +429,206 @@ pub fn run(args: RenderArgs) -> Result<()> {
             )
         })?;
     }
-    let _ = <Spectral as Carrier>::MODE;
+    if interrupted {
+        bail!(
+            "interrupted after {} of {} spp: wrote {} (and the checkpoint {}; continue with --resume)",
+            film.spp,
+            sample_end - sample_start,
+            args.output.display(),
+            checkpoint_path.display()
+        );
+    }
     Ok(())
+}
+
+/// Renders one sample per pixel at a time until done or interrupted, checkpointing on schedule.
+#[allow(clippy::too_many_arguments)]
+fn progressive<C: Carrier>(
+    scene: &Scene,
+    accel: &Accel,
+    ctx: &ColorContext,
+    camera: &unweave::scene::Camera,
+    settings: &RenderSettings,
+    film: &mut Film,
+    first_sample: u64,
+    bar: &ProgressBar,
+    checkpoint_every_s: Option<f64>,
+    checkpoint_path: &Path,
+    settings_hash: &str,
+) -> Result<()> {
+    let renderer = Renderer::<C>::new(scene, accel, ctx, camera, settings);
+    if renderer.has_no_lights() {
+        eprintln!(
+            "warning: {}: the scene has no lights or emissive materials; the image will be black",
+            scene.source.display()
+        );
+    }
+    let progress = |n: u64| bar.inc(n);
+    let mut last_checkpoint = Instant::now();
+    for s in first_sample..settings.sample_end {
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            break;
+        }
+        renderer.render_samples(film, s..s + 1, &progress);
+        if let Some(every) = checkpoint_every_s {
+            if last_checkpoint.elapsed().as_secs_f64() >= every {
+                checkpoint::write(checkpoint_path, film, s + 1, settings_hash)?;
+                last_checkpoint = Instant::now();
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Spectral OpenEXR layout (Fichet, Pacanowski & Wilkie 2021, JCGT 10(3)): one channel per band
+/// named `S0.<centre λ>nm` with a comma as decimal separator, emissive units W·sr⁻¹·m⁻²·nm⁻¹.
+fn add_spectral_layers(exr: &mut ExrImage, film: &Film) {
+    let n = film.spectral_bands;
+    let width_nm =
+        (unweave::spectrum::LAMBDA_MAX_NM - unweave::spectrum::LAMBDA_MIN_NM) as f64 / n as f64;
+    let values = film.band_radiance();
+    let pixels = film.width * film.height;
+    let mut channels = Vec::with_capacity(n);
+    for b in 0..n {
+        let centre = unweave::spectrum::LAMBDA_MIN_NM as f64 + (b as f64 + 0.5) * width_nm;
+        let name = format!("{centre:.6}nm").replace('.', ",");
+        channels.push((name, (0..pixels).map(|p| values[p * n + b]).collect()));
+    }
+    exr.layers.push(ExrLayer::new("S0", channels));
+    exr.attributes.push((
+        "spectralLayoutVersion".into(),
+        AttributeValue::Text("1.0".into()),
+    ));
+    exr.attributes.push((
+        "emissiveUnits".into(),
+        AttributeValue::Text("W.m^-2.sr^-1".into()),
+    ));
+}
+
+mod checkpoint {
+    //! Resumable render state: a JSON header line, then the film's f64 sums, little-endian.
+
+    use anyhow::{bail, Context as _, Result};
+    use std::io::{Read, Write};
+    use std::path::Path;
+    use unweave::film::PixelSum;
+    use unweave::integrator::{Film, FilmPixel};
+
+    const MAGIC: &str = "unweave-checkpoint-1";
+
+    /// Writes `film` (next sample index `next_sample`) atomically.
+    pub fn write(path: &Path, film: &Film, next_sample: u64, settings_hash: &str) -> Result<()> {
+        let header = serde_json::json!({
+            "magic": MAGIC,
+            "settings_hash": settings_hash,
+            "width": film.width,
+            "height": film.height,
+            "spp": film.spp,
+            "next_sample": next_sample,
+            "spectral_bands": film.spectral_bands,
+            "invalid_samples": film.invalid_samples,
+        });
+        unweave::io::atomic::write_atomically(path, |w| {
+            writeln!(w, "{header}")?;
+            for p in &film.pixels {
+                for v in p
+                    .sum
+                    .value
+                    .iter()
+                    .chain(&p.albedo.to_array())
+                    .chain(&p.normal.to_array())
+                {
+                    w.write_all(&v.to_le_bytes())?;
+                }
+                w.write_all(&p.sum.count.to_le_bytes())?;
+                w.write_all(&p.depth.to_le_bytes())?;
+                w.write_all(&p.material.to_le_bytes())?;
+            }
+            for v in &film.bands {
+                w.write_all(&v.to_le_bytes())?;
+            }
+            Ok(())
+        })?;
+        Ok(())
+    }
+
+    /// Reads a checkpoint; refuses one from another scene, version or settings.
+    pub fn read(path: &Path, settings_hash: &str) -> Result<(Film, u64)> {
+        let bytes = std::fs::read(path)
+            .with_context(|| format!("{}: cannot read the checkpoint", path.display()))?;
+        let nl = bytes
+            .iter()
+            .position(|&b| b == b'\n')
+            .with_context(|| format!("{}: not an unweave checkpoint", path.display()))?;
+        let header: serde_json::Value = serde_json::from_slice(&bytes[..nl])
+            .with_context(|| format!("{}: not an unweave checkpoint", path.display()))?;
+        if header["magic"] != MAGIC {
+            bail!(
+                "{}: not an unweave checkpoint (or from another version)",
+                path.display()
+            );
+        }
+        if header["settings_hash"] != settings_hash {
+            bail!(
+                "{}: the checkpoint belongs to another scene, version or settings (hash {} ≠ {settings_hash}); resume with the same scene and options",
+                path.display(),
+                header["settings_hash"]
+            );
+        }
+        let get = |k: &str| {
+            header[k]
+                .as_u64()
+                .with_context(|| format!("{}: checkpoint header lacks `{k}`", path.display()))
+        };
+        let (w, h, bands) = (
+            get("width")? as usize,
+            get("height")? as usize,
+            get("spectral_bands")? as usize,
+        );
+        let mut film = Film::new(w, h, bands);
+        film.spp = get("spp")?;
+        film.invalid_samples = get("invalid_samples")?;
+        let mut r = &bytes[nl + 1..];
+        let expect = w * h * (9 * 8 + 8 + 4 + 4) + film.bands.len() * 8;
+        if r.len() != expect {
+            bail!(
+                "{}: truncated checkpoint ({} of {expect} bytes)",
+                path.display(),
+                r.len()
+            );
+        }
+        let f64s = |n: usize, r: &mut &[u8]| -> Vec<f64> {
+            (0..n)
+                .map(|_| {
+                    let mut b = [0u8; 8];
+                    r.read_exact(&mut b).expect("length checked");
+                    f64::from_le_bytes(b)
+                })
+                .collect()
+        };
+        for p in film.pixels.iter_mut() {
+            let v = f64s(9, &mut r);
+            let mut c = [0u8; 8];
+            r.read_exact(&mut c)?;
+            let mut d = [0u8; 4];
+            r.read_exact(&mut d)?;
+            let mut m = [0u8; 4];
+            r.read_exact(&mut m)?;
+            *p = FilmPixel {
+                sum: PixelSum {
+                    value: [v[0], v[1], v[2]],
+                    count: u64::from_le_bytes(c),
+                },
+                albedo: glam::DVec3::new(v[3], v[4], v[5]),
+                normal: glam::DVec3::new(v[6], v[7], v[8]),
+                depth: f32::from_le_bytes(d),
+                material: f32::from_le_bytes(m),
+            };
+        }
+        let n = film.bands.len();
+        film.bands = f64s(n, &mut r);
+        Ok((film, get("next_sample")?))
+    }
 }
 
 fn to_exr(

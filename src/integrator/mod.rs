@@ -436,28 +436,6 @@ impl<C: Carrier> Context<'_, C> {
     }
 }
 
-/// One pixel's accumulated samples and first-hit AOVs.
-#[derive(Clone, Copy, Debug)]
-struct PixelResult {
-    sum: PixelSum,
-    albedo: Vec3,
-    normal: Vec3,
-    depth: f32,
-    material: f32,
-}
-
-impl Default for PixelResult {
-    fn default() -> Self {
-        Self {
-            sum: PixelSum::default(),
-            albedo: Vec3::ZERO,
-            normal: Vec3::ZERO,
-            depth: f32::INFINITY,
-            material: -1.0,
-        }
-    }
-}
-
 /// Veach's power heuristic with β = 2.
 #[inline]
 #[must_use]
@@ -472,10 +450,247 @@ pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
     }
 }
 
-/// Renders `scene` with carrier `C` through `camera`. `progress` is called with the number of
-/// samples finished since its last call; `cancel` stops the render between rows.
-///
-/// Runs on the current rayon pool (the caller chooses its thread count).
+/// A renderer: the scene's lights and materials prepared for carrier `C`, ready to add samples
+/// to a [`Film`]. Build once, then call [`Renderer::render_samples`] for as many sample ranges as
+/// needed (progressive passes, checkpoints, split renders).
+pub struct Renderer<'a, C: Carrier> {
+    context: Context<'a, C>,
+    camera: &'a Camera,
+}
+
+impl<'a, C: Carrier> Renderer<'a, C> {
+    /// Prepares `scene` for rendering through `camera` with `settings` (its sample range is
+    /// ignored here; pass ranges to [`Self::render_samples`]).
+    #[must_use]
+    pub fn new(
+        scene: &'a Scene,
+        accel: &'a Accel,
+        ctx: &'a ColorContext,
+        camera: &'a Camera,
+        settings: &'a RenderSettings,
+    ) -> Self {
+        let (lo, hi) = scene.bounds();
+        let extent = if lo.x <= hi.x {
+            (hi - lo).max_element()
+        } else {
+            1.0
+        };
+        let context = Context::<C> {
+            scene,
+            accel,
+            ctx,
+            lights: Lights::new(scene, ctx),
+            materials: scene
+                .materials
+                .iter()
+                .map(|m| PreparedMaterial::new(m, ctx))
+                .collect(),
+            has_alpha: scene
+                .materials
+                .iter()
+                .any(|m| m.alpha != crate::scene::AlphaMode::Opaque),
+            settings,
+            epsilon_scale: extent * 1e-5,
+        };
+        Self { context, camera }
+    }
+
+    /// True when the scene has no emitter at all (the image would be black).
+    #[must_use]
+    pub fn has_no_lights(&self) -> bool {
+        self.context.lights.is_empty()
+    }
+
+    /// Adds samples `samples` of every pixel to `film`, in parallel over rows on the current
+    /// rayon pool. `progress` receives the number of samples finished. Samples are added to each
+    /// pixel in increasing index order, so rendering a range in one call or in consecutive
+    /// pieces gives bitwise the same film.
+    pub fn render_samples(
+        &self,
+        film: &mut Film,
+        samples: std::ops::Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) {
+        let settings = self.context.settings;
+        let (w, h) = (film.width, film.height);
+        let aspect = w as f32 / h as f32;
+        let ctx = self.context.ctx;
+        let origin = self.camera.position();
+        let invalid = AtomicU64::new(0);
+        let spp = samples.end.saturating_sub(samples.start);
+        let bands = film.spectral_bands;
+        let band_width_nm =
+            (crate::spectrum::LAMBDA_MAX_NM - crate::spectrum::LAMBDA_MIN_NM) / bands.max(1) as f32;
+        let band_row_len = film.band_row_len();
+        film.pixels
+            .par_chunks_mut(w)
+            .zip(film.bands.par_chunks_mut(band_row_len))
+            .enumerate()
+            .for_each(|(y, (row, band_row))| {
+                let mut bad = 0u64;
+                for (x, px) in row.iter_mut().enumerate() {
+                    let pixel_index = (y * w + x) as u64;
+                    for s in samples.clone() {
+                        let mut sampler = Sampler::new(settings.seed, pixel_index, s);
+                        let offset = settings.filter.sample_offset(sampler.next_2d());
+                        let mut wl = C::sample_wavelengths(sampler.next_1d());
+                        let film_pos =
+                            Vec2::new(x as f32 + 0.5 + offset.x, y as f32 + 0.5 + offset.y);
+                        let ndc = Vec2::new(
+                            2.0 * film_pos.x / w as f32 - 1.0,
+                            1.0 - 2.0 * film_pos.y / h as f32,
+                        );
+                        let dir = self.camera.ray_direction(ndc, aspect);
+                        let (l, first) = self.context.radiance(dir, origin, &mut sampler, &mut wl);
+                        if !l.is_finite() || l.has_negative() {
+                            bad += 1;
+                            px.sum.count += 1;
+                            continue;
+                        }
+                        px.sum.add(C::to_film(ctx, l, &wl));
+                        px.albedo += first.albedo.as_dvec3();
+                        px.normal += first.normal.as_dvec3();
+                        if s == 0 {
+                            px.depth = first.depth;
+                            px.material = first.material.map_or(-1.0, |m| m as f32);
+                        }
+                        if bands > 0 {
+                            // Mean spectral radiance per band: Σ L(λᵢ)/pdfᵢ/4 over λᵢ in the band / width.
+                            let b = &mut band_row[x * bands..(x + 1) * bands];
+                            for i in 0..crate::spectrum::N_SAMPLES {
+                                if wl.pdf[i] > 0.0 {
+                                    let k = (((wl.lambda_nm[i] - crate::spectrum::LAMBDA_MIN_NM)
+                                        / band_width_nm)
+                                        as usize)
+                                        .min(bands - 1);
+                                    b[k] += (l[i] / wl.pdf[i] * 0.25 / band_width_nm) as f64;
+                                }
+                            }
+                        }
+                    }
+                }
+                invalid.fetch_add(bad, Ordering::Relaxed);
+                progress(w as u64 * spp);
+            });
+        film.invalid_samples += invalid.load(Ordering::Relaxed);
+        film.spp += spp;
+    }
+}
+
+/// Accumulated samples of a whole image: per-pixel sums in f64 and first-hit AOVs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    /// Width, pixels.
+    pub width: usize,
+    /// Height, pixels.
+    pub height: usize,
+    /// Per-pixel accumulators, row-major, top row first.
+    pub pixels: Vec<FilmPixel>,
+    /// Number of spectral bands accumulated (0 = none).
+    pub spectral_bands: usize,
+    /// Band sums, `spectral_bands` per pixel (empty-but-one when `spectral_bands` = 0).
+    pub bands: Vec<f64>,
+    /// Samples per pixel added so far.
+    pub spp: u64,
+    /// Samples rejected for NaN, infinite or negative radiance.
+    pub invalid_samples: u64,
+}
+
+/// One pixel of a [`Film`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmPixel {
+    /// Sum of film values (XYZ or working RGB) and count.
+    pub sum: PixelSum,
+    /// Sum of first-hit albedos.
+    pub albedo: glam::DVec3,
+    /// Sum of first-hit normals.
+    pub normal: glam::DVec3,
+    /// First-hit distance of sample 0.
+    pub depth: f32,
+    /// First-hit material of sample 0 (−1 none).
+    pub material: f32,
+}
+
+impl Default for FilmPixel {
+    fn default() -> Self {
+        Self {
+            sum: PixelSum::default(),
+            albedo: glam::DVec3::ZERO,
+            normal: glam::DVec3::ZERO,
+            depth: f32::INFINITY,
+            material: -1.0,
+        }
+    }
+}
+
+impl Film {
+    /// An empty film; `spectral_bands` > 0 also accumulates that many equal bands over 360–830 nm.
+    #[must_use]
+    pub fn new(width: usize, height: usize, spectral_bands: usize) -> Self {
+        Self {
+            width,
+            height,
+            pixels: vec![FilmPixel::default(); width * height],
+            spectral_bands,
+            bands: vec![0.0; height * Self::row_len(width, spectral_bands)],
+            spp: 0,
+            invalid_samples: 0,
+        }
+    }
+
+    /// Band values per row (1 placeholder per row when no bands are kept, so rows zip).
+    fn row_len(width: usize, bands: usize) -> usize {
+        if bands == 0 {
+            1
+        } else {
+            width * bands
+        }
+    }
+
+    fn band_row_len(&self) -> usize {
+        Self::row_len(self.width, self.spectral_bands)
+    }
+
+    /// The image: working RGB with Y in cd/m², and the AOVs.
+    #[must_use]
+    pub fn output<C: Carrier>(&self, ctx: &ColorContext) -> RenderOutput {
+        let n = self.pixels.len();
+        let mut out = RenderOutput {
+            width: self.width,
+            height: self.height,
+            rgb: Vec::with_capacity(n),
+            albedo: Vec::with_capacity(n),
+            normal: Vec::with_capacity(n),
+            depth: Vec::with_capacity(n),
+            material_id: Vec::with_capacity(n),
+            invalid_samples: self.invalid_samples,
+            spp: self.spp,
+        };
+        let k = 1.0 / self.spp.max(1) as f64;
+        for px in &self.pixels {
+            out.rgb.push(C::film_to_working(ctx, px.sum.mean()));
+            out.albedo.push((px.albedo * k).as_vec3());
+            out.normal.push(px.normal.normalize_or_zero().as_vec3());
+            out.depth.push(px.depth);
+            out.material_id.push(px.material);
+        }
+        out
+    }
+
+    /// Mean spectral radiance per band in W·sr⁻¹·m⁻²·nm⁻¹ (the carrier's luminance-normalised
+    /// units divided by K_m = 683 lm/W), `spectral_bands` values per pixel.
+    #[must_use]
+    pub fn band_radiance(&self) -> Vec<f32> {
+        let k = 1.0 / (self.spp.max(1) as f64 * crate::color::photometry::K_M_LM_PER_W);
+        self.bands[..self.pixels.len() * self.spectral_bands]
+            .iter()
+            .map(|v| (v * k) as f32)
+            .collect()
+    }
+}
+
+/// Renders `scene` with carrier `C` through `camera` in one call (tests, simple tools).
+/// `cancel` is checked before starting.
 #[allow(clippy::too_many_arguments)]
 pub fn render<C: Carrier>(
     scene: &Scene,
@@ -486,103 +701,14 @@ pub fn render<C: Carrier>(
     progress: &(dyn Fn(u64) + Sync),
     cancel: &AtomicBool,
 ) -> RenderOutput {
-    let (lo, hi) = scene.bounds();
-    let extent = if lo.x <= hi.x {
-        (hi - lo).max_element()
-    } else {
-        1.0
-    };
-    let context = Context::<C> {
-        scene,
-        accel,
-        ctx,
-        lights: Lights::new(scene, ctx),
-        materials: scene
-            .materials
-            .iter()
-            .map(|m| PreparedMaterial::new(m, ctx))
-            .collect(),
-        has_alpha: scene
-            .materials
-            .iter()
-            .any(|m| m.alpha != crate::scene::AlphaMode::Opaque),
-        settings,
-        epsilon_scale: extent * 1e-5,
-    };
-    let (w, h) = (settings.width, settings.height);
-    let aspect = w as f32 / h as f32;
-    let invalid = AtomicU64::new(0);
-    let spp = settings.sample_end.saturating_sub(settings.sample_start);
-    let origin = camera.position();
-    let rows: Vec<Vec<PixelResult>> = (0..h)
-        .into_par_iter()
-        .map(|y| {
-            if cancel.load(Ordering::Relaxed) {
-                return vec![PixelResult::default(); w];
-            }
-            let mut row = Vec::with_capacity(w);
-            let mut bad = 0u64;
-            for x in 0..w {
-                let pixel_index = (y * w + x) as u64;
-                let mut sum = PixelSum::default();
-                let (mut albedo, mut normal) = (Vec3::ZERO, Vec3::ZERO);
-                let mut depth = f32::INFINITY;
-                let mut material = -1.0;
-                for s in settings.sample_start..settings.sample_end {
-                    let mut sampler = Sampler::new(settings.seed, pixel_index, s);
-                    let offset = settings.filter.sample_offset(sampler.next_2d());
-                    let mut wl = C::sample_wavelengths(sampler.next_1d());
-                    let film = Vec2::new(x as f32 + 0.5 + offset.x, y as f32 + 0.5 + offset.y);
-                    let ndc =
-                        Vec2::new(2.0 * film.x / w as f32 - 1.0, 1.0 - 2.0 * film.y / h as f32);
-                    let dir = camera.ray_direction(ndc, aspect);
-                    let (l, first) = context.radiance(dir, origin, &mut sampler, &mut wl);
-                    if !l.is_finite() || l.has_negative() {
-                        bad += 1;
-                        sum.count += 1;
-                        continue;
-                    }
-                    sum.add(C::to_film(ctx, l, &wl));
-                    albedo += first.albedo;
-                    normal += first.normal;
-                    if s == settings.sample_start {
-                        depth = first.depth;
-                        material = first.material.map_or(-1.0, |m| m as f32);
-                    }
-                }
-                let n = spp.max(1) as f32;
-                row.push(PixelResult {
-                    sum,
-                    albedo: albedo / n,
-                    normal: normal.normalize_or_zero(),
-                    depth,
-                    material,
-                });
-            }
-            invalid.fetch_add(bad, Ordering::Relaxed);
-            progress(w as u64 * spp);
-            row
-        })
-        .collect();
-    let mut out = RenderOutput {
-        width: w,
-        height: h,
-        rgb: Vec::with_capacity(w * h),
-        albedo: Vec::with_capacity(w * h),
-        normal: Vec::with_capacity(w * h),
-        depth: Vec::with_capacity(w * h),
-        material_id: Vec::with_capacity(w * h),
-        invalid_samples: invalid.load(Ordering::Relaxed),
-        spp,
-    };
-    for row in rows {
-        for px in row {
-            out.rgb.push(C::film_to_working(ctx, px.sum.mean()));
-            out.albedo.push(px.albedo);
-            out.normal.push(px.normal);
-            out.depth.push(px.depth);
-            out.material_id.push(px.material);
-        }
+    let renderer = Renderer::<C>::new(scene, accel, ctx, camera, settings);
+    let mut film = Film::new(settings.width, settings.height, 0);
+    if !cancel.load(Ordering::Relaxed) {
+        renderer.render_samples(
+            &mut film,
+            settings.sample_start..settings.sample_end,
+            progress,
+        );
     }
-    out
+    film.output::<C>(ctx)
 }

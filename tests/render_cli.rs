@@ -1,0 +1,237 @@
+//! `unweave render` end to end: stats, checkpoint/resume bitwise equality, interruption by
+//! SIGINT leaving a valid image whose spp matches its content, refused foreign checkpoints.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use unweave::io::exr::{read_exr, AttributeValue, ExrImage};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_unweave"))
+}
+
+fn dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("unweave-cli-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run_ok(args: &[&str]) {
+    let out = bin().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{:?} failed: {}",
+        args,
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn pixels(image: &ExrImage) -> Vec<u32> {
+    let l = image.layer("").expect("main layer");
+    ["R", "G", "B"]
+        .iter()
+        .flat_map(|c| l.channel(c).unwrap().iter().map(|v| v.to_bits()))
+        .collect()
+}
+
+fn spp(image: &ExrImage) -> i32 {
+    match image.attribute("unweave:spp") {
+        Some(AttributeValue::I32(n)) => *n,
+        other => panic!("no spp attribute: {other:?}"),
+    }
+}
+
+fn p(d: &Path, f: &str) -> String {
+    d.join(f).to_str().unwrap().to_owned()
+}
+
+#[test]
+fn stats_json_has_the_documented_keys() {
+    let d = dir("stats");
+    run_ok(&[
+        "render",
+        "-o",
+        &p(&d, "a.exr"),
+        "--res",
+        "16x16",
+        "--spp",
+        "2",
+        "--stats",
+        &p(&d, "s.json"),
+        "-q",
+    ]);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("s.json")).unwrap()).unwrap();
+    for k in [
+        "render_seconds",
+        "load_seconds",
+        "build_seconds",
+        "paths_per_second",
+        "triangles",
+        "invalid_samples",
+    ] {
+        assert!(s.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(s["triangles"], 36);
+    let img = read_exr(&d.join("a.exr")).unwrap();
+    assert_eq!(spp(&img), 2);
+    assert!(img.chromaticities.is_some() && img.white_luminance == Some(1.0));
+    // Every pixel of the closed Cornell box sees a lit surface (catches skipped rows).
+    let g = img.layer("").unwrap().channel("G").unwrap();
+    assert!(
+        g.iter().all(|v| *v > 0.0),
+        "black pixels in the Cornell box"
+    );
+}
+
+#[test]
+fn resumed_render_equals_uninterrupted_bitwise() {
+    let d = dir("resume");
+    let common = ["--res", "24x24", "--seed", "7", "-q"];
+    let full_out = p(&d, "full.exr");
+    let mut a = vec!["render", "-o", &full_out as &str, "--spp", "6"];
+    a.extend(common);
+    run_ok(&a);
+    let part = p(&d, "part.exr");
+    let mut b = vec![
+        "render",
+        "-o",
+        &part as &str,
+        "--spp",
+        "3",
+        "--checkpoint",
+        "1000",
+    ];
+    b.extend(common);
+    run_ok(&b);
+    let ckpt = p(&d, "part.ckpt");
+    assert!(Path::new(&ckpt).exists());
+    let resumed = p(&d, "resumed.exr");
+    let mut c = vec![
+        "render",
+        "-o",
+        &resumed as &str,
+        "--spp",
+        "6",
+        "--resume",
+        &ckpt,
+    ];
+    c.extend(common);
+    run_ok(&c);
+    let full = read_exr(&d.join("full.exr")).unwrap();
+    let res = read_exr(Path::new(&resumed)).unwrap();
+    assert_eq!(spp(&res), 6);
+    assert_eq!(
+        pixels(&full),
+        pixels(&res),
+        "resumed image differs from the uninterrupted one"
+    );
+
+    // A checkpoint from other settings is refused, naming the problem.
+    let out = bin()
+        .args([
+            "render",
+            "-o",
+            &p(&d, "x.exr"),
+            "--spp",
+            "6",
+            "--resume",
+            &ckpt,
+            "--res",
+            "24x24",
+            "--seed",
+            "8",
+            "-q",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("another scene, version or settings"),
+        "{err}"
+    );
+    assert!(!d.join("x.exr").exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_leaves_a_valid_image_whose_spp_matches_its_content() {
+    let d = dir("sigint");
+    let out = p(&d, "int.exr");
+    let mut child = bin()
+        .args([
+            "render", "-o", &out, "--res", "64x64", "--spp", "100000", "--seed", "3", "-q",
+        ])
+        .spawn()
+        .unwrap();
+    // Wait until the render is under way (the film is written only at the end).
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let code = child.wait().unwrap();
+    assert!(!code.success(), "an interrupted render exits non-zero");
+    let img = read_exr(Path::new(&out)).expect("a valid EXR after SIGINT");
+    let n = spp(&img);
+    assert!(n >= 1 && n < 100_000, "spp {n}");
+    // The header's spp is what the image holds: a fresh render with that spp is identical.
+    let again = p(&d, "again.exr");
+    run_ok(&[
+        "render",
+        "-o",
+        &again,
+        "--res",
+        "64x64",
+        "--spp",
+        &n.to_string(),
+        "--seed",
+        "3",
+        "-q",
+    ]);
+    assert_eq!(pixels(&img), pixels(&read_exr(Path::new(&again)).unwrap()));
+}
+
+#[test]
+fn spectral_bands_follow_the_spectral_exr_layout() {
+    let d = dir("bands");
+    run_ok(&[
+        "render",
+        "-o",
+        &p(&d, "s.exr"),
+        "--res",
+        "8x8",
+        "--spp",
+        "4",
+        "--spectral-bands",
+        "47",
+        "-q",
+    ]);
+    let img = read_exr(&d.join("s.exr")).unwrap();
+    let s0 = img.layer("S0").expect("S0 layer");
+    assert_eq!(s0.channels.len(), 47);
+    assert!(
+        s0.channel("555,000000nm").is_some(),
+        "{:?}",
+        s0.channels.iter().map(|c| &c.0).collect::<Vec<_>>()
+    );
+    assert!(img.attribute("spectralLayoutVersion").is_some());
+    // Luminance from the bands, 683 Σ ȳ(λ_b) L_b Δλ, agrees with the RGB image's Y.
+    let obs = unweave::color::Observer::cie1931_2();
+    let main = img.layer("").unwrap();
+    let (mut y_bands, mut y_rgb) = (0.0f64, 0.0f64);
+    for i in 0..64 {
+        for (name, v) in &s0.channels {
+            let l: f64 = name
+                .trim_end_matches("nm")
+                .replace(',', ".")
+                .parse()
+                .unwrap();
+            y_bands += 683.0 * obs.xyz_bar(l).y * v[i] as f64 * 10.0;
+        }
+        y_rgb += 0.2126 * main.channel("R").unwrap()[i] as f64
+            + 0.7152 * main.channel("G").unwrap()[i] as f64
+            + 0.0722 * main.channel("B").unwrap()[i] as f64;
+    }
+    assert!((y_bands / y_rgb - 1.0).abs() < 0.03, "{y_bands} vs {y_rgb}");
+}
