@@ -11,6 +11,7 @@
 
 pub mod blackbody;
 pub mod builtin;
+pub mod carrier;
 pub mod csv;
 pub mod daylight;
 mod sampled;
