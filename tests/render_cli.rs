@@ -73,7 +73,7 @@ fn stats_json_has_the_documented_keys() {
     }
     assert_eq!(s["triangles"], 36);
     let img = read_exr(&d.join("a.exr")).unwrap();
-    assert_eq!(spp(&img), 2);
+    assert_eq!(spp(&img), 16);
     assert!(img.chromaticities.is_some() && img.white_luminance == Some(1.0));
     // Every pixel of the closed Cornell box sees a lit surface (catches skipped rows).
     let g = img.layer("").unwrap().channel("G").unwrap();
