@@ -54,7 +54,7 @@ fn stats_json_has_the_documented_keys() {
         "--res",
         "16x16",
         "--spp",
-        "2",
+        "16",
         "--stats",
         &p(&d, "s.json"),
         "-q",
@@ -75,7 +75,8 @@ fn stats_json_has_the_documented_keys() {
     let img = read_exr(&d.join("a.exr")).unwrap();
     assert_eq!(spp(&img), 16);
     assert!(img.chromaticities.is_some() && img.white_luminance == Some(1.0));
-    // Every pixel of the closed Cornell box sees a lit surface (catches skipped rows).
+    // Every pixel of the closed Cornell box sees a lit surface (catches skipped rows); the
+    // ceiling, lit only indirectly, may still have a few black pixels at 16 spp.
     let g = img.layer("").unwrap().channel("G").unwrap();
     for (y, row) in g.chunks(16).enumerate() {
         let lit = row.iter().filter(|v| **v > 0.0).count();
