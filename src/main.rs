@@ -25,6 +25,8 @@ enum Command {
     Display(cli::display::DisplayArgs),
     /// Write the scene for Mitsuba 3 (XML + PLY) for the radiometric cross-check.
     ExportMitsuba(cli::export_mitsuba::ExportMitsubaArgs),
+    /// Merge the parts of a split render (--sample-range) into one EXR, weighted by their spp.
+    Merge(cli::merge::MergeArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -34,6 +36,7 @@ fn main() -> std::process::ExitCode {
         Command::Color(args) => cli::color::run(args),
         Command::Display(args) => cli::display::run(args),
         Command::ExportMitsuba(args) => cli::export_mitsuba::run(args),
+        Command::Merge(args) => cli::merge::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

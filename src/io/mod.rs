@@ -7,6 +7,7 @@
 
 pub mod atomic;
 pub mod exr;
+pub mod merge;
 pub mod mitsuba;
 pub mod png;
 
