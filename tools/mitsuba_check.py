@@ -342,6 +342,32 @@ def run_case(args, mitsuba, scene, spectra, tmp, label=None, unweave_scene=None,
     return s
 
 
+def load_shared(args):
+    """Exports every model of GLTF_DIR/models.json and loads it in Mitsuba (no rendering)."""
+    mitsuba = Mitsuba(args.variant)
+    with open(os.path.join(args.load_shared, "models.json")) as f:
+        models = json.load(f)
+    tmp = tempfile.mkdtemp(prefix="unweave-mitsuba-load-")
+    ok = True
+    try:
+        for m in models:
+            src = os.path.join(args.load_shared, os.path.relpath(m["dir"], "gltf"), m["main"])
+            out = os.path.join(tmp, m["name"])
+            try:
+                info = export(args.unweave, src, out, "explicit", 4, "64x64", args.max_depth, args.rr_depth)
+                scene = mitsuba.mi.load_file(os.path.join(out, "scene.xml"))
+                shapes = len(scene.shapes())
+                print(f"{m['name']:32s} loaded: {shapes:3d} shapes, {len(scene.emitters())} emitters, "
+                      f"{'comparable' if info['comparable'] else 'not comparable'} ({len(info['warnings'])} warnings)")
+            except Exception as e:  # noqa: BLE001 - report every failing model
+                ok = False
+                print(f"{m['name']:32s} FAILED: {e}")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    print("OVERALL:", "PASS" if ok else "FAIL")
+    return 0 if ok else 1
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("scenes", nargs="*", help="glTF scenes (default with --ci: the cross-check scenes)")
@@ -362,12 +388,16 @@ def main():
     ap.add_argument("--perturb", metavar="MATERIAL=FACTOR",
                     help="render unweave with MATERIAL's baseColorFactor scaled by FACTOR; the check must FAIL")
     ap.add_argument("--ci", action="store_true", help="every cross-check scene plus the 5 %% perturbation test")
+    ap.add_argument("--load-shared", metavar="GLTF_DIR",
+                    help="only export every scene listed in GLTF_DIR/models.json and check that Mitsuba loads it")
     args = ap.parse_args()
     if args.seeds < 2:
         ap.error("--seeds must be at least 2 (the noise is estimated from the seeds)")
     if not os.path.exists(args.unweave):
         print(f"error: {args.unweave} not found; run `cargo build --release` first", file=sys.stderr)
         return 2
+    if args.load_shared:
+        return load_shared(args)
     cases = []
     if args.ci:
         for scene, modes, _ in CI_SCENES:
