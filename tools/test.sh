@@ -1,10 +1,15 @@
 #!/usr/bin/env bash
 # The project's test command (README, "Testing"): the Rust test suite with optimised code,
-# then the Mitsuba 3 cross-check when its Python environment (.venv) is present.
+# then, when the Python environment from tools/requirements.txt is in .venv, the Mitsuba 3
+# cross-check (docs/crosscheck.md) and the distributed-render test (docs/distributed.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --release
-if [ -x .venv/bin/python ] && [ -f tools/crosscheck.py ]; then
+if [ -x .venv/bin/python ]; then
     cargo build --release
-    .venv/bin/python tools/crosscheck.py --ci
+    .venv/bin/python tools/mitsuba_check.py --ci --report target/crosscheck
+    .venv/bin/python tools/mitsuba_check.py --load-shared ../shared/data/gltf
+    if [ -f tools/test_render_distributed.py ]; then
+        .venv/bin/python tools/test_render_distributed.py
+    fi
 fi

@@ -228,16 +228,11 @@ const VISIBLE_B: f32 = 0.0072;
 /// Centre of the visible-wavelength pdf, in nm.
 const VISIBLE_CENTER_NM: f32 = 538.0;
 
-#[inline]
-fn visible_cdf_arg(lambda_nm: f32) -> f32 {
-    (VISIBLE_B * (lambda_nm - VISIBLE_CENTER_NM)).tanh()
-}
-
-/// Normalisation A = B / (tanh(B(λmax − c)) − tanh(B(λmin − c))) of the visible pdf.
-#[inline]
-fn visible_norm() -> f32 {
-    VISIBLE_B / (visible_cdf_arg(LAMBDA_MAX_NM) - visible_cdf_arg(LAMBDA_MIN_NM))
-}
+/// tanh(B (λmin − c)) and tanh(B (λmax − c)): the CDF's range in the tanh domain.
+const VISIBLE_T0: f32 = -0.856_910_6; // tanh(0.0072 · (360 − 538))
+const VISIBLE_T1: f32 = 0.970_591_35; // tanh(0.0072 · (830 − 538))
+/// Normalisation A = B / (T1 − T0) of the visible pdf, per nm.
+const VISIBLE_NORM: f32 = VISIBLE_B / (VISIBLE_T1 - VISIBLE_T0);
 
 /// The visible-wavelength pdf, per nm: `A / cosh²(B(λ − 538))` on 360–830 nm, 0 outside.
 #[must_use]
@@ -245,18 +240,28 @@ pub fn visible_wavelength_pdf(lambda_nm: f32) -> f32 {
     if !(LAMBDA_MIN_NM..=LAMBDA_MAX_NM).contains(&lambda_nm) {
         return 0.0;
     }
-    let c = (VISIBLE_B * (lambda_nm - VISIBLE_CENTER_NM)).cosh();
-    visible_norm() / (c * c)
+    let t = (VISIBLE_B * (lambda_nm - VISIBLE_CENTER_NM)).tanh();
+    // 1 / cosh² = 1 − tanh².
+    VISIBLE_NORM * (1.0 - t * t)
+}
+
+/// Inverse CDF of [`visible_wavelength_pdf`]: u ∈ [0, 1) → (λ in nm, pdf per nm).
+///
+/// The CDF is (tanh(B(λ − c)) − T0) / (T1 − T0), so λ = c + atanh(t)/B with t = T0 + u (T1 − T0),
+/// and the pdf at that λ is A (1 − t²): one logarithm per wavelength, no hyperbolic functions.
+#[inline]
+#[must_use]
+pub fn sample_visible_wavelength_with_pdf(u: f32) -> (f32, f32) {
+    let t = VISIBLE_T0 + u * (VISIBLE_T1 - VISIBLE_T0);
+    let atanh = 0.5 * ((1.0 + t) / (1.0 - t)).ln();
+    let lambda = (VISIBLE_CENTER_NM + atanh / VISIBLE_B).clamp(LAMBDA_MIN_NM, LAMBDA_MAX_NM);
+    (lambda, VISIBLE_NORM * (1.0 - t * t))
 }
 
 /// Inverse CDF of [`visible_wavelength_pdf`]: maps u ∈ [0, 1) to a wavelength in nm.
 #[must_use]
 pub fn sample_visible_wavelength(u: f32) -> f32 {
-    let t0 = visible_cdf_arg(LAMBDA_MIN_NM);
-    let t1 = visible_cdf_arg(LAMBDA_MAX_NM);
-    let t = t0 + u * (t1 - t0);
-    let lambda = VISIBLE_CENTER_NM + t.atanh() / VISIBLE_B;
-    lambda.clamp(LAMBDA_MIN_NM, LAMBDA_MAX_NM)
+    sample_visible_wavelength_with_pdf(u).0
 }
 
 impl SampledWavelengths {
@@ -271,8 +276,7 @@ impl SampledWavelengths {
             if ui >= 1.0 {
                 ui -= 1.0;
             }
-            lambda[i] = sample_visible_wavelength(ui);
-            pdf[i] = visible_wavelength_pdf(lambda[i]);
+            (lambda[i], pdf[i]) = sample_visible_wavelength_with_pdf(ui);
         }
         Self {
             lambda_nm: Vec4::from_array(lambda),
@@ -357,6 +361,18 @@ mod tests {
             cdf += visible_wavelength_pdf(LAMBDA_MIN_NM + ((i as f64 + 0.5) * h) as f32) as f64 * h;
         }
         assert!((below - cdf).abs() < 1e-3, "{below} vs {cdf}");
+    }
+
+    #[test]
+    fn constants_match_their_definitions() {
+        let t0 = (VISIBLE_B * (LAMBDA_MIN_NM - VISIBLE_CENTER_NM)).tanh();
+        let t1 = (VISIBLE_B * (LAMBDA_MAX_NM - VISIBLE_CENTER_NM)).tanh();
+        assert!((t0 - VISIBLE_T0).abs() < 1e-6 && (t1 - VISIBLE_T1).abs() < 1e-6, "{t0} {t1}");
+        // The pdf returned with a sample equals the pdf evaluated at that wavelength.
+        for k in 0..1000 {
+            let (l, p) = sample_visible_wavelength_with_pdf((k as f32 + 0.5) / 1000.0);
+            assert!((p / visible_wavelength_pdf(l) - 1.0).abs() < 1e-3, "{l}: {p}");
+        }
     }
 
     #[test]
