@@ -117,8 +117,9 @@ impl<C: Carrier> Context<'_, C> {
         let mut travelled = 0.0;
         for _ in 0..MAX_TRANSPARENT_LAYERS {
             let hit = self.accel.closest_hit(origin, dir, f32::INFINITY)?;
-            let sp = SurfacePoint::new(self.scene, &hit, origin, dir);
-            let m = &self.scene.materials[sp.material as usize];
+            let m = &self.scene.materials
+                [self.scene.triangle_materials[hit.triangle as usize] as usize];
+            let sp = SurfacePoint::new(self.scene, &hit, origin, dir, m.normal_texture.is_some());
             let u = if self.has_alpha {
                 sampler.next_1d()
             } else {
@@ -147,7 +148,7 @@ impl<C: Carrier> Context<'_, C> {
             if blocked {
                 return;
             }
-            let sp = SurfacePoint::new(self.scene, &hit, p, dir);
+            let sp = SurfacePoint::new(self.scene, &hit, p, dir, false);
             let m = &self.scene.materials[sp.material as usize];
             // Shadow rays treat BLEND as a 0.5 cutoff (deterministic, no extra dimension).
             if !is_transparent(self.scene, m, &sp, 0.5) {
@@ -202,10 +203,7 @@ impl<C: Carrier> Context<'_, C> {
             let m = &scene.materials[sp.material as usize];
             let pm = &self.materials[sp.material as usize];
             let wo = -dir;
-            let geometric_front = {
-                let t = scene.triangles[sp.triangle as usize].map(|v| scene.positions[v as usize]);
-                (t[1] - t[0]).cross(t[2] - t[0]).dot(wo) > 0.0
-            };
+            let geometric_front = sp.n_face.dot(wo) > 0.0;
             // -- absorption inside a volume (KHR_materials_volume), leaving through a back face --
             if !geometric_front {
                 if let Some(sigma) = &pm.sigma_a {
@@ -381,6 +379,7 @@ impl<C: Carrier> Context<'_, C> {
                 }
                 let lsp = SurfacePoint {
                     p: q,
+                    n_face: ng_l,
                     ng: ng_l,
                     ns: ng_l,
                     uv: {

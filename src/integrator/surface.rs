@@ -48,7 +48,9 @@ impl<C: Carrier> PreparedMaterial<C> {
 #[derive(Clone, Copy, Debug)]
 pub struct SurfacePoint {
     pub p: Vec3,
-    /// Unit geometric normal on the triangle's front side (counter-clockwise winding).
+    /// Unit geometric normal of the front face (counter-clockwise winding).
+    pub n_face: Vec3,
+    /// Unit geometric normal on the side of the shading normal.
     pub ng: Vec3,
     /// Unit interpolated shading normal, on the same side as `ng`.
     pub ns: Vec3,
@@ -60,7 +62,8 @@ pub struct SurfacePoint {
 }
 
 impl SurfacePoint {
-    pub fn new(scene: &Scene, hit: &Hit, origin: Vec3, dir: Vec3) -> Self {
+    /// The hit point of `origin + t·dir`; `need_tangent` computes the tangent frame (normal maps).
+    pub fn new(scene: &Scene, hit: &Hit, origin: Vec3, dir: Vec3, need_tangent: bool) -> Self {
         let tri = scene.triangles[hit.triangle as usize];
         let [i0, i1, i2] = tri.map(|v| v as usize);
         let (b1, b2) = (hit.b1, hit.b2);
@@ -79,8 +82,14 @@ impl SurfacePoint {
         }
         let lerp2 = |a: &[Vec2]| b0 * a[i0] + b1 * a[i1] + b2 * a[i2];
         let uv = [lerp2(&scene.uvs), lerp2(&scene.uvs1)];
-        let t4 = b0 * scene.tangents[i0] + b1 * scene.tangents[i1] + b2 * scene.tangents[i2];
-        let tangent = if t4.xyz() != Vec3::ZERO {
+        let t4 = if need_tangent {
+            b0 * scene.tangents[i0] + b1 * scene.tangents[i1] + b2 * scene.tangents[i2]
+        } else {
+            glam::Vec4::ZERO
+        };
+        let tangent = if !need_tangent {
+            None
+        } else if t4.xyz() != Vec3::ZERO {
             Some((
                 t4.xyz().normalize(),
                 if scene.tangents[i0].w < 0.0 {
@@ -105,6 +114,7 @@ impl SurfacePoint {
         };
         Self {
             p: origin + dir * hit.t,
+            n_face: ng,
             ng: if ns.dot(ng) < 0.0 { -ng } else { ng },
             ns,
             uv,
