@@ -5,6 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --release
+if command -v npm >/dev/null; then
+    (cd tools/gltf-validate && npm install --silent --no-audit --no-fund >/dev/null)
+    node tools/gltf-validate/validate.js scenes/*.gltf tests/scenes/*.gltf
+fi
 if [ -x .venv/bin/python ]; then
     cargo build --release
     .venv/bin/python tools/mitsuba_check.py --ci --report target/crosscheck
