@@ -1,0 +1,72 @@
+#!/usr/bin/env python3
+"""Markdown tables (for docs/performance.md) from the JSON that tools/bench.py writes.
+
+  tools/bench_report.py bench/2026-12-13-1f0fc72.json [more.json ...]
+"""
+import json
+import sys
+
+
+def scene_tables(sc, rev):
+    out = [f"**{sc['scene']}** — `{sc['gltf']}`, {sc['res']}, {sc['spp']} spp, max depth {sc['max_depth']}, "
+           f"rr depth {sc['rr_depth']}, {sc.get('triangles')} triangles, export `--spectra {sc['export_spectra']}` "
+           f"({'comparable' if sc['comparable'] else 'not comparable'}); unweave {rev}", ""]
+    for c in sc.get("changes", []):
+        out.append(f"- bench change: {c}")
+    if sc.get("changes"):
+        out.append("")
+    out.append("| threads | renderer | runs | median render s | min–max s | M paths/s | load + build s | peak RSS MB |")
+    out.append("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for th, d in sc["threads"].items():
+        for name, s in d["renderers"].items():
+            rss = f"{s['peak_rss_mb']:.0f}" if s.get("peak_rss_mb") else "–"
+            out.append(f"| {th} | {name} | {s['runs']} | {s['median_render_seconds']:.3f} | "
+                       f"{s['min_render_seconds']:.3f}–{s['max_render_seconds']:.3f} | "
+                       f"{s['paths_per_second'] / 1e6:.3f} | {s['load_build_seconds']:.2f} | {rss} |")
+    loads = "; ".join(f"{th} threads: {d['load_average_start'][0]:.2f} → {d['load_average_end'][0]:.2f}"
+                      for th, d in sc["threads"].items())
+    out += ["", f"Load average (1 min) during the runs: {loads}.", ""]
+    out.append("| ratio | value |")
+    out.append("| --- | --- |")
+    for k, v in sc["ratios"].items():
+        out.append(f"| {k} | {v:.2f} |")
+    return out
+
+
+def quality_table(q):
+    out = [f"Reference: {q['reference_spp']} spp in total "
+           f"({', '.join(p['file'].split('/')[-1] + ' ' + str(p['spp']) + ' spp' for p in q['reference'])}), "
+           f"mean Y {q['reference_mean_Y']:.5f} cd/m²; estimated RMSE contribution of the reference's own noise "
+           f"{q['reference_rmse_floor_estimate']:.5f} cd/m². Load average {q['load_average_start'][0]:.2f} → "
+           f"{q['load_average_end'][0]:.2f}.", "",
+           "| budget s | renderer | spp | mean render s | mean RMSE XYZ (cd/m²) | RMSE at budget | RMSE Y |",
+           "| --- | --- | --- | --- | --- | --- | --- |"]
+    for b in q["budgets"]:
+        for name, v in b["renderers"].items():
+            out.append(f"| {b['budget_seconds']:g} | {name} | {v['spp']} | {v['mean_seconds']:.2f} | "
+                       f"{v['mean_rmse_xyz']:.5f} | {v['rmse_xyz_at_budget']:.5f} | {v['mean_rmse_Y']:.5f} |")
+    out += ["", "| budget s | ratio | value |", "| --- | --- | --- |"]
+    for b in q["budgets"]:
+        for k, v in b.items():
+            if k.startswith("rmse ratio"):
+                out.append(f"| {b['budget_seconds']:g} | {k} | {v:.2f} |")
+    return out
+
+
+def main():
+    for path in sys.argv[1:]:
+        with open(path) as f:
+            r = json.load(f)
+        rev = (r.get("unweave_rev") or "?")[:7]
+        print(f"<!-- from {path}, {r['date']}, {r['machine']['cpu']}, {r['machine']['cores']} cores -->")
+        for sc in r["scenes"]:
+            print("\n".join(scene_tables(sc, rev)))
+            print()
+        if "quality" in r:
+            print("\n".join(quality_table(r["quality"])))
+            print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
