@@ -367,11 +367,17 @@ mod tests {
     fn constants_match_their_definitions() {
         let t0 = (VISIBLE_B * (LAMBDA_MIN_NM - VISIBLE_CENTER_NM)).tanh();
         let t1 = (VISIBLE_B * (LAMBDA_MAX_NM - VISIBLE_CENTER_NM)).tanh();
-        assert!((t0 - VISIBLE_T0).abs() < 1e-6 && (t1 - VISIBLE_T1).abs() < 1e-6, "{t0} {t1}");
+        assert!(
+            (t0 - VISIBLE_T0).abs() < 1e-6 && (t1 - VISIBLE_T1).abs() < 1e-6,
+            "{t0} {t1}"
+        );
         // The pdf returned with a sample equals the pdf evaluated at that wavelength.
         for k in 0..1000 {
             let (l, p) = sample_visible_wavelength_with_pdf((k as f32 + 0.5) / 1000.0);
-            assert!((p / visible_wavelength_pdf(l) - 1.0).abs() < 1e-3, "{l}: {p}");
+            assert!(
+                (p / visible_wavelength_pdf(l) - 1.0).abs() < 1e-3,
+                "{l}: {p}"
+            );
         }
     }
 
