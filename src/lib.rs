@@ -13,10 +13,12 @@
 pub mod accel;
 pub mod bsdf;
 pub mod color;
+pub mod compare;
 pub mod display;
 pub mod film;
 pub mod integrator;
 pub mod io;
 pub mod light;
+pub mod metamer;
 pub mod scene;
 pub mod spectrum;

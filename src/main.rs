@@ -25,6 +25,10 @@ enum Command {
     Display(cli::display::DisplayArgs),
     /// Write the scene for Mitsuba 3 (XML + PLY) for the radiometric cross-check.
     ExportMitsuba(cli::export_mitsuba::ExportMitsubaArgs),
+    /// Render spectrally and in RGB with the same samples and report the ΔE2000 differences.
+    Compare(cli::compare::CompareArgs),
+    /// Build two reflectances that match under one illuminant and differ under others.
+    Metamer(cli::metamer::MetamerArgs),
     /// Merge the parts of a split render (--sample-range) into one EXR, weighted by their spp.
     Merge(cli::merge::MergeArgs),
 }
@@ -36,6 +40,8 @@ fn main() -> std::process::ExitCode {
         Command::Color(args) => cli::color::run(args),
         Command::Display(args) => cli::display::run(args),
         Command::ExportMitsuba(args) => cli::export_mitsuba::run(args),
+        Command::Compare(args) => cli::compare::run(args),
+        Command::Metamer(args) => cli::metamer::run(args),
         Command::Merge(args) => cli::merge::run(args),
     };
     match result {

@@ -1,7 +1,9 @@
 //! One module per subcommand. The only place that prints, shows progress or uses `anyhow`.
 
 pub mod color;
+pub mod compare;
 pub mod display;
 pub mod export_mitsuba;
+pub mod metamer;
 pub mod merge;
 pub mod render;

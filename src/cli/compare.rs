@@ -1,0 +1,464 @@
+//! `unweave compare`: render a scene spectrally and in RGB (one render per working space) with
+//! the same seed, samples and exposure, and report where and by how much they differ.
+
+use anyhow::{bail, Context as _, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+use unweave::accel::Accel;
+use unweave::color::{Observer, RgbSpace};
+use unweave::compare::figure::{compose, HeatMap, Tile};
+use unweave::compare::{
+    delta_e_map, material_stats, xyz_image, CompareError, ExposureReport, ReferenceWhite, Report,
+    RgbComparison, Summary, REFERENCE_WHITE_NOTE,
+};
+use unweave::display::{
+    render_to_display, DisplayPixels, DisplayTransform, Exposure, ExposureInput,
+};
+use unweave::film::PixelFilter;
+use unweave::integrator::{render, RenderOutput, RenderSettings};
+use unweave::io::exr::{write_exr, AttributeValue, ExrImage, ExrLayer};
+use unweave::io::png::{write_png, PngColour};
+use unweave::scene::Scene;
+use unweave::spectrum::carrier::{ColorContext, Rgb, Spectral};
+
+/// Arguments of `unweave compare`.
+#[derive(Args, Debug)]
+#[command(
+    after_long_help = "EXAMPLES:\n  unweave compare scenes/laser-screen.gltf -o out/laser\n  unweave compare scenes/colorchecker.gltf -o out/cc --lights A,F11 --working-space srgb,acescg,rec2020\n\nOUTPUT (in DIR, or DIR/<light>/ when several --lights are given): spectral.exr, rgb-<space>.exr\n(with a deltaE2000 layer), compare.png, report.json, report.md. ΔE00 is computed in CIELAB from\nthe two XYZ images after one shared exposure; the reference white is stated in the report."
+)]
+pub struct CompareArgs {
+    /// glTF 2.0 scene (.gltf or .glb).
+    pub scene: PathBuf,
+    /// Output directory (created if missing).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Samples per pixel, the same for every render.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u64,
+    /// Resolution WxH (default: 384 wide at the camera's aspect ratio).
+    #[arg(long, value_name = "WxH")]
+    pub res: Option<String>,
+    /// Sampler seed, the same for every render.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Longest path (Mitsuba counting: 2 = direct light only).
+    #[arg(long, default_value_t = 8)]
+    pub max_depth: u32,
+    /// Working spaces of the RGB renders, comma-separated: srgb, acescg, rec2020, p3, …
+    #[arg(long, value_delimiter = ',', default_value = "srgb")]
+    pub working_space: Vec<String>,
+    /// Replace the SPD of every light (punctual and emissive) by this spectrum: a built-in name
+    /// (D65, A, F11, …), `laser` (the RGB laser projector), or a CSV path. Several,
+    /// comma-separated, run one comparison each into DIR/<light>/.
+    #[arg(long, value_delimiter = ',')]
+    pub lights: Vec<String>,
+    /// Shared exposure (as `unweave display --exposure`), resolved on the spectral render.
+    #[arg(long, default_value = "auto:log-average")]
+    pub exposure: String,
+    /// Camera by name or index.
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn parse_res(s: &str) -> Result<(usize, usize)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--res {s}: expected WxH, e.g. 384x192"))?;
+    let w: usize = w
+        .trim()
+        .parse()
+        .with_context(|| format!("--res {s}: width `{w}` is not a whole number"))?;
+    let h: usize = h
+        .trim()
+        .parse()
+        .with_context(|| format!("--res {s}: height `{h}` is not a whole number"))?;
+    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
+        bail!("--res {s}: width and height must be 1–16384 pixels");
+    }
+    Ok((w, h))
+}
+
+/// A file-name-safe form of a light reference (`F11`, `spectra/x.csv` → `x`).
+fn slug(reference: &str) -> String {
+    let base = Path::new(reference)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or(reference);
+    base.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Runs `unweave compare`.
+pub fn run(args: CompareArgs) -> Result<()> {
+    if args.spp == 0 || args.spp > 1 << 24 {
+        bail!("--spp {}: must be 1–16777216", args.spp);
+    }
+    if args.max_depth == 0 {
+        bail!("--max-depth 0: must be at least 1");
+    }
+    if args.working_space.is_empty() {
+        bail!("--working-space: give at least one space (srgb, acescg, rec2020, p3)");
+    }
+    let mut spaces = Vec::new();
+    for name in &args.working_space {
+        let s = RgbSpace::by_name(name.trim())
+            .map_err(|e| anyhow::anyhow!("--working-space {name}: {e}"))?;
+        spaces.push((name.trim().to_string(), s));
+    }
+    let exposure: Exposure = args.exposure.parse().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let scene = Scene::load(&args.scene)?;
+    let has_light = !scene.lights.is_empty() || scene.materials.iter().any(|m| m.is_emissive());
+    if !has_light {
+        return Err(CompareError::NoLights {
+            scene: args.scene.display().to_string(),
+        }
+        .into());
+    }
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+    let mut overrides = Vec::new();
+    for l in &args.lights {
+        let spd = unweave::metamer::resolve_illuminant(l.trim(), &cwd)
+            .map_err(|e| anyhow::anyhow!("--lights {l}: {e}"))?;
+        overrides.push((l.trim().to_string(), spd));
+    }
+    std::fs::create_dir_all(&args.output).with_context(|| {
+        format!(
+            "{}: cannot create the output directory",
+            args.output.display()
+        )
+    })?;
+    if overrides.is_empty() {
+        compare_one(&args, &scene, &spaces, &exposure, None, &args.output)?;
+    } else if overrides.len() == 1 {
+        let (name, spd) = &overrides[0];
+        let s = recoloured(&scene, spd);
+        compare_one(&args, &s, &spaces, &exposure, Some(name), &args.output)?;
+    } else {
+        for (name, spd) in &overrides {
+            let dir = args.output.join(slug(name));
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("{}: cannot create the directory", dir.display()))?;
+            let s = recoloured(&scene, spd);
+            compare_one(&args, &s, &spaces, &exposure, Some(name), &dir)?;
+        }
+    }
+    Ok(())
+}
+
+/// The scene with every light's SPD replaced (photometric scale kept).
+fn recoloured(scene: &Scene, spd: &unweave::spectrum::Spectrum) -> Scene {
+    let mut s = scene.clone();
+    for l in &mut s.lights {
+        l.color.spectrum = Some(spd.clone());
+    }
+    for m in &mut s.materials {
+        if m.is_emissive() {
+            m.emission.spectrum = Some(spd.clone());
+        }
+    }
+    s
+}
+
+fn describe_light(l: &unweave::scene::PunctualLight) -> String {
+    let lum = ColorContext::rec709_luminance(l.color.rgb) * l.intensity;
+    let unit = match l.kind {
+        unweave::scene::PunctualKind::Directional => "lx",
+        _ => "cd",
+    };
+    let spd = if l.color.spectrum.is_some() {
+        "SPD"
+    } else {
+        "RGB colour"
+    };
+    format!("{} ({lum:.1} {unit}, {spd})", l.name)
+}
+
+fn to_exr(
+    out: &RenderOutput,
+    space: &RgbSpace,
+    mode: &str,
+    args: &CompareArgs,
+    delta_e: Option<&[f64]>,
+) -> ExrImage {
+    let channel = |name: &str, f: &dyn Fn(usize) -> f32| {
+        (
+            name.to_owned(),
+            (0..out.rgb.len()).map(f).collect::<Vec<f32>>(),
+        )
+    };
+    let mut layers = vec![
+        ExrLayer::new(
+            "",
+            vec![
+                channel("R", &|i| out.rgb[i].x),
+                channel("G", &|i| out.rgb[i].y),
+                channel("B", &|i| out.rgb[i].z),
+            ],
+        ),
+        ExrLayer::new("material_id", vec![channel("ID", &|i| out.material_id[i])]),
+    ];
+    if let Some(d) = delta_e {
+        layers.push(ExrLayer::new(
+            "deltaE2000",
+            vec![channel("Y", &|i| d[i] as f32)],
+        ));
+    }
+    let p = space.primaries_xy;
+    let w = space.white_xy;
+    let xy = |v: glam::DVec2| [v.x as f32, v.y as f32];
+    ExrImage {
+        width: out.width,
+        height: out.height,
+        layers,
+        chromaticities: Some([xy(p[0]), xy(p[1]), xy(p[2]), xy(w)]),
+        white_luminance: Some(1.0),
+        attributes: vec![
+            ("unweave:spp".into(), AttributeValue::I32(out.spp as i32)),
+            (
+                "unweave:seed".into(),
+                AttributeValue::Text(args.seed.to_string()),
+            ),
+            ("unweave:mode".into(), AttributeValue::Text(mode.into())),
+            (
+                "unweave:workingSpace".into(),
+                AttributeValue::Text(space.name.clone()),
+            ),
+            (
+                "unweave:scene".into(),
+                AttributeValue::Text(args.scene.display().to_string()),
+            ),
+            (
+                "unweave:units".into(),
+                AttributeValue::Text("linear working-space RGB, luminance Y in cd/m^2".into()),
+            ),
+        ],
+        half: false,
+    }
+}
+
+/// The display-transformed tile (RGB8) of an EXR image at a fixed exposure scale.
+fn display_tile(image: &ExrImage, scale: f64) -> Result<Vec<u8>> {
+    let t = DisplayTransform {
+        exposure: Exposure::Nits(1.0 / scale),
+        dither: false,
+        bits: 8,
+        ..DisplayTransform::default()
+    };
+    let d = render_to_display(image, &t)?;
+    match d.pixels {
+        DisplayPixels::Png { rgb, .. } => Ok(rgb.iter().map(|v| (*v).min(255) as u8).collect()),
+        DisplayPixels::Exr(_) => bail!("the default display transform should give PNG pixels"),
+    }
+}
+
+fn compare_one(
+    args: &CompareArgs,
+    scene: &Scene,
+    spaces: &[(String, &'static RgbSpace)],
+    exposure: &Exposure,
+    lights_override: Option<&String>,
+    dir: &Path,
+) -> Result<()> {
+    let camera = scene.camera(args.camera.as_deref())?.clone();
+    let (width, height) = match &args.res {
+        Some(r) => parse_res(r)?,
+        None => {
+            let aspect = camera
+                .aspect_ratio
+                .filter(|a| a.is_finite() && *a > 0.0)
+                .unwrap_or(1.0);
+            (384, ((384.0 / aspect).round() as usize).max(1))
+        }
+    };
+    let accel = Accel::build(&scene.positions, &scene.triangles);
+    let settings = RenderSettings {
+        width,
+        height,
+        sample_start: 0,
+        sample_end: args.spp,
+        seed: args.seed,
+        max_depth: args.max_depth,
+        rr_depth: 5,
+        filter: PixelFilter::Box,
+        sampler: unweave::integrator::SamplerKind::default(),
+    };
+    let observer = Observer::cie1931_2();
+    let total = (width * height) as u64 * args.spp * (1 + spaces.len() as u64);
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {msg} {wide_bar} {percent}% {per_sec}, ETA {eta}",
+        )
+        .expect("valid template"),
+    );
+    let cancel = AtomicBool::new(false);
+    let progress = |n: u64| bar.inc(n);
+
+    // -- spectral reference, stored in the first working space --
+    let (first_name, first_space) = &spaces[0];
+    let spectral_ctx = ColorContext::new(first_space, observer);
+    bar.set_message("spectral");
+    let t0 = Instant::now();
+    let spectral = render::<Spectral>(
+        scene,
+        &accel,
+        &spectral_ctx,
+        &camera,
+        &settings,
+        &progress,
+        &cancel,
+    );
+    let spectral_seconds = t0.elapsed().as_secs_f64();
+    let spectral_xyz = xyz_image(&spectral, &spectral_ctx);
+
+    // -- one shared exposure, from the spectral render --
+    let luminance: Vec<f64> = spectral_xyz.iter().map(|c| c.y).collect();
+    let choice = exposure
+        .resolve(&ExposureInput {
+            luminance_cd_m2: &luminance,
+            albedo_luminance: None,
+        })
+        .map_err(|e| anyhow::anyhow!("--exposure {}: {e}", args.exposure))?;
+    let white = ReferenceWhite::from_exposure_scale(choice.scale)?;
+
+    let spectral_exr = to_exr(&spectral, first_space, "spectral", args, None);
+    write_exr(&dir.join("spectral.exr"), &spectral_exr)?;
+    let mut tiles_rgb = vec![(
+        format!("spectral ({first_name})"),
+        display_tile(&spectral_exr, choice.scale)?,
+    )];
+    let mut maps = Vec::new();
+    let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
+    let mut comparisons = Vec::new();
+    for (name, space) in spaces {
+        let ctx = ColorContext::new(space, observer);
+        bar.set_message(format!("rgb {name}"));
+        let t = Instant::now();
+        let out = render::<Rgb>(scene, &accel, &ctx, &camera, &settings, &progress, &cancel);
+        let seconds = t.elapsed().as_secs_f64();
+        let xyz = xyz_image(&out, &ctx);
+        let de = delta_e_map(&spectral_xyz, &xyz, &white)?;
+        let surface = spectral
+            .material_id
+            .iter()
+            .zip(&de)
+            .filter(|(id, _)| **id >= 0.0)
+            .map(|(_, d)| *d);
+        let summary = Summary::of(surface);
+        let materials = material_stats(
+            &spectral.material_id,
+            &names,
+            &spectral_xyz,
+            &xyz,
+            &de,
+            &white,
+        );
+        let file = format!("rgb-{}.exr", slug(name));
+        let exr = to_exr(&out, space, "rgb", args, Some(&de));
+        write_exr(&dir.join(&file), &exr)?;
+        tiles_rgb.push((format!("rgb {name}"), display_tile(&exr, choice.scale)?));
+        maps.push((format!("ΔE00 {name}"), de));
+        comparisons.push(RgbComparison {
+            working_space: name.clone(),
+            file,
+            render_seconds: seconds,
+            delta_e_2000: summary,
+            materials,
+        });
+    }
+    bar.finish_and_clear();
+
+    // -- compare.png --
+    let tiles: Vec<Tile<'_>> = tiles_rgb
+        .iter()
+        .map(|(label, px)| Tile {
+            label: label.clone(),
+            rgb8: px,
+        })
+        .collect();
+    let heat: Vec<HeatMap<'_>> = maps
+        .iter()
+        .map(|(label, d)| HeatMap {
+            label: label.clone(),
+            delta_e: d,
+        })
+        .collect();
+    let fig = compose(width, height, &tiles, &heat);
+    let rgb16: Vec<u16> = fig.rgb8.iter().map(|v| u16::from(*v)).collect();
+    write_png(
+        &dir.join("compare.png"),
+        fig.width,
+        fig.height,
+        &rgb16,
+        8,
+        PngColour::Srgb,
+    )?;
+
+    // -- report --
+    let report = Report {
+        scene: args.scene.display().to_string(),
+        width,
+        height,
+        spp: args.spp,
+        seed: args.seed,
+        max_depth: args.max_depth,
+        observer: observer.name().to_string(),
+        lights_override: lights_override.cloned(),
+        lights: scene.lights.iter().map(describe_light).collect(),
+        exposure: ExposureReport {
+            method: args.exposure.clone(),
+            scale_per_cd_m2: choice.scale,
+            ev100: choice.ev100(),
+        },
+        reference_white: white,
+        reference_white_note: REFERENCE_WHITE_NOTE.to_string(),
+        spectral_file: "spectral.exr".into(),
+        spectral_render_seconds: spectral_seconds,
+        rgb: comparisons,
+    };
+    let json = serde_json::to_string_pretty(&report).context("report serialisation")?;
+    unweave::io::atomic::write_atomically(&dir.join("report.json"), |w| {
+        use std::io::Write;
+        writeln!(w, "{json}")
+    })?;
+    let md = report.to_markdown();
+    unweave::io::atomic::write_atomically(&dir.join("report.md"), |w| {
+        use std::io::Write;
+        write!(w, "{md}")
+    })?;
+    if !args.quiet {
+        eprintln!("{}", dir.display());
+        for r in &report.rgb {
+            eprintln!(
+                "  {}: ΔE00 mean {:.3}, median {:.3}, p95 {:.3}, max {:.3} (colour scale 0–{})",
+                r.working_space,
+                r.delta_e_2000.mean,
+                r.delta_e_2000.median,
+                r.delta_e_2000.p95,
+                r.delta_e_2000.max,
+                fig.scale_max
+            );
+        }
+    }
+    Ok(())
+}
