@@ -9,7 +9,7 @@ use std::time::Instant;
 use unweave::accel::Accel;
 use unweave::color::{Observer, RgbSpace};
 use unweave::film::PixelFilter;
-use unweave::integrator::{Film, RenderOutput, RenderSettings, Renderer};
+use unweave::integrator::{Film, RenderOutput, RenderSettings, Renderer, SamplerKind};
 use unweave::io::exr::{write_exr, AttributeValue, ExrImage, ExrLayer};
 use unweave::scene::Scene;
 use unweave::spectrum::carrier::{Carrier, ColorContext, RenderMode, Rgb, Spectral};
@@ -33,6 +33,15 @@ pub enum FilterArg {
     Box,
     /// Gaussian, σ = 0.5 px, truncated at 1.5 px.
     Gaussian,
+}
+
+/// Sample sequence.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SamplerArg {
+    /// Padded Owen-scrambled Sobol: stratified per pixel (lower noise at equal spp).
+    Sobol,
+    /// Independent uniform random numbers (as Mitsuba's `independent` sampler).
+    Independent,
 }
 
 /// Auxiliary output layers.
@@ -86,6 +95,9 @@ pub struct RenderArgs {
     /// Pixel filter.
     #[arg(long, value_enum, default_value_t = FilterArg::Box)]
     pub filter: FilterArg,
+    /// Sample sequence: stratified (Owen-scrambled Sobol) or independent random numbers.
+    #[arg(long, value_enum, default_value_t = SamplerArg::Sobol)]
+    pub sampler: SamplerArg,
     /// Camera by name or index (default: the first; a framing camera if the scene has none).
     #[arg(long)]
     pub camera: Option<String>,
@@ -269,8 +281,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
         }
     };
     let settings_text = format!(
-        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} camera={:?} working={} observer={} bands={}",
-        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.camera, working.name, args.observer, args.spectral_bands
+        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} camera={:?} working={} observer={} bands={}",
+        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.camera, working.name, args.observer, args.spectral_bands
     );
     let settings_hash = format!(
         "{:016x}",
@@ -295,6 +307,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
         filter: match args.filter {
             FilterArg::Box => PixelFilter::Box,
             FilterArg::Gaussian => PixelFilter::Gaussian,
+        },
+        sampler: match args.sampler {
+            SamplerArg::Sobol => SamplerKind::Sobol,
+            SamplerArg::Independent => SamplerKind::Independent,
         },
     };
     let ctx = ColorContext::new(working, observer);

@@ -14,7 +14,7 @@
 mod sampler;
 mod surface;
 
-pub use sampler::Sampler;
+pub use sampler::{Sampler, SamplerKind};
 pub use surface::PreparedMaterial;
 
 use crate::accel::Accel;
@@ -50,6 +50,8 @@ pub struct RenderSettings {
     pub rr_depth: u32,
     /// Pixel filter.
     pub filter: PixelFilter,
+    /// Sample sequence.
+    pub sampler: SamplerKind,
 }
 
 /// What a render produces, in the working space with luminance in cd/m².
@@ -530,7 +532,8 @@ impl<'a, C: Carrier> Renderer<'a, C> {
                 for (x, px) in row.iter_mut().enumerate() {
                     let pixel_index = (y * w + x) as u64;
                     for s in samples.clone() {
-                        let mut sampler = Sampler::new(settings.seed, pixel_index, s);
+                        let mut sampler =
+                            Sampler::with_kind(settings.sampler, settings.seed, pixel_index, s);
                         let offset = settings.filter.sample_offset(sampler.next_2d());
                         let mut wl = C::sample_wavelengths(sampler.next_1d());
                         let film_pos =

@@ -247,6 +247,7 @@ pub fn render_scene<C: Carrier>(scene: &Scene, o: &Options) -> RenderOutput {
         max_depth: o.max_depth,
         rr_depth: o.rr_depth,
         filter: PixelFilter::Box,
+        sampler: unweave::integrator::SamplerKind::default(),
     };
     let camera = scene.camera(None).unwrap().clone();
     render::<C>(
