@@ -15,6 +15,7 @@ pub mod bsdf;
 pub mod color;
 pub mod compare;
 pub mod display;
+pub mod figure;
 pub mod film;
 pub mod integrator;
 pub mod io;

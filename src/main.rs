@@ -29,6 +29,8 @@ enum Command {
     Compare(cli::compare::CompareArgs),
     /// Build two reflectances that match under one illuminant and differ under others.
     Metamer(cli::metamer::MetamerArgs),
+    /// Draw the 'Light and Color' chapter's figures (CMFs, chromaticity diagrams, gamuts, tone curves) from the library's data.
+    Figure(cli::figure::FigureArgs),
     /// Merge the parts of a split render (--sample-range) into one EXR, weighted by their spp.
     Merge(cli::merge::MergeArgs),
 }
@@ -42,6 +44,7 @@ fn main() -> std::process::ExitCode {
         Command::ExportMitsuba(args) => cli::export_mitsuba::run(args),
         Command::Compare(args) => cli::compare::run(args),
         Command::Metamer(args) => cli::metamer::run(args),
+        Command::Figure(args) => cli::figure::run(args),
         Command::Merge(args) => cli::merge::run(args),
     };
     match result {

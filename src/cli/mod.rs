@@ -4,6 +4,7 @@ pub mod color;
 pub mod compare;
 pub mod display;
 pub mod export_mitsuba;
+pub mod figure;
 pub mod metamer;
 pub mod merge;
 pub mod render;
