@@ -7,30 +7,28 @@ use clap::Args;
 use unweave::color::Observer;
 use unweave::figure::{write_figure, Figure, FigureOptions, ImageFormat};
 
-const AFTER_HELP: &str = "\
-Figures (NAME):
-  spds                 Fig. 8.3: SPDs of a green laser, an RGB laser projector showing white, and D65
-  photometric          Fig. 8.4: photopic V(λ), scotopic V′(λ) dashed
-  rgb-cmfs             Fig. 8.5: Stiles & Burch 1955 r̄ḡb̄, negative lobes included
-  xyz-cmfs             Fig. 8.6: CIE 1931 2° x̄ȳz̄ (and --observer, dashed)
-  chromaticity         Fig. 8.8: CIE 1931 xy diagram: locus in nm, purple line, sRGB gamut, D65, colour fill
-  ucs-gamuts           Figs. 8.9/8.12: CIE 1976 u′v′ with sRGB, DCI-P3, ACEScg, Rec.2020 and their whites
-  laser-screen         Fig. 8.10: screen reflectance above laser and D65 SPDs, reflected fractions printed
-  banana               Fig. 8.11: the banana reflectance
-  tone-curves          every tone operator, scene value → display value, log x, 0.18 marked
-  tone-transforms      Fig. 8.15: one HDR render through clip, Reinhard, Hable filmic, Frostbite (2×2)
-  dominant-wavelength  dominant/complementary wavelength and excitation purity on the xy diagram
-  all                  every figure into the folder -o DIR (as DIR/NAME.svg, or .png with --format png)
-
-Examples:
-  unweave figure chromaticity -o chromaticity.svg
-  unweave figure xyz-cmfs --observer cie1964-10 -o cmfs.png --size 1200x700
-  unweave figure tone-transforms -o tone.png --spp 256
-  unweave figure all -o docs/figures/";
+/// The figure list and examples under `--help`, from the library's own names and summaries.
+fn after_help() -> String {
+    let mut text = String::from("Figures (NAME):\n");
+    for f in Figure::ALL {
+        text.push_str(&format!("  {:<20} {}\n", f.name(), f.summary()));
+    }
+    text.push_str(&format!(
+        "  {:<20} every figure into the folder -o DIR (DIR/NAME.svg, or .png with --format png)\n",
+        "all"
+    ));
+    text.push_str(
+        "\nExamples:\n  unweave figure chromaticity -o chromaticity.svg\n  \
+         unweave figure xyz-cmfs --observer cie1964-10 -o cmfs.png --size 1200x700\n  \
+         unweave figure tone-transforms -o tone.png --spp 256\n  \
+         unweave figure all -o docs/figures/\n",
+    );
+    text
+}
 
 /// Arguments of `unweave figure`.
 #[derive(Args, Debug)]
-#[command(after_help = AFTER_HELP)]
+#[command(after_help = after_help())]
 pub struct FigureArgs {
     /// Figure name (listed below), or `all`.
     pub name: String,

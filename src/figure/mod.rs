@@ -209,12 +209,12 @@ pub enum FigureError {
         source: SpectrumError,
     },
     /// A spectrum file the figure needs is missing.
-    #[error("{what}: none of {tried} exists in {}", dir.display())]
+    #[error("{what}: {} does not exist (--spectra names the folder with the chapter's spectra)", dir.join(file).display())]
     MissingSpectrum {
         /// Which curve.
         what: String,
-        /// The file names tried.
-        tried: String,
+        /// The file name looked for.
+        file: String,
         /// The folder searched.
         dir: PathBuf,
     },

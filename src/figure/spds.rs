@@ -37,7 +37,7 @@ fn load(dir: &Path, file: &str, what: &str) -> Result<Spectrum, FigureError> {
     if !path.is_file() {
         return Err(FigureError::MissingSpectrum {
             what: what.to_owned(),
-            tried: file.to_owned(),
+            file: file.to_owned(),
             dir: dir.to_path_buf(),
         });
     }
