@@ -261,7 +261,7 @@ pub fn two_patch_scene(
         "nodes": nodes,
         "meshes": meshes,
         "materials": materials,
-        "cameras": [{"name": "top", "type": "perspective", "perspective": {"yfov": 2.0 * (0.4f64 / 3.0).atan(), "znear": 0.01, "aspectRatio": 2.0}}],
+        "cameras": [{"name": "top", "type": "perspective", "perspective": {"yfov": 2.0 * (0.6f64 / 3.0).atan(), "znear": 0.01, "aspectRatio": 2.0}}],
         "accessors": accessors,
         "bufferViews": views,
         "buffers": [{"byteLength": blob.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&blob))}],
