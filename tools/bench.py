@@ -153,10 +153,11 @@ def export(exe, scene, outdir, spectra, spp, res, max_depth, rr_depth):
 class Unweave:
     """One `unweave render` process per run; times from its --stats JSON, memory from wait4."""
 
-    def __init__(self, exe, scene, mode, res, max_depth, rr_depth, threads, tmp):
+    def __init__(self, exe, scene, mode, res, max_depth, rr_depth, threads, tmp, sampler=None):
         self.exe, self.scene, self.mode, self.res = exe, scene, mode, res
         self.max_depth, self.rr_depth, self.threads, self.tmp = max_depth, rr_depth, threads, tmp
-        self.name = f"unweave {mode}"
+        self.sampler = sampler
+        self.name = f"unweave {mode}" + (f" ({sampler})" if sampler else "")
 
     def run(self, seed, spp, out_exr=None):
         stats = os.path.join(self.tmp, "stats.json")
@@ -164,6 +165,8 @@ class Unweave:
         cmd = [self.exe, "render", "-o", exr, "--mode", self.mode, "--spp", str(spp), "--res", self.res,
                "--max-depth", str(self.max_depth), "--rr-depth", str(self.rr_depth), "--seed", str(seed),
                "--threads", str(self.threads), "--stats", stats, "-q"]
+        if self.sampler:
+            cmd += ["--sampler", self.sampler]
         if self.scene:
             cmd.insert(2, self.scene)
         t0 = time.perf_counter()
@@ -177,7 +180,8 @@ class Unweave:
         with open(stats) as f:
             s = json.load(f)
         return {"render_seconds": s["render_seconds"], "load_build_seconds": s["load_seconds"] + s["build_seconds"],
-                "wall_seconds": wall, "peak_rss_kb": ru.ru_maxrss, "triangles": s.get("triangles")}
+                "wall_seconds": wall, "cpu_seconds": ru.ru_utime + ru.ru_stime, "peak_rss_kb": ru.ru_maxrss,
+                "triangles": s.get("triangles")}
 
     def close(self):
         return {}
@@ -207,7 +211,8 @@ class Mitsuba:
         self.p.stdin.write(f"render {seed} {spp}{' ' + out_npy if out_npy else ''}\n")
         self.p.stdin.flush()
         r = self._reply()
-        return {"render_seconds": r["render_seconds"], "load_build_seconds": self.load_seconds}
+        return {"render_seconds": r["render_seconds"], "load_build_seconds": self.load_seconds,
+                "cpu_seconds": r.get("cpu_seconds")}
 
     def close(self):
         self.p.stdin.write("quit\n")
@@ -243,6 +248,9 @@ def summarise(name, runs, paths, extra):
            "min_render_seconds": min(secs), "max_render_seconds": max(secs),
            "paths_per_second": paths / med,
            "load_build_seconds": statistics.median(r["load_build_seconds"] for r in runs)}
+    cpu = [r["cpu_seconds"] for r in runs if r.get("cpu_seconds") is not None]
+    if cpu:  # CPU seconds per run (unweave: whole process, load and BVH build included)
+        out["median_cpu_seconds"] = statistics.median(cpu)
     rss = [r["peak_rss_kb"] for r in runs if r.get("peak_rss_kb")] + ([extra["peak_rss_kb"]] if "peak_rss_kb" in extra else [])
     out["peak_rss_mb"] = max(rss) / 1024 if rss else None
     return out
@@ -291,6 +299,8 @@ def bench_scene(args, key, tmp, llvm):
         out["load_before"] = out.get("load_before") or wait_for_load(args.max_load, args.max_wait)
         load0 = os.getloadavg()
         rend = [Unweave(args.unweave, scene, m, res, max_depth, rr_depth, threads, tmp) for m in ("spectral", "rgb")]
+        rend += [Unweave(args.unweave, scene, "spectral", res, max_depth, rr_depth, threads, tmp, s)
+                 for s in args.unweave_samplers if threads == 2]
         for v in variants:
             rend.append(Mitsuba(args.python, xml, v, threads, spp))
         results = measure(rend, spp, runs, args.warmup, f"{threads}t")
@@ -310,12 +320,25 @@ def ratios(scene):
     r = {}
     for th, d in t.items():
         s = d["renderers"]
-        us = s["unweave spectral"]["paths_per_second"]
-        for name, v in s.items():
-            if name.startswith("mitsuba"):
-                r[f"{th}t unweave spectral / {name} (paths/s)"] = us / v["paths_per_second"]
+        for uname, u in s.items():
+            if not uname.startswith("unweave spectral"):
+                continue
+            for name, v in s.items():
+                if name.startswith("mitsuba"):
+                    r[f"{th}t {uname} / {name} (paths/s)"] = u["paths_per_second"] / v["paths_per_second"]
         r[f"{th}t unweave spectral / unweave rgb (render seconds)"] = (
             s["unweave spectral"]["median_render_seconds"] / s["unweave rgb"]["median_render_seconds"])
+        # paired: the median over rounds of the ratio within one round (runs i of both renderers were
+        # made back to back, so a change of the machine's load between rounds cancels)
+        for uname, u in s.items():
+            if not uname.startswith("unweave spectral"):
+                continue
+            for name, v in s.items():
+                if name.startswith("mitsuba"):
+                    r[f"{th}t paired {uname} / {name} (paths/s)"] = statistics.median(
+                        b / a for a, b in zip(u["render_seconds"], v["render_seconds"]))
+        r[f"{th}t paired unweave spectral / unweave rgb (render seconds)"] = statistics.median(
+            a / b for a, b in zip(s["unweave spectral"]["render_seconds"], s["unweave rgb"]["render_seconds"]))
     if "1" in t and "2" in t:
         for name in t["2"]["renderers"]:
             if name in t["1"]["renderers"]:
@@ -366,6 +389,7 @@ def quality(args, tmp, llvm):
     export(args.unweave, gltf, outdir, "explicit", 16, res, max_depth, rr_depth)
     xml = os.path.join(outdir, "scene.xml")
     rend = [Unweave(args.unweave, None, "spectral", res, max_depth, rr_depth, 2, tmp)]
+    rend += [Unweave(args.unweave, None, "spectral", res, max_depth, rr_depth, 2, tmp, s) for s in args.unweave_samplers]
     for v in args.variants:
         if llvm or not v.startswith("llvm"):
             rend.append(Mitsuba(args.python, xml, v, 2, 16))
@@ -403,10 +427,12 @@ def quality(args, tmp, llvm):
             row["renderers"][r.name] = {"spp": spps[r.name], "mean_seconds": t, "mean_rmse_xyz": e,
                                         "mean_rmse_Y": statistics.mean(x["rmse_Y"] for x in rs),
                                         "rmse_xyz_at_budget": e * math.sqrt(t / budget), "runs": rs}
-        u = row["renderers"]["unweave spectral"]
-        for name, v in row["renderers"].items():
-            if name.startswith("mitsuba"):
-                row[f"rmse ratio unweave / {name} (at budget)"] = u["rmse_xyz_at_budget"] / v["rmse_xyz_at_budget"]
+        for uname, u in row["renderers"].items():
+            if not uname.startswith("unweave"):
+                continue
+            for name, v in row["renderers"].items():
+                if name.startswith("mitsuba"):
+                    row[f"rmse ratio {uname} / {name} (at budget)"] = u["rmse_xyz_at_budget"] / v["rmse_xyz_at_budget"]
         budgets.append(row)
         for name, v in row["renderers"].items():
             print(f"   {budget:5.1f} s {name:26s} {v['spp']:5d} spp {v['mean_seconds']:7.3f} s  RMSE XYZ "
@@ -450,6 +476,8 @@ def main():
     ap.add_argument("--variants", default="llvm_ad_spectral,scalar_spectral")
     ap.add_argument("--spectra", default="rgb", help="export-mitsuba --spectra for the timing runs (rgb: "
                     "Mitsuba's own uplifting, its cheapest path; explicit: irregular spectra)")
+    ap.add_argument("--unweave-samplers", default="", help="also time unweave spectral with these --sampler "
+                    "values (e.g. independent, Mitsuba's sampler), in the timing runs and the quality study")
     ap.add_argument("--runs", type=int, default=5, help="timed runs per renderer with 2 threads")
     ap.add_argument("--runs-1t", type=int, default=3, help="timed runs per renderer with 1 thread (0: skip)")
     ap.add_argument("--warmup", type=int, default=1, help="untimed unweave rounds before the timed ones")
@@ -463,6 +491,7 @@ def main():
     ap.add_argument("--json", help="write every run and summary here")
     args = ap.parse_args()
     args.variants = [v for v in args.variants.split(",") if v]
+    args.unweave_samplers = [v for v in args.unweave_samplers.split(",") if v]
     args.spp = {k: int(v) for k, v in (s.split("=") for s in args.spp)}
     args.quality = [float(x) for x in args.quality.split(",") if x]
     if not os.path.exists(args.unweave):

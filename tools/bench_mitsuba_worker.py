@@ -5,7 +5,7 @@ The process loads the scene once (timed: `mi.load_file`, which includes Embree's
 untimed warm-up render (the LLVM variants compile their kernels there), then answers commands on stdin,
 one per line, with one JSON line on stdout:
 
-    render SEED SPP [OUT.npy]   -> {"render_seconds": s, "spp": n}   (optionally saves the XYZ film)
+    render SEED SPP [OUT.npy]   -> {"render_seconds": s, "cpu_seconds": s, "spp": n}   (optionally saves the XYZ film)
     quit                        -> {"peak_rss_kb": VmHWM of this process}
 
 The timed region is `mi.render(scene, seed=SEED, spp=SPP)` followed by `numpy.array(img)`, which forces
@@ -68,12 +68,12 @@ def main():
             print(json.dumps({"error": f"unknown command {cmd[0]!r}"}), flush=True)
             continue
         seed, spp = int(cmd[1]), int(cmd[2])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         img = np.array(mi.render(scene, seed=seed, spp=spp))
-        dt = time.perf_counter() - t0
+        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         if len(cmd) > 3:
             np.save(cmd[3], img[..., :3].astype(np.float64))
-        print(json.dumps({"render_seconds": dt, "spp": spp}), flush=True)
+        print(json.dumps({"render_seconds": dt, "cpu_seconds": cpu, "spp": spp}), flush=True)
     return 0
 
 

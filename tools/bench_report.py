@@ -4,7 +4,11 @@
   tools/bench_report.py bench/2026-12-13-1f0fc72.json [more.json ...]
 """
 import json
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench import ratios  # noqa: E402  (recomputed, so older JSON gets every ratio)
 
 
 def scene_tables(sc, rev):
@@ -15,20 +19,22 @@ def scene_tables(sc, rev):
         out.append(f"- bench change: {c}")
     if sc.get("changes"):
         out.append("")
-    out.append("| threads | renderer | runs | median render s | min–max s | M paths/s | load + build s | peak RSS MB |")
-    out.append("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    out.append("| threads | renderer | runs | median render s | min–max s | M paths/s | load + build s | peak RSS MB "
+               "| CPU s per run |")
+    out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for th, d in sc["threads"].items():
         for name, s in d["renderers"].items():
             rss = f"{s['peak_rss_mb']:.0f}" if s.get("peak_rss_mb") else "–"
+            cpu = f"{s['median_cpu_seconds']:.2f}" if "median_cpu_seconds" in s else "–"
             out.append(f"| {th} | {name} | {s['runs']} | {s['median_render_seconds']:.3f} | "
                        f"{s['min_render_seconds']:.3f}–{s['max_render_seconds']:.3f} | "
-                       f"{s['paths_per_second'] / 1e6:.3f} | {s['load_build_seconds']:.2f} | {rss} |")
+                       f"{s['paths_per_second'] / 1e6:.3f} | {s['load_build_seconds']:.2f} | {rss} | {cpu} |")
     loads = "; ".join(f"{th} threads: {d['load_average_start'][0]:.2f} → {d['load_average_end'][0]:.2f}"
                       for th, d in sc["threads"].items())
     out += ["", f"Load average (1 min) during the runs: {loads}.", ""]
     out.append("| ratio | value |")
     out.append("| --- | --- |")
-    for k, v in sc["ratios"].items():
+    for k, v in ratios(sc).items():
         out.append(f"| {k} | {v:.2f} |")
     return out
 
