@@ -199,6 +199,29 @@ fn refuses_parts_of_other_renders_naming_files_and_attribute() {
         );
         assert!(!out_path.exists(), "nothing is written on refusal");
     }
+    // A setting that is in no attribute of its own (--rr-depth) is caught by the settings hash.
+    let e = dir.join("e.exr");
+    let r = Command::new(env!("CARGO_BIN_EXE_unweave"))
+        .args([
+            "render", "--quiet", "--mode", "rgb", "--seed", "1", "--res", "8x8",
+        ])
+        .args(["--rr-depth", "2", "--sample-range", "2..4", "-o"])
+        .arg(&e)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let out = merge(&[&a, &e], &out_path);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let expected = format!(
+        "{} and {} differ in unweave:settingsHash",
+        a.display(),
+        e.display()
+    );
+    assert!(
+        stderr.contains(&expected),
+        "expected `{expected}` in: {stderr}"
+    );
+    assert!(!out_path.exists());
     let out = merge(&[&a, &a], &a);
     assert!(String::from_utf8_lossy(&out.stderr).contains("the output is also a part"));
     let _ = std::fs::remove_dir_all(&dir);
