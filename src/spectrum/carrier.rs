@@ -317,10 +317,13 @@ impl Carrier for Rgb {
     fn terminate_secondary(_wl: &mut SampledWavelengths) {}
 
     fn reflectance(ctx: &ColorContext, c: &ColorSpec) -> Vec3 {
+        // A measured reflectance outside the working gamut (e.g. ColorChecker cyan in linear
+        // sRGB) projects to a negative channel; RGB renderers clip it, as an artist would.
         match &c.spectrum {
             Some(s) => ctx.project_reflectance(s),
             None => ctx.rec709_to_working * c.rgb,
         }
+        .max(Vec3::ZERO)
     }
 
     fn unbounded(ctx: &ColorContext, c: &ColorSpec) -> Vec3 {
@@ -330,10 +333,12 @@ impl Carrier for Rgb {
     }
 
     fn emission(ctx: &ColorContext, c: &ColorSpec) -> Vec3 {
+        // Narrow-band emitters (lasers) can fall outside the working gamut: clipped likewise.
         match &c.spectrum {
             Some(s) => ctx.project_emission(s, ColorContext::rec709_luminance(c.rgb)),
             None => ctx.rec709_to_working * c.rgb,
         }
+        .max(Vec3::ZERO)
     }
 
     #[inline]
@@ -411,6 +416,28 @@ mod tests {
             y += Spectral::eval(&s, &wl)[0] * c.observer.xyz_bar_f32(l).y;
         }
         assert!((y / 100.0 - 1.0).abs() < 2e-3, "{y}");
+    }
+
+    #[test]
+    fn out_of_gamut_reflectances_are_clipped_not_negative() {
+        let c = ctx();
+        // ColorChecker cyan lies outside linear sRGB: its red channel projects below zero.
+        let cyan = super::super::builtin::lookup("colorchecker:cyan")
+            .unwrap()
+            .unwrap();
+        let raw = c.project_reflectance(&cyan);
+        assert!(raw.x < 0.0, "{raw}");
+        let clipped = Rgb::reflectance(
+            &c,
+            &ColorSpec {
+                rgb: Vec3::ZERO,
+                spectrum: Some(cyan),
+            },
+        );
+        assert!(
+            clipped.x == 0.0 && clipped.y > 0.0 && clipped.z > 0.0,
+            "{clipped}"
+        );
     }
 
     #[test]
