@@ -15,6 +15,8 @@ struct Cli {
     command: Command,
 }
 
+// The arguments are parsed once; boxing the large variant would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Render a glTF 2.0 scene to a scene-referred EXR (luminance in cd/m²).
@@ -23,6 +25,8 @@ enum Command {
     Color(cli::color::ColorArgs),
     /// Scene-referred EXR → display image (exposure, tone curve, gamut map, LUT, SDR/HDR encoding).
     Display(cli::display::DisplayArgs),
+    /// 3D LUTs (.cube): identity, bake the display transform, apply to an image.
+    Lut(cli::display::LutArgs),
     /// Write the scene for Mitsuba 3 (XML + PLY) for the radiometric cross-check.
     ExportMitsuba(cli::export_mitsuba::ExportMitsubaArgs),
     /// Render spectrally and in RGB with the same samples and report the ΔE2000 differences.
@@ -41,6 +45,7 @@ fn main() -> std::process::ExitCode {
         Command::Render(args) => cli::render::run(args),
         Command::Color(args) => cli::color::run(args),
         Command::Display(args) => cli::display::run(args),
+        Command::Lut(args) => cli::display::run_lut(args),
         Command::ExportMitsuba(args) => cli::export_mitsuba::run(args),
         Command::Compare(args) => cli::compare::run(args),
         Command::Metamer(args) => cli::metamer::run(args),

@@ -175,7 +175,7 @@ fn sigint_leaves_a_valid_image_whose_spp_matches_its_content() {
     assert!(!code.success(), "an interrupted render exits non-zero");
     let img = read_exr(Path::new(&out)).expect("a valid EXR after SIGINT");
     let n = spp(&img);
-    assert!(n >= 1 && n < 100_000, "spp {n}");
+    assert!((1..100_000).contains(&n), "spp {n}");
     // The header's spp is what the image holds: a fresh render with that spp is identical.
     let again = p(&d, "again.exr");
     run_ok(&[

@@ -243,7 +243,6 @@ pub fn run(args: DisplayArgs) -> anyhow::Result<()> {
 
 /// Arguments of `unweave lut`.
 // `main.rs` wires `Command::Lut(cli::display::LutArgs)` → [`run_lut`]; until then unused.
-#[allow(dead_code)]
 #[derive(Args, Debug)]
 pub struct LutArgs {
     #[command(subcommand)]
@@ -304,7 +303,6 @@ enum LutCommand {
 }
 
 /// Runs `unweave lut`.
-#[allow(dead_code)]
 pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
     match args.command {
         LutCommand::Identity { size, bits, output } => {

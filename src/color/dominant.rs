@@ -64,7 +64,7 @@ fn boundary_hit(locus: &[(f64, DVec2)], origin: DVec2, dir: DVec2) -> Option<Hit
         let w = p0 - origin;
         let t = cross(w, e) / denom;
         let s = cross(w, dir) / denom;
-        if t > 0.0 && (0.0..=1.0).contains(&s) && best.as_ref().map_or(true, |(bt, _)| t < *bt) {
+        if t > 0.0 && (0.0..=1.0).contains(&s) && best.as_ref().is_none_or(|(bt, _)| t < *bt) {
             let wavelength_nm = (i + 1 < n).then_some(l0 + s * (l1 - l0));
             best = Some((
                 t,
