@@ -190,8 +190,8 @@ class Unweave:
 class Mitsuba:
     """A long-lived tools/bench_mitsuba_worker.py process for one (scene, variant, threads)."""
 
-    def __init__(self, python, xml, variant, threads, spp):
-        self.name, self.variant = f"mitsuba {variant}", variant
+    def __init__(self, python, xml, variant, threads, spp, sampler=None):
+        self.name, self.variant = f"mitsuba {variant}" + (f" ({sampler})" if sampler else ""), variant
         env = dict(os.environ)
         if variant.startswith("llvm"):
             env.setdefault("DRJIT_LIBLLVM_PATH", LLVM_DEFAULT)
@@ -212,7 +212,7 @@ class Mitsuba:
         self.p.stdin.flush()
         r = self._reply()
         return {"render_seconds": r["render_seconds"], "load_build_seconds": self.load_seconds,
-                "cpu_seconds": r.get("cpu_seconds")}
+                "cpu_seconds": r.get("cpu_seconds"), "actual_spp": r.get("actual_spp", spp)}
 
     def close(self):
         self.p.stdin.write("quit\n")
@@ -393,6 +393,13 @@ def quality(args, tmp, llvm):
     for v in args.variants:
         if llvm or not v.startswith("llvm"):
             rend.append(Mitsuba(args.python, xml, v, 2, 16))
+    for smp in args.mitsuba_samplers:  # Mitsuba's stratified samplers, in its fastest variant
+        with open(xml) as f:
+            text = f.read()
+        sxml = os.path.join(outdir, f"scene-{smp}.xml")
+        with open(sxml, "w") as f:
+            f.write(text.replace('<sampler type="independent">', f'<sampler type="{smp}">'))
+        rend.append(Mitsuba(args.python, sxml, "llvm_ad_spectral" if llvm else "scalar_spectral", 2, 16, smp))
     w, h = (int(x) for x in res.split("x"))
     print(f"\n== equal-time quality, Cornell box {res}, depth {max_depth}, rr {rr_depth}; reference {ref_spp} spp "
           f"({', '.join(p['file'] + ':' + str(p['spp']) for p in parts)})")
@@ -416,15 +423,17 @@ def quality(args, tmp, llvm):
         for s in range(args.quality_seeds):
             for r in rend:
                 f = os.path.join(tmp, f"q.{'exr' if isinstance(r, Unweave) else 'npy'}")
-                t = r.run(2000 + s, spps[r.name], f)["render_seconds"]
+                res_r = r.run(2000 + s, spps[r.name], f)
+                t = res_r["render_seconds"]
                 img = read_unweave_xyz(f) if isinstance(r, Unweave) else np.load(f)
                 e = rmse(img, ref)
-                runs[r.name].append({"seconds": t, "rmse": e, "rmse_Y": rmse(img[..., 1], ref[..., 1])})
+                runs[r.name].append({"seconds": t, "rmse": e, "rmse_Y": rmse(img[..., 1], ref[..., 1]),
+                                     "spp": res_r.get("actual_spp", spps[r.name])})
         for r in rend:
             rs = runs[r.name]
             t = statistics.mean(x["seconds"] for x in rs)
             e = statistics.mean(x["rmse"] for x in rs)
-            row["renderers"][r.name] = {"spp": spps[r.name], "mean_seconds": t, "mean_rmse_xyz": e,
+            row["renderers"][r.name] = {"spp": rs[0]["spp"], "mean_seconds": t, "mean_rmse_xyz": e,
                                         "mean_rmse_Y": statistics.mean(x["rmse_Y"] for x in rs),
                                         "rmse_xyz_at_budget": e * math.sqrt(t / budget), "runs": rs}
         for uname, u in row["renderers"].items():
@@ -442,9 +451,9 @@ def quality(args, tmp, llvm):
                 print(f"   {budget:5.1f} s {k}: {v:.3f}")
     for r in rend:
         r.close()
-    # The reference's own noise adds to every MSE: estimate it from unweave's largest-budget run,
-    # MSE_ref ~ MSE_u * spp_u / spp_ref (both are unbiased estimators of the same image).
-    last = budgets[-1]["renderers"]["unweave spectral"]
+    # The reference's own noise adds to every MSE: estimate it from a Mitsuba (independent sampler,
+    # as the reference's renders) largest-budget run, MSE_ref ~ MSE_m * spp_m / spp_ref.
+    last = next(v for k, v in budgets[-1]["renderers"].items() if k.startswith("mitsuba") and "(" not in k)
     floor = last["mean_rmse_xyz"] * math.sqrt(last["spp"] / ref_spp)
     return {"reference": parts, "reference_spp": ref_spp, "reference_mean_Y": float(ref[..., 1].mean()),
             "reference_rmse_floor_estimate": floor, "calibration_seconds_per_spp": sec_per_spp,
@@ -478,6 +487,8 @@ def main():
                     "Mitsuba's own uplifting, its cheapest path; explicit: irregular spectra)")
     ap.add_argument("--unweave-samplers", default="", help="also time unweave spectral with these --sampler "
                     "values (e.g. independent, Mitsuba's sampler), in the timing runs and the quality study")
+    ap.add_argument("--mitsuba-samplers", default="", help="quality study: also Mitsuba (LLVM variant) with these "
+                    "samplers instead of `independent`, e.g. multijitter,ldsampler (they round the spp)")
     ap.add_argument("--runs", type=int, default=5, help="timed runs per renderer with 2 threads")
     ap.add_argument("--runs-1t", type=int, default=3, help="timed runs per renderer with 1 thread (0: skip)")
     ap.add_argument("--warmup", type=int, default=1, help="untimed unweave rounds before the timed ones")
@@ -492,6 +503,7 @@ def main():
     args = ap.parse_args()
     args.variants = [v for v in args.variants.split(",") if v]
     args.unweave_samplers = [v for v in args.unweave_samplers.split(",") if v]
+    args.mitsuba_samplers = [v for v in args.mitsuba_samplers.split(",") if v]
     args.spp = {k: int(v) for k, v in (s.split("=") for s in args.spp)}
     args.quality = [float(x) for x in args.quality.split(",") if x]
     if not os.path.exists(args.unweave):

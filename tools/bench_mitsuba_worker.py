@@ -73,7 +73,8 @@ def main():
         dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         if len(cmd) > 3:
             np.save(cmd[3], img[..., :3].astype(np.float64))
-        print(json.dumps({"render_seconds": dt, "cpu_seconds": cpu, "spp": spp}), flush=True)
+        actual = scene.sensors()[0].sampler().sample_count()  # stratified samplers round spp
+        print(json.dumps({"render_seconds": dt, "cpu_seconds": cpu, "spp": spp, "actual_spp": actual}), flush=True)
     return 0
 
 

@@ -40,6 +40,9 @@ def scene_tables(sc, rev):
 
 
 def quality_table(q):
+    # recomputed as in bench.py (older JSON estimated it from a Sobol run, which converges faster)
+    last = next(v for k, v in q["budgets"][-1]["renderers"].items() if k.startswith("mitsuba") and "(" not in k)
+    q["reference_rmse_floor_estimate"] = last["mean_rmse_xyz"] * (last["spp"] / q["reference_spp"]) ** 0.5
     out = [f"Reference: {q['reference_spp']} spp in total "
            f"({', '.join(p['file'].split('/')[-1] + ' ' + str(p['spp']) + ' spp' for p in q['reference'])}), "
            f"mean Y {q['reference_mean_Y']:.5f} cd/m²; estimated RMSE contribution of the reference's own noise "
