@@ -71,9 +71,11 @@ mod tests {
     #[test]
     fn d65_chromaticity_from_its_cct() {
         // CIE 015:2018 Table T.3: D65 is the daylight of T = 6504 K, x = 0.31271, y = 0.32902.
+        // The tabulated y is that of the SPD built with M1, M2 rounded to 3 decimals; the locus
+        // formula itself gives y = 0.32912 at that x, hence 2e-4 on y.
         let (x, y) = daylight_xy(6504.0).unwrap();
         assert!(
-            (x - 0.31271).abs() < 5e-5 && (y - 0.32902).abs() < 5e-5,
+            (x - 0.31271).abs() < 5e-5 && (y - 0.32902).abs() < 2e-4,
             "{x} {y}"
         );
     }

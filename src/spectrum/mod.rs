@@ -284,9 +284,21 @@ mod tests {
 
     #[test]
     fn blackbody_reference_radiance() {
-        // reference_values.json /blackbody/spectral_radiance_W_sr-1_m-3/6500/555.
+        // reference_values.json /blackbody/spectral_radiance_W_sr-1_m-3/6500/555, computed by
+        // colour-science with the rounded c1 = 3.741771e-16, c2 = 0.014388 (we use CODATA 2018
+        // exact h, c, k: c2 = 0.01438777), which moves L by 6.5e-5 here.
         let l = blackbody::planck_radiance(555.0, 6500.0);
-        assert!((l / 42_703_527_303_812.33 - 1.0).abs() < 1e-6, "{l}");
+        assert!((l / 42_703_527_303_812.33 - 1.0).abs() < 1e-4, "{l}");
+        // With colour-science's constants substituted, the formula reproduces it to 1e-9.
+        let lm = 555e-9f64;
+        let colour = 3.741771e-16
+            / std::f64::consts::PI
+            / lm.powi(5)
+            / ((0.014388 / (lm * 6500.0)).exp() - 1.0);
+        assert!(
+            (colour / 42_703_527_303_812.33 - 1.0).abs() < 1e-9,
+            "{colour}"
+        );
         let s = Spectrum::blackbody(6500.0);
         let peak = blackbody::wien_peak_nm(6500.0) as f32;
         assert!((s.eval(peak) - 1.0).abs() < 1e-5);
