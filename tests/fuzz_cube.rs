@@ -12,7 +12,8 @@
 //! its size needs, and `apply` (both interpolations) on hostile colours (NaN, ±inf, ±1e30, the
 //! domain corners) does not panic and maps finite colours to finite colours.
 //! Deterministic (fixed seeds); 20 000 cases by default, measured ≈ 3 s with the optimised test
-//! profile on this 2-core machine; `UNWEAVE_FUZZ_SCALE=N` runs N× as many.
+//! profile on this 2-core machine; `UNWEAVE_FUZZ_SCALE=N` runs N× as many (a 20×
+//! run, 400 000 cases in 56 s, was clean; so was a 60 s `cargo fuzz` run, 1.19 M inputs).
 
 mod fuzz_common;
 

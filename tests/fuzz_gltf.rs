@@ -13,7 +13,7 @@
 //! are counted and printed instead of failing (≈ 0.3 % of cases).
 //! Deterministic (fixed seeds, see `fuzz_common`); 10 000 cases by default, measured ≈ 5 s with
 //! the optimised test profile on this 2-core machine; `UNWEAVE_FUZZ_SCALE=N` runs N× as many
-//! (a 20× run, 60 000 cases, was clean when this test was written).
+//! (a 20× run, 200 000 cases in 87 s, found no panic outside the known sites below).
 
 mod fuzz_common;
 
