@@ -5,6 +5,6 @@ pub mod compare;
 pub mod display;
 pub mod export_mitsuba;
 pub mod figure;
-pub mod metamer;
 pub mod merge;
+pub mod metamer;
 pub mod render;
