@@ -36,6 +36,28 @@ def scene_tables(sc, rev):
     out.append("| --- | --- |")
     for k, v in ratios(sc).items():
         out.append(f"| {k} | {v:.2f} |")
+    t = sc["threads"]
+    if "1" in t and "2" in t and any("median_cpu_seconds" in s for s in t["2"]["renderers"].values()):
+        # Throughput per CPU-second does not depend on how much of the machine other processes take;
+        # its 2-thread/1-thread ratio is the parallel efficiency (1.0 = perfect), so 2 x efficiency is the
+        # wall-clock scaling the renderer would show on 2 otherwise idle cores.
+        out += ["", "| renderer | M paths per CPU-second, 2 threads | 1 thread | efficiency 2t/1t | "
+                "cores used (CPU s / render s), 2 threads |", "| --- | --- | --- | --- | --- |"]
+        for name, s2 in t["2"]["renderers"].items():
+            s1 = t["1"]["renderers"].get(name)
+            if not s1 or "median_cpu_seconds" not in s2:
+                continue
+            p2, p1 = sc["paths"] / s2["median_cpu_seconds"], sc["paths"] / s1["median_cpu_seconds"]
+            # unweave's CPU seconds are its whole process: mark them where load + build is not negligible
+            mark = " †" if name.startswith("unweave") and s2["load_build_seconds"] > 0.05 * s2["median_render_seconds"] else ""
+            out.append(f"| {name}{mark} | {p2 / 1e6:.3f} | {p1 / 1e6:.3f} | {p2 / p1:.2f} | "
+                       f"{s2['median_cpu_seconds'] / s2['median_render_seconds']:.2f} |")
+        if any(n.startswith("unweave") for n in t["2"]["renderers"]) and \
+                t["2"]["renderers"].get("unweave spectral", {}).get("load_build_seconds", 0) > \
+                0.05 * t["2"]["renderers"].get("unweave spectral", {}).get("median_render_seconds", 1):
+            out.append("")
+            out.append("† CPU seconds of the whole `unweave render` process, which include glTF loading and the "
+                       "BVH build: not a render-only figure.")
     return out
 
 
