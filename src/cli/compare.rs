@@ -1,6 +1,7 @@
 //! `unweave compare`: render a scene spectrally and in RGB (one render per working space) with
 //! the same seed, samples and exposure, and report where and by how much they differ.
 
+use crate::cli::common::resolution;
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -64,24 +65,6 @@ pub struct CompareArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
-}
-
-fn parse_res(s: &str) -> Result<(usize, usize)> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--res {s}: expected WxH, e.g. 384x192"))?;
-    let w: usize = w
-        .trim()
-        .parse()
-        .with_context(|| format!("--res {s}: width `{w}` is not a whole number"))?;
-    let h: usize = h
-        .trim()
-        .parse()
-        .with_context(|| format!("--res {s}: height `{h}` is not a whole number"))?;
-    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
-        bail!("--res {s}: width and height must be 1–16384 pixels");
-    }
-    Ok((w, h))
 }
 
 /// A file-name-safe form of a light reference (`F11`, `spectra/x.csv` → `x`).
@@ -276,16 +259,7 @@ fn compare_one(
     dir: &Path,
 ) -> Result<()> {
     let camera = scene.camera(args.camera.as_deref())?.clone();
-    let (width, height) = match &args.res {
-        Some(r) => parse_res(r)?,
-        None => {
-            let aspect = camera
-                .aspect_ratio
-                .filter(|a| a.is_finite() && *a > 0.0)
-                .unwrap_or(1.0);
-            (384, ((384.0 / aspect).round() as usize).max(1))
-        }
-    };
+    let (width, height) = resolution(args.res.as_deref(), &camera, 384)?;
     let accel = Accel::build(&scene.positions, &scene.triangles);
     let settings = RenderSettings {
         width,

@@ -1,7 +1,8 @@
 //! `unweave export-mitsuba`: glTF scene → Mitsuba 3 XML + binary PLY meshes, for the radiometric
 //! cross-check (`docs/crosscheck.md`). The writer is `unweave::io::mitsuba`.
 
-use anyhow::{bail, Context as _, Result};
+use crate::cli::common::resolution;
+use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use unweave::io::mitsuba::{build, write, ExportOptions, SpectraMode};
@@ -50,20 +51,6 @@ pub struct ExportMitsubaArgs {
     pub strict: bool,
 }
 
-fn parse_res(s: &str) -> Result<(usize, usize)> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--res {s}: expected WxH, e.g. 256x256"))?;
-    let parse = |v: &str, what: &str| -> Result<usize> {
-        v.trim()
-            .parse::<usize>()
-            .ok()
-            .filter(|n| (1..=16384).contains(n))
-            .with_context(|| format!("--res {s}: {what} `{v}` is not a whole number in 1–16384"))
-    };
-    Ok((parse(w, "width")?, parse(h, "height")?))
-}
-
 /// Runs `unweave export-mitsuba`.
 pub fn run(args: ExportMitsubaArgs) -> Result<()> {
     if args.spp == 0 {
@@ -77,16 +64,7 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
         eprintln!("warning: {w}");
     }
     let camera = scene.camera(args.camera.as_deref())?.clone();
-    let (width, height) = match &args.res {
-        Some(r) => parse_res(r)?,
-        None => {
-            let aspect = camera
-                .aspect_ratio
-                .filter(|a| a.is_finite() && *a > 0.0)
-                .unwrap_or(1.0);
-            (512, ((512.0 / aspect).round() as usize).max(1))
-        }
-    };
+    let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
     let opts = ExportOptions {
         spp: args.spp,
         width,

@@ -1,6 +1,7 @@
 //! One module per subcommand. The only place that prints, shows progress or uses `anyhow`.
 
 pub mod color;
+pub mod common;
 pub mod compare;
 pub mod display;
 pub mod export_mitsuba;

@@ -1,5 +1,6 @@
 //! `unweave render`: glTF scene → scene-referred EXR (luminance in cd/m²), with a PNG preview.
 
+use crate::cli::common::{check_writable, resolution};
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -138,24 +139,6 @@ pub struct RenderArgs {
     pub display: crate::cli::display::DisplayOptions,
 }
 
-fn parse_res(s: &str) -> Result<(usize, usize)> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--res {s}: expected WxH, e.g. 640x480"))?;
-    let w: usize = w
-        .trim()
-        .parse()
-        .with_context(|| format!("--res {s}: width `{w}` is not a whole number"))?;
-    let h: usize = h
-        .trim()
-        .parse()
-        .with_context(|| format!("--res {s}: height `{h}` is not a whole number"))?;
-    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
-        bail!("--res {s}: width and height must be 1–16384 pixels");
-    }
-    Ok((w, h))
-}
-
 fn parse_range(s: &str) -> Result<(u64, u64)> {
     let (a, b) = s
         .split_once("..")
@@ -172,26 +155,6 @@ fn parse_range(s: &str) -> Result<(u64, u64)> {
         bail!("--sample-range {s}: END must be greater than START");
     }
     Ok((a, b))
-}
-
-/// Output directory must exist and be writable before hours of rendering.
-fn check_writable(path: &Path) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        bail!(
-            "{}: the output directory {} does not exist",
-            path.display(),
-            dir.display()
-        );
-    }
-    let probe = dir.join(format!(".unweave-write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("{}: the output directory is not writable", path.display()))?;
-    let _ = std::fs::remove_file(probe);
-    Ok(())
 }
 
 /// Set by the first SIGINT/SIGTERM: finish the pass in flight, write what is done, stop.
@@ -270,16 +233,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         eprintln!("warning: {w}");
     }
     let camera = scene.camera(args.camera.as_deref())?.clone();
-    let (width, height) = match &args.res {
-        Some(r) => parse_res(r)?,
-        None => {
-            let aspect = camera
-                .aspect_ratio
-                .filter(|a| a.is_finite() && *a > 0.0)
-                .unwrap_or(1.0);
-            (512, ((512.0 / aspect).round() as usize).max(1))
-        }
-    };
+    let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
     let settings_text = format!(
         "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} camera={:?} working={} observer={} bands={}",
         env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.camera, working.name, args.observer, args.spectral_bands

@@ -1,0 +1,66 @@
+//! Option parsing shared by the subcommands that render (`render`, `compare`, `export-mitsuba`).
+
+use anyhow::{bail, Context as _, Result};
+use std::path::Path;
+use unweave::scene::Camera;
+
+/// Parses `--res WxH` (1–16384 pixels each way).
+pub fn parse_res(s: &str) -> Result<(usize, usize)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--res {s}: expected WxH, e.g. 640x480"))?;
+    let w: usize = w
+        .trim()
+        .parse()
+        .with_context(|| format!("--res {s}: width `{w}` is not a whole number"))?;
+    let h: usize = h
+        .trim()
+        .parse()
+        .with_context(|| format!("--res {s}: height `{h}` is not a whole number"))?;
+    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
+        bail!("--res {s}: width and height must be 1–16384 pixels");
+    }
+    Ok((w, h))
+}
+
+/// The image size: `--res` when given, else `default_width` wide at the camera's aspect ratio
+/// (square when the file gives none).
+pub fn resolution(
+    res: Option<&str>,
+    camera: &Camera,
+    default_width: usize,
+) -> Result<(usize, usize)> {
+    match res {
+        Some(r) => parse_res(r),
+        None => {
+            let aspect = camera
+                .aspect_ratio
+                .filter(|a| a.is_finite() && *a > 0.0)
+                .unwrap_or(1.0);
+            Ok((
+                default_width,
+                ((default_width as f32 / aspect).round() as usize).max(1),
+            ))
+        }
+    }
+}
+
+/// Fails early when `path`'s directory does not exist or is not writable (before hours of work).
+pub fn check_writable(path: &Path) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        bail!(
+            "{}: the output directory {} does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
+    let probe = dir.join(format!(".unweave-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("{}: the output directory is not writable", path.display()))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
