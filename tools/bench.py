@@ -202,10 +202,12 @@ class Mitsuba:
         self.load_seconds = self.ready["load_seconds"]
 
     def _reply(self):
-        line = self.p.stdout.readline()
-        if not line:
-            raise RuntimeError(f"Mitsuba worker ({self.variant}) died:\n{self.p.stderr.read()}")
-        return json.loads(line)
+        while True:  # skip Mitsuba's own log lines (it logs to stdout)
+            line = self.p.stdout.readline()
+            if not line:
+                raise RuntimeError(f"Mitsuba worker ({self.variant}) died:\n{self.p.stderr.read()}")
+            if line.startswith("BENCH-REPLY "):
+                return json.loads(line[len("BENCH-REPLY "):])
 
     def run(self, seed, spp, out_npy=None):
         self.p.stdin.write(f"render {seed} {spp}{' ' + out_npy if out_npy else ''}\n")

@@ -3,7 +3,7 @@
 
 The process loads the scene once (timed: `mi.load_file`, which includes Embree's BVH build), does one
 untimed warm-up render (the LLVM variants compile their kernels there), then answers commands on stdin,
-one per line, with one JSON line on stdout:
+one per line, with one JSON line on stdout (prefixed with `BENCH-REPLY `, as Mitsuba logs to stdout too):
 
     render SEED SPP [OUT.npy]   -> {"render_seconds": s, "cpu_seconds": s, "spp": n}   (optionally saves the XYZ film)
     quit                        -> {"peak_rss_kb": VmHWM of this process}
@@ -22,6 +22,8 @@ import sys
 import time
 
 LLVM_DEFAULT = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
+# Mitsuba's logger writes warnings (e.g. "Sample count rounded up") to stdout too: replies carry a prefix.
+REPLY = "BENCH-REPLY "
 
 
 def peak_rss_kb():
@@ -55,17 +57,17 @@ def main():
     t0 = time.perf_counter()
     np.array(mi.render(scene, seed=1_000_000, spp=args.spp))
     warm_s = time.perf_counter() - t0
-    print(json.dumps({"ready": True, "load_seconds": load_s, "warmup_seconds": warm_s, "mitsuba": mi.__version__,
+    print(REPLY + json.dumps({"ready": True, "load_seconds": load_s, "warmup_seconds": warm_s, "mitsuba": mi.__version__,
                       "variant": args.variant, "threads": dr.thread_count()}), flush=True)
     for line in sys.stdin:
         cmd = line.split()
         if not cmd:
             continue
         if cmd[0] == "quit":
-            print(json.dumps({"peak_rss_kb": peak_rss_kb()}), flush=True)
+            print(REPLY + json.dumps({"peak_rss_kb": peak_rss_kb()}), flush=True)
             return 0
         if cmd[0] != "render":
-            print(json.dumps({"error": f"unknown command {cmd[0]!r}"}), flush=True)
+            print(REPLY + json.dumps({"error": f"unknown command {cmd[0]!r}"}), flush=True)
             continue
         seed, spp = int(cmd[1]), int(cmd[2])
         t0, c0 = time.perf_counter(), time.process_time()
@@ -74,7 +76,7 @@ def main():
         if len(cmd) > 3:
             np.save(cmd[3], img[..., :3].astype(np.float64))
         actual = scene.sensors()[0].sampler().sample_count()  # stratified samplers round spp
-        print(json.dumps({"render_seconds": dt, "cpu_seconds": cpu, "spp": spp, "actual_spp": actual}), flush=True)
+        print(REPLY + json.dumps({"render_seconds": dt, "cpu_seconds": cpu, "spp": spp, "actual_spp": actual}), flush=True)
     return 0
 
 
