@@ -22,20 +22,10 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use unweave::scene::Scene;
 
-/// Panic sites inside the `gltf` crates that the loader reaches with hostile input, each with a
-/// reduced, `#[ignore]`d test in `tests/fuzz_gltf_regressions.rs` (reported to the scene
-/// loader's owner). They are counted and printed, not failed on; any other panic fails. Empty
-/// this list when the loader refuses those inputs.
-const KNOWN_GLTF_CRATE_PANICS: &[&str] = &[
-    "gltf-json-1.4.1/src/mesh.rs:151:",
-    "gltf-1.4.1/src/image.rs:125:",
-    "gltf-1.4.1/src/image.rs:128:",
-    "gltf-1.4.1/src/import.rs:196:",
-    "gltf-1.4.1/src/mesh/mod.rs:396:",
-    "gltf-1.4.1/src/accessor/util.rs:371:",
-    "gltf-1.4.1/src/accessor/util.rs:384:",
-    "gltf-1.4.1/src/binary.rs:252:",
-];
+/// Panic sites inside the `gltf` crates that the loader may still reach with hostile input (counted
+/// and printed, not failed on; any other panic fails). Empty: the eight found by this test are
+/// refused by `src/scene/precheck.rs` (regression tests in `tests/fuzz_gltf_regressions.rs`).
+const KNOWN_GLTF_CRATE_PANICS: &[&str] = &[];
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/gltf");
 const OWN: &str = env!("CARGO_MANIFEST_DIR");

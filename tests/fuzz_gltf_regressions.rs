@@ -5,10 +5,9 @@
 //! and types before calling the crate, or by containing the crate's panics with
 //! `catch_unwind` as `io::exr::read_exr` does for the EXR decoder.
 //!
-//! They are `#[ignore]`d until the loader is fixed (they would fail CI); run them with
-//! `cargo test --test fuzz_gltf_regressions -- --ignored`. The panic sites are listed in
-//! `KNOWN_GLTF_CRATE_PANICS` in `tests/fuzz_gltf.rs`; remove both once the loader is fixed.
-//! The last three panic only with debug assertions (`cargo test`, not `--release`).
+//! The loader now refuses all of them (`src/scene/precheck.rs` checks the references and types
+//! first, and `load_slice` contains any panic left); the last three panicked only with debug
+//! assertions (`cargo test`, not `--release`).
 
 use serde_json::{json, Value};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -72,7 +71,6 @@ fn assert_bytes_refused(bytes: &[u8]) {
 
 /// gltf-json-1.4.1/src/mesh.rs:151 (validation indexes `root.accessors` unchecked): index out of bounds.
 #[test]
-#[ignore = "panics in gltf-json (mesh.rs:151); scene loader to fix (issue 8)"]
 fn position_accessor_out_of_range() {
     assert_refused("Box", |j| {
         j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(99);
@@ -81,7 +79,6 @@ fn position_accessor_out_of_range() {
 
 /// gltf-1.4.1/src/image.rs:128 (`uri.unwrap()`): an image with neither bufferView nor uri.
 #[test]
-#[ignore = "panics in gltf (image.rs:128); scene loader to fix (issue 8)"]
 fn image_without_buffer_view_or_uri() {
     assert_refused("BoxTextured", |j| {
         j["images"][0].as_object_mut().unwrap().remove("bufferView");
@@ -90,7 +87,6 @@ fn image_without_buffer_view_or_uri() {
 
 /// gltf-1.4.1/src/image.rs:125 (`mime_type.unwrap()`): a bufferView image without mimeType.
 #[test]
-#[ignore = "panics in gltf (image.rs:125); scene loader to fix (issue 8)"]
 fn buffer_view_image_without_mime_type() {
     assert_refused("BoxTextured", |j| {
         j["images"][0].as_object_mut().unwrap().remove("mimeType");
@@ -99,7 +95,6 @@ fn buffer_view_image_without_mime_type() {
 
 /// gltf-1.4.1/src/import.rs:196 (slices the buffer unchecked): an image bufferView past the buffer.
 #[test]
-#[ignore = "panics in gltf (import.rs:196); scene loader to fix (issue 8)"]
 fn image_buffer_view_past_the_buffer() {
     assert_refused("BoxTextured", |j| {
         j["bufferViews"][3]["byteLength"] = json!(100_000);
@@ -108,7 +103,6 @@ fn image_buffer_view_past_the_buffer() {
 
 /// gltf-1.4.1/src/mesh/mod.rs:396 (`unreachable!()` in `read_indices`): float indices.
 #[test]
-#[ignore = "panics in gltf (mesh/mod.rs:396); scene loader to fix (issue 8)"]
 fn float_index_accessor() {
     assert_refused("Box", |j| {
         j["meshes"][0]["primitives"][0]["indices"] = json!(1);
@@ -118,7 +112,6 @@ fn float_index_accessor() {
 /// gltf-1.4.1/src/accessor/util.rs:371 (debug assertion on the element size): TEXCOORD_0 given
 /// the u16 SCALAR index accessor.
 #[test]
-#[ignore = "panics in gltf (accessor/util.rs:371, debug assertions); scene loader to fix (issue 8)"]
 fn texcoord_accessor_of_the_wrong_type() {
     assert_refused("BoxTextured", |j| {
         j["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(0);
@@ -128,7 +121,6 @@ fn texcoord_accessor_of_the_wrong_type() {
 /// gltf-1.4.1/src/accessor/util.rs:384 (`count - 1` overflows, debug assertions): an empty
 /// POSITION accessor. (Accepting an empty mesh with a warning is fine too; change this test.)
 #[test]
-#[ignore = "panics in gltf (accessor/util.rs:384, debug assertions); scene loader to fix (issue 8)"]
 fn empty_position_accessor() {
     let dir = Path::new(SHARED);
     let (mut json, bin) = glb_parts("Box");
@@ -143,7 +135,6 @@ fn empty_position_accessor() {
 /// gltf-1.4.1/src/binary.rs:252 (`header.length - 12` overflows, debug assertions): a GLB
 /// header whose total length is 0.
 #[test]
-#[ignore = "panics in gltf (binary.rs:252, debug assertions); scene loader to fix (issue 8)"]
 fn glb_header_length_zero() {
     let mut bytes = std::fs::read(format!("{SHARED}/Box/Box.glb")).unwrap();
     bytes[8..12].copy_from_slice(&0u32.to_le_bytes());

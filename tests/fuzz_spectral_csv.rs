@@ -256,7 +256,6 @@ fn spectrum_from_csv_text_survives_mutated_tables() {
 /// Reduced from case 44 of `spectral_csv`: a value beyond the f32 range must be refused with
 /// the file and line, not stored as infinity.
 #[test]
-#[ignore = "spectrum::csv accepts 1e39 as inf; spectrum owner to fix (issue 8)"]
 fn value_beyond_f32_is_refused_with_file_and_line() {
     let e = parse_spectral_csv("wavelength_nm,value\n400,1e39\n500,1\n", "fuzz.csv")
         .expect_err("1e39 is not representable as f32");
@@ -265,7 +264,6 @@ fn value_beyond_f32_is_refused_with_file_and_line() {
 
 /// Reduced from case 175 of `spectrum_from_csv_text`: every error names the source.
 #[test]
-#[ignore = "Spectrum::from_csv_text error lacks the source; spectrum owner to fix (issue 8)"]
 fn from_csv_text_errors_name_the_source() {
     let e = Spectrum::from_csv_text("wavelength_nm,value\n400,1e39\n500,1\n", "fuzz.csv")
         .expect_err("1e39 is not representable as f32");

@@ -5,7 +5,7 @@
 //! Covered: `--res` (1–16384 per side), `--spp` (1–2²⁴), `--sample-range`, texture size
 //! (2²⁷ texels), node-graph cycles and depth (256 levels), scene file size (2 GiB, with a sparse
 //! file), an output directory that does not exist or is not writable. The triangle-count vs
-//! memory estimate is not implemented in the loader yet: its test is `#[ignore]`d.
+//! memory estimate is checked before the loader allocates.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -311,10 +311,9 @@ fn texture_larger_than_the_limit_is_refused() {
 
 /// The loader should estimate the memory of the flattened triangles before allocating and
 /// refuse a scene that cannot fit. Here one 20 000-triangle mesh is instanced by 50 000 nodes
-/// (10⁹ triangles, ≈ 36 GB of world-space positions): today the loader tries to allocate it.
-/// Run under `ulimit -v` so that the attempt fails fast instead of exhausting the machine.
+/// (10⁹ triangles, ≈ 256 GB at the loader's 256 B per triangle): it is refused before any
+/// allocation. Run under `ulimit -v` so that a regression fails fast instead of exhausting the machine.
 #[test]
-#[ignore = "triangle-count vs memory estimate missing in src/scene/gltf_loader.rs (issue 8)"]
 fn triangle_count_beyond_memory_is_refused_before_allocating() {
     let dir = scratch("triangles");
     let n_tris = 20_000usize;

@@ -26,6 +26,41 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
 const MAX_FILE_BYTES: u64 = 2 << 30;
 /// Deepest node hierarchy accepted.
 const MAX_NODE_DEPTH: usize = 256;
+/// Memory a triangle costs once loaded, with a BVH, at worst (flat-shaded: three own vertices
+/// of position, normal, two UV sets and tangent, 168 B; indices, material, packed triangle and
+/// BVH, about 80 B).
+const BYTES_PER_TRIANGLE: u64 = 256;
+
+/// Triangles that `node` and its descendants instance (depth-limited like the loader).
+fn count_triangles(node: &gltf::Node<'_>, depth: usize) -> u64 {
+    if depth > MAX_NODE_DEPTH {
+        return 0;
+    }
+    let own: u64 = node.mesh().map_or(0, |m| {
+        m.primitives()
+            .filter(|p| p.mode() == gltf::mesh::Mode::Triangles)
+            .map(|p| {
+                let n = p
+                    .indices()
+                    .map(|a| a.count())
+                    .or_else(|| p.get(&gltf::Semantic::Positions).map(|a| a.count()));
+                n.unwrap_or(0) as u64 / 3
+            })
+            .sum()
+    });
+    node.children().fold(own, |acc, c| {
+        acc.saturating_add(count_triangles(&c, depth + 1))
+    })
+}
+
+/// `MemAvailable` of /proc/meminfo, bytes (None where there is no such file).
+fn available_memory_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 /// Largest texture accepted, texels.
 const MAX_TEXELS: u64 = 1 << 27;
 
@@ -91,7 +126,24 @@ fn pointer_from_gltf_path(path: &str) -> String {
 }
 
 pub fn load_slice(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, SceneError> {
+    // The gltf crate panics on a few malformed inputs that its validation misses; they are
+    // checked in `precheck`, and anything left is caught here rather than taking the process down.
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_checked(bytes, file, base_dir))) {
+        Ok(result) => result,
+        Err(_) => Err(SceneError::new(file, "", "malformed glTF: the file's structure could not be read (internal error in the glTF parser)")),
+    }
+}
+
+fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, SceneError> {
     let err = |pointer: &str, message: String| SceneError::new(file, pointer, message);
+    let json = if bytes.starts_with(b"glTF") {
+        super::precheck::glb_json(bytes, file)?
+    } else {
+        bytes
+    };
+    if let Ok(root) = serde_json::from_slice::<serde_json::Value>(json) {
+        super::precheck::check(&root, file)?;
+    }
     let gltf = match gltf::Gltf::from_slice(bytes) {
         Ok(g) => g,
         Err(gltf::Error::Validation(errors)) => {
@@ -161,6 +213,17 @@ pub fn load_slice(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, S
             ));
         }
         buffers.push(data);
+    }
+
+    for view in gltf.document.views() {
+        let end = view.offset() as u64 + view.length() as u64;
+        let have = buffers.get(view.buffer().index()).map_or(0, |b| b.len()) as u64;
+        if end > have {
+            return Err(err(
+                &format!("/bufferViews/{}", view.index()),
+                format!("ends at byte {end}, past the end of its buffer ({have} bytes)"),
+            ));
+        }
     }
 
     // -- textures --
@@ -236,6 +299,33 @@ pub fn load_slice(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, S
                     spectrum: spd,
                 },
             });
+        }
+    }
+
+    // -- memory estimate, before anything large is allocated --
+    let roots: Vec<gltf::Node<'_>> = match gltf
+        .document
+        .default_scene()
+        .or_else(|| gltf.document.scenes().next())
+    {
+        Some(s) => s.nodes().collect(),
+        None => gltf.document.nodes().collect(),
+    };
+    let mut instanced = 0u64;
+    for n in &roots {
+        instanced = instanced.saturating_add(count_triangles(n, 0));
+    }
+    let needed = instanced.saturating_mul(BYTES_PER_TRIANGLE);
+    if let Some(available) = available_memory_bytes() {
+        if needed > available {
+            return Err(err(
+                "/nodes",
+                format!(
+                    "the scene instances {instanced} triangles, about {:.1} GiB to render; only {:.1} GiB of memory is available",
+                    needed as f64 / (1u64 << 30) as f64,
+                    available as f64 / (1u64 << 30) as f64
+                ),
+            ));
         }
     }
 

@@ -9,6 +9,7 @@
 mod camera;
 mod gltf_loader;
 mod material;
+mod precheck;
 mod spectral_ext;
 mod texture;
 

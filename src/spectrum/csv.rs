@@ -85,10 +85,10 @@ pub fn parse_spectral_csv(text: &str, source: &str) -> Result<SpectralTable, Spe
                     format!("column `{name}`: `{field}` is not a number"),
                 )
             })?;
-            if !value.is_finite() {
+            if !value.is_finite() || !(value as f32).is_finite() {
                 return Err(err(
                     line_no,
-                    format!("column `{name}`: `{field}` is not finite"),
+                    format!("column `{name}`: `{field}` is not a finite number in the f32 range"),
                 ));
             }
             parsed.push(value as f32);

@@ -256,7 +256,11 @@ impl Spectrum {
             });
         }
         let (_, values) = table.columns.into_iter().next().expect("one column");
-        Self::tabulated(table.wavelengths_nm, values)
+        Self::tabulated(table.wavelengths_nm, values).map_err(|e| SpectrumError::Csv {
+            file: source.to_owned(),
+            line: 0,
+            message: e.to_string(),
+        })
     }
 
     /// Warnings for a spectrum used as a reflectance: values below 0 or above 1 on 360–830 nm.

@@ -1,0 +1,249 @@
+//! Structural checks of a glTF document's JSON before the `gltf` crate reads it.
+//!
+//! The `gltf` crate (1.4) trusts some references and types that its validation does not cover
+//! and panics on them (an attribute naming a missing accessor, float indices, an image with
+//! neither `uri` nor `bufferView`, a truncated GLB header; found by `tests/fuzz_gltf.rs`). Every
+//! such reference is checked here first, so a malformed file gets a one-line error with its JSON
+//! path instead.
+
+use super::SceneError;
+use serde_json::Value;
+use std::path::Path;
+
+const FLOAT: u64 = 5126;
+const UNSIGNED_BYTE: u64 = 5121;
+const UNSIGNED_SHORT: u64 = 5123;
+const UNSIGNED_INT: u64 = 5125;
+
+/// The JSON chunk of a GLB, after checking its header and chunk lengths (glTF 2.0 §4.4).
+///
+/// # Errors
+/// A message for a header or chunk that does not fit the file.
+pub fn glb_json<'a>(bytes: &'a [u8], file: &Path) -> Result<&'a [u8], SceneError> {
+    let err = |m: String| SceneError::new(file, "", format!("not a valid GLB file: {m}"));
+    let u32_at = |o: usize| {
+        bytes
+            .get(o..o + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    if bytes.len() < 20 {
+        return Err(err(format!(
+            "{} bytes is shorter than the 12-byte header and a chunk",
+            bytes.len()
+        )));
+    }
+    if u32_at(4) != Some(2) {
+        return Err(err(format!(
+            "version {} (expected 2)",
+            u32_at(4).unwrap_or(0)
+        )));
+    }
+    let length = u32_at(8).unwrap_or(0);
+    if length < 20 || length > bytes.len() {
+        return Err(err(format!(
+            "the header says {length} bytes but the file has {}",
+            bytes.len()
+        )));
+    }
+    let chunk = u32_at(12).unwrap_or(0);
+    if u32_at(16) != Some(0x4E4F_534A) || 20 + chunk > length {
+        return Err(err(format!(
+            "the first chunk must be JSON and fit the file ({chunk} bytes declared)"
+        )));
+    }
+    let mut offset = 20 + ((chunk + 3) & !3);
+    while offset + 8 <= length {
+        let n = u32_at(offset).unwrap_or(0);
+        if offset + 8 + n > length {
+            return Err(err(format!(
+                "a chunk at byte {offset} declares {n} bytes past the end of the file"
+            )));
+        }
+        offset += 8 + ((n + 3) & !3);
+    }
+    Ok(&bytes[20..20 + chunk])
+}
+
+struct Check<'a> {
+    file: &'a Path,
+    root: &'a Value,
+}
+
+impl Check<'_> {
+    fn len(&self, key: &str) -> usize {
+        self.root
+            .get(key)
+            .and_then(Value::as_array)
+            .map_or(0, Vec::len)
+    }
+
+    fn err(&self, pointer: &str, message: String) -> SceneError {
+        SceneError::new(self.file, pointer, message)
+    }
+
+    /// `value` at `pointer`, when present, must index into the top-level array `target`.
+    fn index(
+        &self,
+        value: Option<&Value>,
+        pointer: &str,
+        target: &str,
+    ) -> Result<Option<usize>, SceneError> {
+        let Some(v) = value else { return Ok(None) };
+        let n = self.len(target);
+        match v.as_u64() {
+            Some(i) if (i as usize) < n => Ok(Some(i as usize)),
+            _ => Err(self.err(
+                pointer,
+                format!("{v} is not an index into `{target}` ({n} entries)"),
+            )),
+        }
+    }
+
+    fn accessor(&self, i: usize) -> &Value {
+        &self.root["accessors"][i]
+    }
+}
+
+fn each<'a>(root: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Value)> {
+    root.get(key)
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .enumerate()
+}
+
+/// Checks references and accessor types that the `gltf` crate would otherwise panic on.
+///
+/// # Errors
+/// The first problem, with its JSON pointer.
+pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
+    let c = Check { file, root };
+    for (i, a) in each(root, "accessors") {
+        let p = format!("/accessors/{i}");
+        c.index(
+            a.get("bufferView"),
+            &format!("{p}/bufferView"),
+            "bufferViews",
+        )?;
+        let ct = a.get("componentType").and_then(Value::as_u64).unwrap_or(0);
+        if ![5120, 5121, 5122, 5123, 5125, 5126].contains(&ct) {
+            return Err(c.err(
+                &format!("{p}/componentType"),
+                format!("{ct} is not a glTF component type"),
+            ));
+        }
+    }
+    for (i, v) in each(root, "bufferViews") {
+        c.index(
+            v.get("buffer"),
+            &format!("/bufferViews/{i}/buffer"),
+            "buffers",
+        )?;
+        if v.get("buffer").is_none() {
+            return Err(c.err(&format!("/bufferViews/{i}"), "has no `buffer`".into()));
+        }
+    }
+    for (i, img) in each(root, "images") {
+        let p = format!("/images/{i}");
+        let view = c.index(
+            img.get("bufferView"),
+            &format!("{p}/bufferView"),
+            "bufferViews",
+        )?;
+        if view.is_some() && img.get("mimeType").and_then(Value::as_str).is_none() {
+            return Err(c.err(&p, "an image in a bufferView needs a `mimeType`".into()));
+        }
+        if view.is_none() && img.get("uri").and_then(Value::as_str).is_none() {
+            return Err(c.err(&p, "has neither a `uri` nor a `bufferView`".into()));
+        }
+    }
+    for (i, t) in each(root, "textures") {
+        c.index(t.get("source"), &format!("/textures/{i}/source"), "images")?;
+        c.index(
+            t.get("sampler"),
+            &format!("/textures/{i}/sampler"),
+            "samplers",
+        )?;
+    }
+    for (m, mesh) in each(root, "meshes") {
+        for (k, prim) in mesh
+            .get("primitives")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
+            let p = format!("/meshes/{m}/primitives/{k}");
+            c.index(prim.get("material"), &format!("{p}/material"), "materials")?;
+            if let Some(i) = c.index(prim.get("indices"), &format!("{p}/indices"), "accessors")? {
+                let a = c.accessor(i);
+                let ct = a["componentType"].as_u64().unwrap_or(0);
+                if ![UNSIGNED_BYTE, UNSIGNED_SHORT, UNSIGNED_INT].contains(&ct)
+                    || a["type"] != "SCALAR"
+                {
+                    return Err(c.err(
+                        &format!("{p}/indices"),
+                        format!("accessor {i} must be SCALAR unsigned byte/short/int"),
+                    ));
+                }
+            }
+            for (name, v) in prim
+                .get("attributes")
+                .and_then(Value::as_object)
+                .into_iter()
+                .flatten()
+            {
+                let ap = format!("{p}/attributes/{name}");
+                let Some(i) = c.index(Some(v), &ap, "accessors")? else {
+                    continue;
+                };
+                let a = c.accessor(i);
+                let (ct, ty, normalized) = (
+                    a["componentType"].as_u64().unwrap_or(0),
+                    a["type"].as_str().unwrap_or(""),
+                    a["normalized"].as_bool().unwrap_or(false),
+                );
+                let ok = match name.as_str() {
+                    "POSITION" | "NORMAL" => ty == "VEC3" && ct == FLOAT,
+                    "TANGENT" => ty == "VEC4" && ct == FLOAT,
+                    n if n.starts_with("TEXCOORD_") => {
+                        ty == "VEC2"
+                            && (ct == FLOAT
+                                || (normalized && (ct == UNSIGNED_BYTE || ct == UNSIGNED_SHORT)))
+                    }
+                    _ => true,
+                };
+                if !ok {
+                    return Err(c.err(&ap, format!("accessor {i} has type {ty} of component {ct}, which glTF 2.0 §3.7.2.1 does not allow for {name}")));
+                }
+            }
+        }
+    }
+    for (i, n) in each(root, "nodes") {
+        let p = format!("/nodes/{i}");
+        c.index(n.get("mesh"), &format!("{p}/mesh"), "meshes")?;
+        c.index(n.get("camera"), &format!("{p}/camera"), "cameras")?;
+        for (k, ch) in n
+            .get("children")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
+            c.index(Some(ch), &format!("{p}/children/{k}"), "nodes")?;
+        }
+    }
+    for (i, s) in each(root, "scenes") {
+        for (k, n) in s
+            .get("nodes")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
+            c.index(Some(n), &format!("/scenes/{i}/nodes/{k}"), "nodes")?;
+        }
+    }
+    c.index(root.get("scene"), "/scene", "scenes")?;
+    Ok(())
+}
