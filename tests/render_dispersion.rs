@@ -105,9 +105,3 @@ fn a_prism_splits_white_light_only_in_spectral_mode() {
         "spectral mode separates red ({sr} px) from blue ({sb} px)"
     );
 }
-
-#[test]
-#[ignore]
-fn dump_prism_scene() {
-    std::fs::write("/tmp/prism.gltf", prism_scene().to_json()).unwrap();
-}
