@@ -230,7 +230,9 @@ fn spectrum(a: &SpectrumArgs, o: &mut String) -> anyhow::Result<()> {
             a.illuminant
         );
     }
-    let xyz = observer.reflectance_to_xyz(eval, illum_eval);
+    // As the warning says, a negative reflectance is clamped to 0 (as the renderer does).
+    let reflectance = spd.clone().clamped_below(0.0);
+    let xyz = observer.reflectance_to_xyz(|l| f64::from(reflectance.eval(l as f32)), illum_eval);
     let xyy = xyz_to_xyy(xyz);
     let uv = xyz_to_uv_prime(xyz);
     let lab_v = lab::xyz_to_lab(xyz, white);

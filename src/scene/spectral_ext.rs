@@ -158,7 +158,8 @@ impl Context<'_> {
                     let s = self.spectrum(value, &p)?;
                     let w = s.reflectance_warnings(&p);
                     self.warnings.extend(w);
-                    out.reflectance = Some(s);
+                    // As the warning says: negative reflectance is clamped to 0.
+                    out.reflectance = Some(s.clamped_below(0.0));
                 }
                 "emission" => out.emission = Some(self.spectrum(value, &p)?),
                 "ior" => out.ior = Some(self.ior(value, &p)?),

@@ -263,6 +263,22 @@ impl Spectrum {
         })
     }
 
+    /// This spectrum with values below `lo` raised to `lo` (tabulated and constant spectra; the
+    /// analytic ones are non-negative already).
+    #[must_use]
+    pub fn clamped_below(self, lo: f32) -> Self {
+        match self {
+            Self::Constant(c) => Self::Constant(c.max(lo)),
+            Self::Tabulated(t) if t.min_value() < lo => {
+                let values = t.values().iter().map(|v| v.max(lo)).collect();
+                Self::Tabulated(Arc::new(
+                    Tabulated::new(t.wavelengths_nm().to_vec(), values).expect("same wavelengths"),
+                ))
+            }
+            other => other,
+        }
+    }
+
     /// Warnings for a spectrum used as a reflectance: values below 0 or above 1 on 360–830 nm.
     #[must_use]
     pub fn reflectance_warnings(&self, what: &str) -> Vec<String> {
@@ -315,6 +331,20 @@ mod tests {
         assert_eq!(p.eval(500.0), 3.0);
         let q = Spectrum::product(a.clone(), a).scaled(0.5);
         assert_eq!(q.eval(500.0), 0.5);
+    }
+
+    #[test]
+    fn clamping_raises_only_the_values_below() {
+        let s = Spectrum::tabulated(vec![400.0, 500.0, 600.0], vec![-0.2, 0.5, 1.2]).unwrap();
+        let c = s.clamped_below(0.0);
+        assert_eq!(
+            (c.eval(400.0), c.eval(500.0), c.eval(600.0)),
+            (0.0, 0.5, 1.2)
+        );
+        assert_eq!(
+            Spectrum::Constant(-1.0).clamped_below(0.0),
+            Spectrum::Constant(0.0)
+        );
     }
 
     #[test]
