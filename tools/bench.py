@@ -206,8 +206,9 @@ class Mitsuba:
             line = self.p.stdout.readline()
             if not line:
                 raise RuntimeError(f"Mitsuba worker ({self.variant}) died:\n{self.p.stderr.read()}")
-            if line.startswith("BENCH-REPLY "):
-                return json.loads(line[len("BENCH-REPLY "):])
+            at = line.find("BENCH-REPLY ")  # anywhere: Mitsuba's colour reset may precede it
+            if at >= 0:
+                return json.loads(line[at + len("BENCH-REPLY "):])
 
     def run(self, seed, spp, out_npy=None):
         self.p.stdin.write(f"render {seed} {spp}{' ' + out_npy if out_npy else ''}\n")
