@@ -8,10 +8,14 @@
 //! the triangle data are stored in `primitive_indices` order so the hot loop reads them
 //! sequentially. Distances returned are in world units.
 //!
-//! The triangle test is Möller & Trumbore (1997) on precomputed edges, returning the nearest
-//! t in (t_min, t_max); barycentrics are recomputed once for the closest hit.
+//! The triangle test is the watertight one of Woop, Benthin & Wald (2013), "Watertight
+//! Ray/Triangle Intersection", JCGT 2(1): the ray is sheared once per query so that it runs along
+//! +z, each triangle is tested with three 2D edge functions (recomputed in f64 when one is exactly
+//! 0), and a ray aimed at a shared edge or vertex hits at least one of the triangles around it —
+//! Möller–Trumbore, which obvhs uses, misses about 1.5 % of such rays. Barycentrics are recomputed
+//! once for the closest hit.
 
-use glam::{Vec3, Vec3A};
+use glam::{Mat3A, Vec3, Vec3A};
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray as BvhRay, RayHit};
 use obvhs::triangle::Triangle;
@@ -33,9 +37,45 @@ pub struct Hit {
 
 #[derive(Clone, Copy, Debug)]
 struct PackedTriangle {
-    v0: Vec3A,
-    e1: Vec3A,
-    e2: Vec3A,
+    v: [Vec3A; 3],
+}
+
+/// A ray prepared for the watertight test: its origin and the per-ray affine map that permutes
+/// the axes (largest direction component → z) and shears the direction onto +z, as one matrix so
+/// that each vertex is transformed by three SIMD multiply-adds.
+#[derive(Clone, Copy, Debug)]
+struct ShearedRay {
+    origin: Vec3A,
+    shear: Mat3A,
+}
+
+impl ShearedRay {
+    #[inline]
+    fn new(ray: &BvhRay) -> Self {
+        let d = ray.direction;
+        let a = d.abs();
+        let kz = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        // Column j is the image of axis j: (1,0,0) for kx, (0,1,0) for ky, (−Sx, −Sy, Sz) for kz.
+        let mut cols = [Vec3A::ZERO; 3];
+        cols[kx] = Vec3A::X;
+        cols[ky] = Vec3A::Y;
+        cols[kz] = Vec3A::new(-d[kx] / d[kz], -d[ky] / d[kz], 1.0 / d[kz]);
+        Self {
+            origin: ray.origin,
+            shear: Mat3A::from_cols(cols[0], cols[1], cols[2]),
+        }
+    }
 }
 
 /// The acceleration structure.
@@ -94,9 +134,7 @@ impl Accel {
             .map(|&i| {
                 let t = &tris[i as usize];
                 PackedTriangle {
-                    v0: t.v0,
-                    e1: t.v1 - t.v0,
-                    e2: t.v2 - t.v0,
+                    v: [t.v0, t.v1, t.v2],
                 }
             })
             .collect();
@@ -109,30 +147,47 @@ impl Accel {
         }
     }
 
-    /// Möller–Trumbore: t of the hit within (t_min, t_max) or `f32::INFINITY`; also (b1, b2).
+    /// Watertight test (Woop, Benthin & Wald 2013): (t, b1, b2) of a hit with t in
+    /// (t_min, t_max), or t = ∞.
     #[inline(always)]
-    fn intersect_packed(tri: &PackedTriangle, ray: &BvhRay) -> (f32, f32, f32) {
-        let p = ray.direction.cross(tri.e2);
-        let det = tri.e1.dot(p);
-        if det.abs() < 1e-20 {
-            return (f32::INFINITY, 0.0, 0.0);
+    fn intersect_packed(
+        tri: &PackedTriangle,
+        ray: &ShearedRay,
+        t_min: f32,
+        t_max: f32,
+    ) -> (f32, f32, f32) {
+        const MISS: (f32, f32, f32) = (f32::INFINITY, 0.0, 0.0);
+        let a = ray.shear * (tri.v[0] - ray.origin);
+        let b = ray.shear * (tri.v[1] - ray.origin);
+        let c = ray.shear * (tri.v[2] - ray.origin);
+        let (ax, ay) = (a.x, a.y);
+        let (bx, by) = (b.x, b.y);
+        let (cx, cy) = (c.x, c.y);
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        if u == 0.0 || v == 0.0 || w == 0.0 {
+            // On an edge in f32: decide in f64 so neighbouring triangles agree.
+            let f =
+                |p: f32, q: f32, r: f32, s: f32| (p as f64 * q as f64 - r as f64 * s as f64) as f32;
+            u = f(cx, by, cy, bx);
+            v = f(ax, cy, ay, cx);
+            w = f(bx, ay, by, ax);
         }
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return MISS;
+        }
+        let det = u + v + w;
+        if det == 0.0 {
+            return MISS;
+        }
+        let t_scaled = u * a.z + v * b.z + w * c.z;
         let inv_det = 1.0 / det;
-        let s = ray.origin - tri.v0;
-        let b1 = s.dot(p) * inv_det;
-        if !(0.0..=1.0).contains(&b1) {
-            return (f32::INFINITY, 0.0, 0.0);
-        }
-        let q = s.cross(tri.e1);
-        let b2 = ray.direction.dot(q) * inv_det;
-        if b2 < 0.0 || b1 + b2 > 1.0 {
-            return (f32::INFINITY, 0.0, 0.0);
-        }
-        let t = tri.e2.dot(q) * inv_det;
-        if t > ray.tmin && t < ray.tmax {
-            (t, b1, b2)
+        let t = t_scaled * inv_det;
+        if t > t_min && t < t_max {
+            (t, v * inv_det, w * inv_det)
         } else {
-            (f32::INFINITY, 0.0, 0.0)
+            MISS
         }
     }
 
@@ -154,15 +209,16 @@ impl Accel {
             return None;
         }
         let ray = self.local_ray(origin, direction, t_max);
+        let sheared = ShearedRay::new(&ray);
         let mut hit = RayHit::none();
         let packed = &self.packed;
         if !self.bvh.ray_traverse(ray, &mut hit, |r, id| {
-            Self::intersect_packed(&packed[id], r).0
+            Self::intersect_packed(&packed[id], &sheared, r.tmin, r.tmax).0
         }) {
             return None;
         }
         let id = hit.primitive_id as usize;
-        let (t, b1, b2) = Self::intersect_packed(&packed[id], &ray);
+        let (t, b1, b2) = Self::intersect_packed(&packed[id], &sheared, ray.tmin, ray.tmax);
         if !t.is_finite() {
             return None;
         }
@@ -181,9 +237,11 @@ impl Accel {
             return true;
         }
         let ray = self.local_ray(origin, direction, t_max);
+        let sheared = ShearedRay::new(&ray);
         let packed = &self.packed;
-        self.bvh
-            .ray_traverse_miss(ray, |r, id| Self::intersect_packed(&packed[id], r).0)
+        self.bvh.ray_traverse_miss(ray, |r, id| {
+            Self::intersect_packed(&packed[id], &sheared, r.tmin, r.tmax).0
+        })
     }
 
     /// Every triangle crossed by the segment, nearest first is *not* guaranteed; calls `f` with
@@ -193,11 +251,12 @@ impl Accel {
             return;
         }
         let ray = self.local_ray(origin, direction, t_max);
+        let sheared = ShearedRay::new(&ray);
         let packed = &self.packed;
         let original = &self.original;
         let scale = self.scale;
         self.bvh.ray_traverse_anyhit(ray, |r, id| {
-            let (t, b1, b2) = Self::intersect_packed(&packed[id], r);
+            let (t, b1, b2) = Self::intersect_packed(&packed[id], &sheared, r.tmin, r.tmax);
             if t.is_finite() {
                 f(Hit {
                     triangle: original[id],
@@ -240,6 +299,48 @@ mod tests {
             assert!(accel.unoccluded(origin, Vec3::NEG_Z, 0.5 * scale));
             assert!(accel.closest_hit(origin, Vec3::Z, f32::INFINITY).is_none());
         }
+    }
+
+    /// Rays aimed exactly at the shared edges and the centre vertex of a fan of triangles must
+    /// hit the fan (Möller–Trumbore misses some of them).
+    #[test]
+    fn watertight_on_shared_edges_and_vertices() {
+        let n = 7;
+        let mut p = vec![Vec3::new(0.1, -0.05, 0.0)];
+        for i in 0..n {
+            let a = i as f32 / n as f32 * std::f32::consts::TAU + 0.3;
+            p.push(Vec3::new(a.cos(), a.sin(), 0.013 * i as f32));
+        }
+        let tris: Vec<[u32; 3]> = (0..n as u32)
+            .map(|i| [0, 1 + i, 1 + (i + 1) % n as u32])
+            .collect();
+        let accel = Accel::build(&p, &tris);
+        let mut misses = 0;
+        let mut total = 0;
+        for k in 0..2000 {
+            let f = k as f32 * 0.618_034;
+            let origin = Vec3::new(
+                (f * 7.3).sin() * 3.0,
+                (f * 3.1).cos() * 3.0,
+                2.0 + (f * 1.7).sin(),
+            );
+            // Points exactly on the segments from the centre to each rim vertex.
+            for i in 0..n {
+                let s = (f * 13.7).fract() * 0.9 + 0.05;
+                let target = p[0] + (p[1 + i] - p[0]) * s;
+                let dir = (target - origin).normalize();
+                total += 1;
+                if accel.closest_hit(origin, dir, f32::INFINITY).is_none() {
+                    misses += 1;
+                }
+            }
+            let dir = (p[0] - origin).normalize();
+            total += 1;
+            if accel.closest_hit(origin, dir, f32::INFINITY).is_none() {
+                misses += 1;
+            }
+        }
+        assert_eq!(misses, 0, "{misses} of {total} edge/vertex rays missed");
     }
 
     #[test]
