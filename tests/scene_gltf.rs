@@ -170,12 +170,8 @@ fn nan_positions_are_refused() {
         &[[0, 1, 2]],
         m,
     );
-    // The min/max of a NaN accessor are not valid JSON numbers; drop them.
-    let mut doc: Value =
-        serde_json::from_str(&g.to_json().replace("NaN", "0")).unwrap_or_else(|_| {
-            let text = g.to_json();
-            serde_json::from_str(&text.replace("null", "0")).unwrap()
-        });
+    // serde_json writes the NaN of the min/max as null; the data itself keeps the NaN.
+    let mut doc: Value = serde_json::from_str(&g.to_json()).unwrap();
     // POSITION needs min/max to pass glTF validation; give finite ones so the NaN is in the data.
     doc["accessors"][0]["min"] = json!([0.0, 0.0, 0.0]);
     doc["accessors"][0]["max"] = json!([1.0, 1.0, 0.0]);

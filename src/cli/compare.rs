@@ -202,14 +202,11 @@ fn to_exr(
             vec![channel("Y", &|i| d[i] as f32)],
         ));
     }
-    let p = space.primaries_xy;
-    let w = space.white_xy;
-    let xy = |v: glam::DVec2| [v.x as f32, v.y as f32];
     ExrImage {
         width: out.width,
         height: out.height,
         layers,
-        chromaticities: Some([xy(p[0]), xy(p[1]), xy(p[2]), xy(w)]),
+        chromaticities: Some(unweave::io::exr::chromaticities_of(space)),
         white_luminance: Some(1.0),
         attributes: vec![
             ("unweave:spp".into(), AttributeValue::I32(out.spp as i32)),

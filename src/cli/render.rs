@@ -356,7 +356,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let rendered = (width * height) as f64 * (sample_start + film.spp - first_sample) as f64;
     let paths_per_second = rendered / render_seconds.max(1e-9);
 
-    let mut exr = to_exr(&args, &scene, &out, working, mode, &ctx, render_seconds);
+    let mut exr = to_exr(&args, &scene, &out, working, mode, render_seconds);
     exr.attributes.push((
         "unweave:settingsHash".into(),
         AttributeValue::Text(settings_hash.clone()),
@@ -607,7 +607,6 @@ fn to_exr(
     out: &RenderOutput,
     working: &RgbSpace,
     mode: RenderMode,
-    ctx: &ColorContext,
     render_seconds: f64,
 ) -> ExrImage {
     let channel = |name: &str, f: &dyn Fn(usize) -> f32| {
@@ -657,15 +656,11 @@ fn to_exr(
             }
         });
     }
-    let p = working.primaries_xy;
-    let w = working.white_xy;
-    let xy = |v: glam::DVec2| [v.x as f32, v.y as f32];
-    let _ = ctx;
     ExrImage {
         width: out.width,
         height: out.height,
         layers,
-        chromaticities: Some([xy(p[0]), xy(p[1]), xy(p[2]), xy(w)]),
+        chromaticities: Some(unweave::io::exr::chromaticities_of(working)),
         white_luminance: Some(1.0),
         attributes: vec![
             ("unweave:spp".into(), AttributeValue::I32(out.spp as i32)),

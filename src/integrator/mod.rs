@@ -19,7 +19,9 @@ pub use surface::PreparedMaterial;
 
 use crate::accel::Accel;
 use crate::film::{PixelFilter, PixelSum};
-use crate::light::{sample_triangle_barycentrics, spot_falloff, LightRef, Lights};
+use crate::light::{
+    area_pdf_solid_angle, sample_triangle_barycentrics, spot_falloff, LightRef, Lights,
+};
 use crate::scene::{Camera, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
@@ -162,20 +164,16 @@ impl<C: Carrier> Context<'_, C> {
 
     /// pdf (solid angle) of sampling the area light at `sp` from `from` by emitter sampling.
     fn area_light_pdf(&self, sp: &SurfacePoint, from: Vec3) -> f32 {
-        let pmf = self.lights.area_selection_pmf(sp.triangle);
-        if pmf == 0.0 {
+        let Some((light, pmf)) = self.lights.area_light_of(sp.triangle) else {
             return 0.0;
-        }
-        let tri =
-            self.scene.triangles[sp.triangle as usize].map(|v| self.scene.positions[v as usize]);
-        let area = 0.5 * (tri[1] - tri[0]).cross(tri[2] - tri[0]).length();
+        };
         let d = sp.p - from;
-        let dist2 = d.length_squared();
-        let cos_l = sp.ng.dot(d.normalize()).abs();
-        if cos_l <= 0.0 {
-            return 0.0;
-        }
-        pmf * dist2 / (area * cos_l)
+        area_pdf_solid_angle(
+            pmf,
+            light.area,
+            d.length_squared(),
+            sp.ng.dot(d.normalize()),
+        )
     }
 
     /// One camera path: film value and first-hit AOVs.
@@ -374,7 +372,10 @@ impl<C: Carrier> Context<'_, C> {
                 if cos_l <= 0.0 && !m.double_sided {
                     return None;
                 }
-                let pdf_light = pmf * dist2 / (a.area * cos_l.abs());
+                let pdf_light = area_pdf_solid_angle(pmf, a.area, dist2, cos_l);
+                if pdf_light == 0.0 {
+                    return None;
+                }
                 let f = shading.bsdf.eval(wo_local, shading.frame.to_local(wi));
                 if f.is_black() || !self.geometry_allows(sp, wo_local, shading, wi) {
                     return None;

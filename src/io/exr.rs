@@ -33,6 +33,14 @@ use exr::prelude::{
 
 use super::{write_atomically, IoError};
 
+/// The `chromaticities` attribute of a linear RGB space: xy of R, G, B and white.
+#[must_use]
+pub fn chromaticities_of(space: &crate::color::RgbSpace) -> [[f32; 2]; 4] {
+    let xy = |v: glam::DVec2| [v.x as f32, v.y as f32];
+    let p = space.primaries_xy;
+    [xy(p[0]), xy(p[1]), xy(p[2]), xy(space.white_xy)]
+}
+
 /// A header attribute value of one of the types unweave writes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum AttributeValue {

@@ -6,6 +6,7 @@
 //! input, and no writer leaves a partial output file.
 
 pub mod atomic;
+pub mod base64;
 pub mod exr;
 pub mod merge;
 pub mod mitsuba;

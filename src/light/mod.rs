@@ -181,13 +181,13 @@ impl<C: Carrier> Lights<C> {
         })
     }
 
-    /// Selection probability of the area light on scene triangle `triangle` (0 if none).
+    /// The area light on scene triangle `triangle`, with its selection probability.
     #[inline]
     #[must_use]
-    pub fn area_selection_pmf(&self, triangle: u32) -> f32 {
+    pub fn area_light_of(&self, triangle: u32) -> Option<(AreaTriangle, f32)> {
         match self.area_of_triangle.get(triangle as usize) {
-            Some(&i) if i != u32::MAX => self.area_pmf[i as usize],
-            _ => 0.0,
+            Some(&i) if i != u32::MAX => Some((self.area[i as usize], self.area_pmf[i as usize])),
+            _ => None,
         }
     }
 }
@@ -201,6 +201,19 @@ pub fn spot_falloff(cos_theta: f32, inner_cone_rad: f32, outer_cone_rad: f32) ->
     let scale = 1.0 / (cos_inner - cos_outer).max(1e-3);
     let t = ((cos_theta - cos_outer) * scale).clamp(0.0, 1.0);
     t * t
+}
+
+/// Solid-angle pdf of sampling a point on an area light uniformly by area, after choosing the
+/// light with probability `pmf`: pmf · d² / (A |cos θ_l|), 0 at grazing angles.
+#[inline]
+#[must_use]
+pub fn area_pdf_solid_angle(pmf: f32, area: f32, dist2: f32, cos_light: f32) -> f32 {
+    let c = cos_light.abs();
+    if c <= 0.0 || area <= 0.0 {
+        0.0
+    } else {
+        pmf * dist2 / (area * c)
+    }
 }
 
 /// Uniform point on a triangle from u ∈ [0,1)² (barycentrics b1, b2), Heitz 2019's

@@ -119,28 +119,6 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// Standard base64 (RFC 4648 §4) for the glTF data URI.
-fn base64(data: &[u8]) -> String {
-    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::with_capacity(data.len().div_ceil(3) * 4);
-    for chunk in data.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for i in 0..4 {
-            if i <= chunk.len() {
-                s.push(T[((n >> (18 - 6 * i)) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
-}
-
 /// A two-patch scene: the pair side by side under `lights[0]` (left) and `lights[1]` (right),
 /// each pair lit by its own spot 10 m above it (100 lux, uniform to 0.2 % over the patches).
 /// `first_csv`/`second_csv` and the light SPD references are written as given (relative to the
@@ -264,7 +242,7 @@ pub fn two_patch_scene(
         "cameras": [{"name": "top", "type": "perspective", "perspective": {"yfov": 2.0 * (0.6f64 / 3.0).atan(), "znear": 0.01, "aspectRatio": 2.0}}],
         "accessors": accessors,
         "bufferViews": views,
-        "buffers": [{"byteLength": blob.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&blob))}],
+        "buffers": [{"byteLength": blob.len(), "uri": format!("data:application/octet-stream;base64,{}", crate::io::base64::encode(&blob))}],
         "extensions": {"KHR_lights_punctual": {"lights": light_list}},
     });
     serde_json::to_string_pretty(&doc).expect("serialisable") + "\n"
@@ -273,16 +251,6 @@ pub fn two_patch_scene(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn base64_rfc4648_vectors() {
-        // RFC 4648 §10 test vectors.
-        assert_eq!(base64(b""), "");
-        assert_eq!(base64(b"f"), "Zg==");
-        assert_eq!(base64(b"fo"), "Zm8=");
-        assert_eq!(base64(b"foo"), "Zm9v");
-        assert_eq!(base64(b"foobar"), "Zm9vYmFy");
-    }
 
     #[test]
     fn csv_round_trips_through_the_spectrum_parser() {

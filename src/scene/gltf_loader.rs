@@ -227,7 +227,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     }
 
     // -- textures --
-    let textures = load_textures(&gltf.document, &buffers, file, base_dir, &mut warnings)?;
+    let textures = load_textures(&gltf.document, &buffers, file, base_dir)?;
 
     // -- materials --
     let mut ctx = Context {
@@ -413,7 +413,6 @@ fn load_textures(
     buffers: &[gltf::buffer::Data],
     file: &Path,
     base_dir: &Path,
-    warnings: &mut Vec<String>,
 ) -> Result<Vec<Texture>, SceneError> {
     let mut images = Vec::new();
     for image in document.images() {
@@ -467,7 +466,6 @@ fn load_textures(
             ),
         });
     }
-    let _ = warnings;
     Ok(textures)
 }
 
@@ -724,8 +722,7 @@ impl Builder<'_> {
         if let Some(cam) = node.camera() {
             match cam.projection() {
                 gltf::camera::Projection::Perspective(p) => {
-                    let (scale, rotation, translation) = world.to_scale_rotation_translation();
-                    let _ = scale;
+                    let (_scale, rotation, translation) = world.to_scale_rotation_translation();
                     self.cameras.push(Camera {
                         name: cam
                             .name()
@@ -890,15 +887,11 @@ impl Builder<'_> {
             if !flat {
                 let normals = normals.as_ref().expect("not flat");
                 self.positions.extend_from_slice(&world_pos);
-                for (i, nrm) in normals.iter().enumerate() {
+                for nrm in normals {
+                    // Zero or non-finite normals stay zero; the hit falls back to the face normal.
                     let w = (normal_matrix * *nrm).normalize_or_zero();
-                    let w = if w == Vec3::ZERO || !w.is_finite() {
-                        Vec3::ZERO
-                    } else {
-                        w
-                    };
-                    let _ = i;
-                    self.normals.push(w);
+                    self.normals
+                        .push(if w.is_finite() { w } else { Vec3::ZERO });
                 }
                 self.uvs
                     .extend(uvs.clone().unwrap_or_else(|| vec![Vec2::ZERO; n]));

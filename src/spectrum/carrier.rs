@@ -138,12 +138,8 @@ impl ColorContext {
     #[must_use]
     pub fn project_reflectance(&self, s: &Spectrum) -> Vec3 {
         let xyz = self.integrate_xyz(|l| s.eval(l) * self.white(l));
-        let white = self.integrate_xyz(|l| self.working_white_unit(l));
+        let white = self.integrate_xyz(|l| self.white(l));
         self.working.xyz_to_rgb_f32() * (xyz / white.y)
-    }
-
-    fn working_white_unit(&self, l: f32) -> f32 {
-        self.white(l)
     }
 
     /// Working RGB of an emission spectrum scaled so that its luminance is `luminance_cd_m2`.
@@ -326,9 +322,8 @@ impl Carrier for Rgb {
         .max(Vec3::ZERO)
     }
 
-    fn unbounded(ctx: &ColorContext, c: &ColorSpec) -> Vec3 {
+    fn unbounded(_ctx: &ColorContext, c: &ColorSpec) -> Vec3 {
         // Optical constants (η, k) are sampled at representative wavelengths by the loader.
-        let _ = ctx;
         c.rgb
     }
 

@@ -150,7 +150,7 @@ impl GltfBuilder {
     }
 
     pub fn to_json(&self) -> String {
-        use base64_encode as b64;
+        use unweave::io::base64::encode as b64;
         let mut doc = json!({
             "asset": {"version": "2.0"},
             "scene": 0,
@@ -180,28 +180,6 @@ impl GltfBuilder {
         )
         .expect("test scene loads")
     }
-}
-
-/// Standard base64 (RFC 4648) for data URIs.
-pub fn base64_encode(data: &[u8]) -> String {
-    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::new();
-    for chunk in data.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
-        for i in 0..4 {
-            if i <= chunk.len() {
-                s.push(T[(n >> (18 - 6 * i) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
 }
 
 /// Quaternion (x, y, z, w) rotating the camera's −Z onto world −Y (looking straight down).
