@@ -1,26 +1,24 @@
 //! Ray–scene intersection: one obvhs compressed-wide BVH (CWBVH, Ylitie, Karras & Laine 2017)
 //! over every triangle of the scene in world space. The only module that names obvhs.
 //!
-//! Two facts of obvhs 0.4 shape this module (measured, see `DESIGN.md`): its node test clamps
-//! box entry at 1e-4 in units of the ray direction's length and ignores `tmin`, and its
-//! primitive ids index `primitive_indices`. So the BVH is built over the scene *rescaled* to a
-//! unit-sized box (hits are found down to 1e-4 of the scene's size, whatever its units), and
-//! the triangle data are stored in `primitive_indices` order so the hot loop reads them
-//! sequentially. Distances returned are in world units.
-//!
-//! The triangle test is the watertight one of Woop, Benthin & Wald (2013), "Watertight
-//! Ray/Triangle Intersection", JCGT 2(1): the ray is sheared once per query so that it runs along
-//! +z, each triangle is tested with three 2D edge functions (recomputed in f64 when one is exactly
-//! 0), and a ray aimed at a shared edge or vertex hits at least one of the triangles around it —
-//! Möller–Trumbore, which obvhs uses, misses about 1.5 % of such rays. Barycentrics are recomputed
-//! once for the closest hit.
+//! obvhs builds the BVH; traversal is obvhs's `traverse!` macro with our own node test
+//! ([`node_test`], eight children per AVX2 instruction, honouring the ray's t_min) and our own
+//! primitive test ([`triangles`], the watertight test of Woop, Benthin & Wald 2013, eight
+//! triangles at a time). The BVH is built over the scene *rescaled* to a unit-sized box, so
+//! precision-related constants are relative to the scene's size whatever its units, and the
+//! triangles are stored in `primitive_indices` order so that a node's primitives are
+//! consecutive. Distances returned are in world units.
 
-use glam::{Mat3A, Vec3, Vec3A};
+mod node_test;
+mod triangles;
+
+use glam::{UVec2, Vec3, Vec3A};
+use node_test::NodeRay;
 use obvhs::cwbvh::CwBvh;
-use obvhs::ray::{Ray as BvhRay, RayHit};
 use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
 use std::time::Duration;
+use triangles::{ShearedRay, TriangleHit, TriangleSoa};
 
 /// A closest hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,59 +33,34 @@ pub struct Hit {
     pub b2: f32,
 }
 
-#[derive(Clone, Copy, Debug)]
-struct PackedTriangle {
-    v: [Vec3A; 3],
-}
-
-/// A ray prepared for the watertight test: its origin and the per-ray affine map that permutes
-/// the axes (largest direction component → z) and shears the direction onto +z, as one matrix so
-/// that each vertex is transformed by three SIMD multiply-adds.
-#[derive(Clone, Copy, Debug)]
-struct ShearedRay {
-    origin: Vec3A,
-    shear: Mat3A,
-}
-
-impl ShearedRay {
-    #[inline]
-    fn new(ray: &BvhRay) -> Self {
-        let d = ray.direction;
-        let a = d.abs();
-        let kz = if a.x >= a.y && a.x >= a.z {
-            0
-        } else if a.y >= a.z {
-            1
-        } else {
-            2
-        };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        // Column j is the image of axis j: (1,0,0) for kx, (0,1,0) for ky, (−Sx, −Sy, Sz) for kz.
-        let mut cols = [Vec3A::ZERO; 3];
-        cols[kx] = Vec3A::X;
-        cols[ky] = Vec3A::Y;
-        cols[kz] = Vec3A::new(-d[kx] / d[kz], -d[ky] / d[kz], 1.0 / d[kz]);
-        Self {
-            origin: ray.origin,
-            shear: Mat3A::from_cols(cols[0], cols[1], cols[2]),
-        }
-    }
-}
-
 /// The acceleration structure.
 pub struct Accel {
     bvh: CwBvh,
     /// Triangles in `bvh.primitive_indices` order, in the rescaled space.
-    packed: Vec<PackedTriangle>,
-    /// Original triangle index of each packed triangle.
+    triangles: TriangleSoa,
+    /// Original triangle index of each stored triangle.
     original: Vec<u32>,
     /// World → BVH space: p′ = (p − offset) · scale.
     offset: Vec3A,
     scale: f32,
+}
+
+/// Calls `test(first, mask8)` for each run of eight primitive slots of a CWBVH node's primitive
+/// group that has a hit bit, consuming the whole group (the `traverse!` macro hands primitives out
+/// one at a time; taking the rest of the group at once lets the triangle test run eight wide).
+macro_rules! for_primitive_octets {
+    ($state:expr, |$first:ident, $mask:ident| $test:block) => {{
+        let base = $state.primitive_group.x;
+        let group = $state.primitive_group.y | (1u32 << ($state.primitive_id - base));
+        $state.primitive_group.y = 0;
+        for octet in 0..3u32 {
+            let $mask = (group >> (8 * octet)) & 0xff;
+            if $mask != 0 {
+                let $first = (base + 8 * octet) as usize;
+                $test
+            }
+        }
+    }};
 }
 
 impl Accel {
@@ -128,144 +101,129 @@ impl Accel {
                 &mut build_time,
             )
         };
-        let packed = bvh
-            .primitive_indices
-            .iter()
-            .map(|&i| {
-                let t = &tris[i as usize];
-                PackedTriangle {
-                    v: [t.v0, t.v1, t.v2],
-                }
-            })
-            .collect();
+        let stored = TriangleSoa::new(bvh.primitive_indices.iter().map(|&i| {
+            let t = &tris[i as usize];
+            [t.v0, t.v1, t.v2]
+        }));
         Self {
             original: bvh.primitive_indices.clone(),
             bvh,
-            packed,
+            triangles: stored,
             offset,
             scale,
         }
     }
 
-    /// Watertight test (Woop, Benthin & Wald 2013): (t, b1, b2) of a hit with t in
-    /// (t_min, t_max), or t = ∞.
-    #[inline(always)]
-    fn intersect_packed(
-        tri: &PackedTriangle,
-        ray: &ShearedRay,
-        t_min: f32,
-        t_max: f32,
-    ) -> (f32, f32, f32) {
-        const MISS: (f32, f32, f32) = (f32::INFINITY, 0.0, 0.0);
-        let a = ray.shear * (tri.v[0] - ray.origin);
-        let b = ray.shear * (tri.v[1] - ray.origin);
-        let c = ray.shear * (tri.v[2] - ray.origin);
-        let (ax, ay) = (a.x, a.y);
-        let (bx, by) = (b.x, b.y);
-        let (cx, cy) = (c.x, c.y);
-        let mut u = cx * by - cy * bx;
-        let mut v = ax * cy - ay * cx;
-        let mut w = bx * ay - by * ax;
-        if u == 0.0 || v == 0.0 || w == 0.0 {
-            // On an edge in f32: decide in f64 so neighbouring triangles agree.
-            let f =
-                |p: f32, q: f32, r: f32, s: f32| (p as f64 * q as f64 - r as f64 * s as f64) as f32;
-            u = f(cx, by, cy, bx);
-            v = f(ax, cy, ay, cx);
-            w = f(bx, ay, by, ax);
-        }
-        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
-            return MISS;
-        }
-        let det = u + v + w;
-        if det == 0.0 {
-            return MISS;
-        }
-        let t_scaled = u * a.z + v * b.z + w * c.z;
-        let inv_det = 1.0 / det;
-        let t = t_scaled * inv_det;
-        if t > t_min && t < t_max {
-            (t, v * inv_det, w * inv_det)
-        } else {
-            MISS
-        }
-    }
-
+    /// The ray in BVH space, for the node test and the triangle test.
     #[inline]
-    fn local_ray(&self, origin: Vec3, direction: Vec3, t_max: f32) -> BvhRay {
+    fn local_ray(&self, origin: Vec3, direction: Vec3, t_max: f32) -> (NodeRay, ShearedRay) {
         let o = (Vec3A::from(origin) - self.offset) * self.scale;
+        let d = Vec3A::from(direction);
         let t_max_local = if t_max.is_finite() {
             t_max * self.scale
         } else {
             f32::INFINITY
         };
-        BvhRay::new(o, Vec3A::from(direction), 0.0, t_max_local)
+        (NodeRay::new(o, d, 0.0, t_max_local), ShearedRay::new(o, d))
+    }
+
+    #[inline]
+    fn world_hit(&self, slot: usize, hit: TriangleHit) -> Hit {
+        Hit {
+            triangle: self.original[slot],
+            t: hit.t / self.scale,
+            b1: hit.b1,
+            b2: hit.b2,
+        }
     }
 
     /// The closest hit along `origin + t · direction` (`direction` unit length) with t < t_max.
     #[must_use]
     pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<Hit> {
-        if self.packed.is_empty() {
+        if self.triangles.is_empty() {
             return None;
         }
-        let ray = self.local_ray(origin, direction, t_max);
-        let sheared = ShearedRay::new(&ray);
-        let mut hit = RayHit::none();
-        let packed = &self.packed;
-        if !self.bvh.ray_traverse(ray, &mut hit, |r, id| {
-            Self::intersect_packed(&packed[id], &sheared, r.tmin, r.tmax).0
-        }) {
-            return None;
-        }
-        let id = hit.primitive_id as usize;
-        let (t, b1, b2) = Self::intersect_packed(&packed[id], &sheared, ray.tmin, ray.tmax);
-        if !t.is_finite() {
-            return None;
-        }
-        Some(Hit {
-            triangle: self.original[id],
-            t: t / self.scale,
-            b1,
-            b2,
-        })
+        let (mut ray, sheared) = self.local_ray(origin, direction, t_max);
+        let mut best: Option<(usize, TriangleHit)> = None;
+        let mut state = self.bvh.new_traversal(Vec3A::from(direction));
+        let mut node;
+        obvhs::traverse!(
+            self.bvh,
+            node,
+            state,
+            ray.intersect(node, state.oct_inv4),
+            {
+                for_primitive_octets!(state, |first, mask| {
+                    if let Some((j, hit)) = self
+                        .triangles
+                        .intersect8(first, mask, &sheared, ray.t_min, ray.t_max)
+                    {
+                        ray.t_max = hit.t;
+                        best = Some((first + j as usize, hit));
+                    }
+                });
+            }
+        );
+        best.map(|(slot, hit)| self.world_hit(slot, hit))
     }
 
     /// True when nothing blocks the segment from `origin` along `direction` up to `t_max`.
     #[must_use]
     pub fn unoccluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
-        if self.packed.is_empty() {
+        if self.triangles.is_empty() {
             return true;
         }
-        let ray = self.local_ray(origin, direction, t_max);
-        let sheared = ShearedRay::new(&ray);
-        let packed = &self.packed;
-        self.bvh.ray_traverse_miss(ray, |r, id| {
-            Self::intersect_packed(&packed[id], &sheared, r.tmin, r.tmax).0
-        })
+        let (ray, sheared) = self.local_ray(origin, direction, t_max);
+        let mut state = self.bvh.new_traversal(Vec3A::from(direction));
+        let mut node;
+        let mut blocked = false;
+        'traversal: {
+            obvhs::traverse!(
+                self.bvh,
+                node,
+                state,
+                ray.intersect(node, state.oct_inv4),
+                {
+                    for_primitive_octets!(state, |first, mask| {
+                        if self
+                            .triangles
+                            .intersect8(first, mask, &sheared, ray.t_min, ray.t_max)
+                            .is_some()
+                        {
+                            blocked = true;
+                            break 'traversal;
+                        }
+                    });
+                }
+            );
+        }
+        !blocked
     }
 
     /// Every triangle crossed by the segment, nearest first is *not* guaranteed; calls `f` with
     /// (triangle, t, b1, b2) for each. Used for shadow rays through alpha-masked surfaces.
     pub fn for_each_hit(&self, origin: Vec3, direction: Vec3, t_max: f32, mut f: impl FnMut(Hit)) {
-        if self.packed.is_empty() {
+        if self.triangles.is_empty() {
             return;
         }
-        let ray = self.local_ray(origin, direction, t_max);
-        let sheared = ShearedRay::new(&ray);
-        let packed = &self.packed;
-        let original = &self.original;
-        let scale = self.scale;
-        self.bvh.ray_traverse_anyhit(ray, |r, id| {
-            let (t, b1, b2) = Self::intersect_packed(&packed[id], &sheared, r.tmin, r.tmax);
-            if t.is_finite() {
-                f(Hit {
-                    triangle: original[id],
-                    t: t / scale,
-                    b1,
-                    b2,
-                });
+        let (ray, sheared) = self.local_ray(origin, direction, t_max);
+        let mut state = self.bvh.new_traversal(Vec3A::from(direction));
+        let mut node;
+        obvhs::traverse!(
+            self.bvh,
+            node,
+            state,
+            ray.intersect(node, state.oct_inv4),
+            {
+                let slot = state.primitive_id as usize;
+                if let Some(hit) = self
+                    .triangles
+                    .intersect(slot, &sheared, ray.t_min, ray.t_max)
+                {
+                    f(self.world_hit(slot, hit));
+                }
             }
-        });
+        );
     }
 }
 

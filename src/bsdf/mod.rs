@@ -236,19 +236,47 @@ pub(crate) fn sample_cosine_hemisphere(u: Vec2) -> Vec3 {
     let d = if o.x == 0.0 && o.y == 0.0 {
         Vec2::ZERO
     } else if o.x.abs() > o.y.abs() {
-        let phi = std::f32::consts::FRAC_PI_4 * (o.y / o.x);
-        Vec2::new(phi.cos(), phi.sin()) * o.x
+        // φ = π/4 · (y/x)
+        let (sin, cos) = sin_cos_quarter_turn(std::f32::consts::FRAC_PI_4 * (o.y / o.x));
+        Vec2::new(cos, sin) * o.x
     } else {
-        let phi = std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (o.x / o.y);
-        Vec2::new(phi.cos(), phi.sin()) * o.y
+        // φ = π/2 − a with a = π/4 · (x/y): (cos φ, sin φ) = (sin a, cos a)
+        let (sin, cos) = sin_cos_quarter_turn(std::f32::consts::FRAC_PI_4 * (o.x / o.y));
+        Vec2::new(sin, cos) * o.y
     };
     let z = (1.0 - d.length_squared()).max(0.0).sqrt();
     Vec3::new(d.x, d.y, z)
 }
 
+/// (sin a, cos a) for |a| ≤ π/4, from the Taylor polynomials to degree 9 and 8 (truncation
+/// error below 3e-8 on that interval, under f32 rounding): the concentric mapping only needs
+/// this range, where a polynomial is several times cheaper than the general `sin_cos`.
+#[inline]
+fn sin_cos_quarter_turn(a: f32) -> (f32, f32) {
+    let a2 = a * a;
+    let sin = a
+        * (1.0
+            + a2 * (-1.0 / 6.0
+                + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362_880.0)))));
+    let cos = 1.0 + a2 * (-0.5 + a2 * (1.0 / 24.0 + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40_320.0))));
+    (sin, cos)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quarter_turn_sin_cos_matches_libm() {
+        let n = 100_000;
+        let mut worst = 0.0f64;
+        for i in 0..=n {
+            let a = (i as f64 / n as f64 * 2.0 - 1.0) * std::f64::consts::FRAC_PI_4;
+            let (s, c) = sin_cos_quarter_turn(a as f32);
+            worst = worst.max((s as f64 - a.sin()).abs().max((c as f64 - a.cos()).abs()));
+        }
+        assert!(worst < 2e-7, "max error {worst}");
+    }
 
     #[test]
     fn refract_obeys_snell_and_reflect_mirrors() {

@@ -90,8 +90,7 @@ impl SigmoidPolynomial {
         }
         let x = (Vec4::splat(self.c0) * lambda_nm + Vec4::splat(self.c1)) * lambda_nm
             + Vec4::splat(self.c2);
-        let r = (Vec4::ONE + x * x).map(f32::sqrt);
-        Vec4::splat(0.5) + x / (2.0 * r)
+        Vec4::splat(0.5) + x / (2.0 * sqrt4(Vec4::ONE + x * x))
     }
 
     /// The largest value over 360–830 nm (at an end, or at the vertex of the parabola).
@@ -105,6 +104,21 @@ impl SigmoidPolynomial {
             }
         }
         m
+    }
+}
+
+/// Lane-wise square root (one instruction on x86-64; glam's `Vec4` has none).
+#[inline]
+fn sqrt4(v: Vec4) -> Vec4 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse"))]
+    {
+        use std::arch::x86_64::{__m128, _mm_sqrt_ps};
+        // SAFETY: SSE is part of the x86-64 baseline.
+        Vec4::from(unsafe { _mm_sqrt_ps(__m128::from(v)) })
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse")))]
+    {
+        v.map(f32::sqrt)
     }
 }
 

@@ -1,0 +1,179 @@
+//! Ray against the eight child boxes of a compressed wide BVH node (Ylitie, Karras & Laine 2017,
+//! "Efficient Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", HPG, §3.2), all
+//! eight at once in one 256-bit register where the CPU has AVX2.
+//!
+//! A CWBVH node stores each child box as 8-bit offsets on a per-node grid (origin `p`, power-of-
+//! two cell size `2^e`). The ray is moved into the grid once per node, so each child plane costs a
+//! byte → float conversion and one fused multiply-add; the ray's sign per axis picks which of the
+//! min/max planes is near, which here is a choice of field offset made once per ray instead of a
+//! select per node. The child hit bits are then packed into the traversal's hit mask — inner
+//! children into the top byte at their octant-ordered slot, leaf children as their unary primitive
+//! count at their primitive offset — with a variable shift per lane and an OR-reduction, without
+//! a branch per child. Without AVX2, obvhs's own (4-wide SSE) test is used.
+
+use glam::Vec3A;
+use obvhs::cwbvh::node::CwBvhNode;
+
+/// Per-ray constants of the node test.
+#[derive(Clone, Copy, Debug)]
+pub struct NodeRay {
+    /// Origin, BVH space.
+    pub origin: Vec3A,
+    /// 1 / direction, with ±1/ε for components within ε of zero (as obvhs).
+    pub inv_direction: Vec3A,
+    /// Boxes are intersected over (t_min, t_max).
+    pub t_min: f32,
+    /// End of the interval; lowered to the closest hit found so far.
+    pub t_max: f32,
+    /// For each axis, 0 when the direction is positive (min plane is near), 8 otherwise: the byte
+    /// offset from `child_min_*` to the near plane's array.
+    #[cfg_attr(not(target_feature = "avx2"), allow(dead_code))]
+    near_offset: [usize; 3],
+    /// The obvhs ray, for the fallback test.
+    #[cfg_attr(target_feature = "avx2", allow(dead_code))]
+    bvh_ray: obvhs::ray::Ray,
+}
+
+impl NodeRay {
+    /// The node-test form of a ray (direction need not be unit length).
+    #[inline]
+    #[must_use]
+    pub fn new(origin: Vec3A, direction: Vec3A, t_min: f32, t_max: f32) -> Self {
+        let bvh_ray = obvhs::ray::Ray::new(origin, direction, t_min, t_max);
+        let near = |d: f32| if d < 0.0 { 8 } else { 0 };
+        Self {
+            origin,
+            inv_direction: bvh_ray.inv_direction,
+            t_min,
+            t_max,
+            near_offset: [near(direction.x), near(direction.y), near(direction.z)],
+            bvh_ray,
+        }
+    }
+
+    /// Hit mask of `node`'s children over (t_min, t_max), in obvhs's traversal encoding.
+    #[inline(always)]
+    #[must_use]
+    pub fn intersect(&self, node: &CwBvhNode, oct_inv4: u32) -> u32 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+        {
+            // SAFETY: AVX2 is enabled at compile time (cfg above).
+            unsafe { self.intersect_avx2(node, oct_inv4) }
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+        {
+            let mut ray = self.bvh_ray;
+            ray.tmax = self.t_max;
+            node.intersect_ray(&ray, oct_inv4)
+        }
+    }
+
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    #[inline(always)]
+    unsafe fn intersect_avx2(&self, node: &CwBvhNode, oct_inv4: u32) -> u32 {
+        use std::arch::x86_64::*;
+        // The grid: child plane q (0..=255) lies at p + q · 2^e; in ray parameter,
+        // t = q · (2^e / d) + (p − o) / d.
+        let scale = node.compute_extent() * self.inv_direction;
+        let shift = (Vec3A::from(node.p) - self.origin) * self.inv_direction;
+        // Eight u8 planes → eight f32.
+        let planes = |bytes: &[u8; 8]| -> __m256 {
+            _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(
+                bytes.as_ptr().cast::<__m128i>(),
+            )))
+        };
+        // child_min_* and child_max_* are adjacent 8-byte arrays: near = min + offset, far = the other.
+        let axis = |min: &[u8; 8], near_offset: usize, s: f32, o: f32| -> (__m256, __m256) {
+            let base = min.as_ptr();
+            let near = &*base.add(near_offset).cast::<[u8; 8]>();
+            let far = &*base.add(8 - near_offset).cast::<[u8; 8]>();
+            let (s, o) = (_mm256_set1_ps(s), _mm256_set1_ps(o));
+            (
+                _mm256_fmadd_ps(planes(near), s, o),
+                _mm256_fmadd_ps(planes(far), s, o),
+            )
+        };
+        let (x0, x1) = axis(&node.child_min_x, self.near_offset[0], scale.x, shift.x);
+        let (y0, y1) = axis(&node.child_min_y, self.near_offset[1], scale.y, shift.y);
+        let (z0, z1) = axis(&node.child_min_z, self.near_offset[2], scale.z, shift.z);
+        let t_enter = _mm256_max_ps(
+            _mm256_max_ps(x0, y0),
+            _mm256_max_ps(z0, _mm256_set1_ps(self.t_min)),
+        );
+        let t_exit = _mm256_min_ps(
+            _mm256_min_ps(x1, y1),
+            _mm256_min_ps(z1, _mm256_set1_ps(self.t_max)),
+        );
+        let hit = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_LE_OQ>(t_enter, t_exit));
+        // Each child's contribution to the mask: child_bits << bit_index, kept where hit.
+        let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
+        let bits = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(child_bits8 as i64));
+        let index = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(bit_index8 as i64));
+        let lanes = _mm256_and_si256(_mm256_sllv_epi32(bits, index), hit);
+        // OR of the eight lanes.
+        let m = _mm_or_si128(
+            _mm256_castsi256_si128(lanes),
+            _mm256_extracti128_si256::<1>(lanes),
+        );
+        let m = _mm_or_si128(m, _mm_shuffle_epi32::<0b01_00_11_10>(m));
+        let m = _mm_or_si128(m, _mm_shuffle_epi32::<0b10_11_00_01>(m));
+        _mm_cvtsi128_si32(m) as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use obvhs::cwbvh::builder::build_cwbvh_from_tris;
+    use obvhs::triangle::Triangle;
+    use obvhs::BvhBuildParams;
+
+    /// The hit mask equals the one from obvhs's own node test on every node of a random BVH, for
+    /// rays in all octants.
+    #[test]
+    fn agrees_with_obvhs_node_test() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut tris = Vec::new();
+        for _ in 0..500 {
+            let c = Vec3A::new(rnd(), rnd(), rnd()) - 0.5;
+            let v = |r: &mut dyn FnMut() -> f32| c + 0.05 * Vec3A::new(r(), r(), r());
+            tris.push(Triangle {
+                v0: v(&mut rnd),
+                v1: v(&mut rnd),
+                v2: v(&mut rnd),
+            });
+        }
+        let bvh = build_cwbvh_from_tris(
+            &tris,
+            BvhBuildParams::medium_build(),
+            &mut std::time::Duration::default(),
+        );
+        let mut compared = 0;
+        let mut nonzero = 0;
+        for _ in 0..2000 {
+            let origin = Vec3A::new(rnd(), rnd(), rnd()) * 2.0 - 1.0;
+            let dir = (Vec3A::new(rnd(), rnd(), rnd()) * 2.0 - 1.0).normalize();
+            // obvhs clamps box entry at 1e-4; use the same t_min to compare like with like.
+            let ray = NodeRay::new(origin, dir, 1e-4, 10.0);
+            let oct_inv4 = bvh.new_traversal(dir).oct_inv4;
+            let reference = obvhs::ray::Ray::new(origin, dir, 0.0, 10.0);
+            for node in &bvh.nodes {
+                let a = ray.intersect(node, oct_inv4);
+                let b = node.intersect_ray(&reference, oct_inv4);
+                assert_eq!(a, b, "node {node:?} ray {origin} {dir}");
+                compared += 1;
+                nonzero += usize::from(a != 0);
+            }
+        }
+        assert!(
+            nonzero > 1000,
+            "only {nonzero} of {compared} masks non-zero"
+        );
+    }
+}
