@@ -58,7 +58,8 @@ enum ColorCommand {
     /// against the illuminant's white.
     ///
     /// Emission (--emissive): REF is a spectral radiance in W·sr⁻¹·m⁻²·nm⁻¹ (the built-in
-    /// illuminants are relative, 100 at 560 nm, and are taken at that scale); XYZ is absolute,
+    /// illuminants are relative and are taken at their scale: the CIE tables and daylight:<K>
+    /// are 100 at 560 nm, blackbody:<K> is 1 at its maximum over 360–830 nm); XYZ is absolute,
     /// K_m = 683 lm/W, so Y is luminance in cd/m². Luminous efficacy in lm/W is over 360–830 nm;
     /// CCT (K) is the minimum-distance CCT in CIE 1960 uv (null beyond 1000–100000 K).
     ///

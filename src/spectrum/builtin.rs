@@ -6,7 +6,7 @@
 //! | `D55`, `D75` | CIE daylight at 5503 K / 7504 K, from the S₀S₁S₂ basis | CIE 015:2018 §4.1.2 |
 //! | `F1` … `F12`, `FL3.1` … `FL3.15` | CIE fluorescent illuminants | CIE 015:2018 Table T.6/T.7 |
 //! | `LED-B1` … `LED-V2` | CIE LED illuminants | CIE 015:2018 Table T.8 |
-//! | `blackbody:<K>` | Planck's law, 1 at the peak | CIE 015:2018 §3.1 |
+//! | `blackbody:<K>` | Planck's law, 1 at its maximum over 360–830 nm | CIE 015:2018 §3.1 |
 //! | `daylight:<K>` | CIE daylight of CCT K (4000–25 000 K) | CIE 015:2018 §4.1.2 |
 //! | `constant:<v>` | the value v at every wavelength | — |
 //! | `colorchecker:<patch>` | ColorChecker Classic reflectances, N. Ohta (1997) = ISO 17321-1 | RIT MCSL |
