@@ -340,3 +340,85 @@ fn image_is_identical_for_any_thread_count() {
         .all(|(a, b)| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)));
     assert!(one.rgb.iter().any(|c| c.max_element() > 0.0));
 }
+
+/// A smooth glass slab (parallel faces, η = 1.5) between the camera and an emitter of luminance
+/// Le, seen at normal incidence: the radiance through it is Le · (1 − R)² Σₖ R²ᵏ = Le (1 − R)/(1 + R)
+/// with R = ((η − 1)/(η + 1))² (Fresnel at normal incidence), here 0.9231 Le. Checks the
+/// dielectric's Fresnel split and that the 1/η² radiance scaling at entry is undone at exit.
+fn glass_slab<C: Carrier>(material: serde_json::Value, extension: &'static str) {
+    let le = 500.0f32;
+    let mut g = GltfBuilder::default();
+    let emitter = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], le)), None);
+    g.square([0.0, 0.0, 0.0], 10.0, 1, false, emitter);
+    g.use_ext(extension);
+    g.materials.push(material);
+    let glass = g.materials.len() - 1;
+    // A closed box 0.5 ≤ y ≤ 0.7, wider than the camera's footprint, faces pointing outward.
+    g.square([0.0, 0.7, 0.0], 3.0, 1, false, glass);
+    g.square([0.0, 0.5, 0.0], 3.0, 1, true, glass);
+    for (axis, sign) in [(0, false), (0, true), (2, false), (2, true)] {
+        let mut c = [0.0, 0.6, 0.0];
+        c[axis] = if sign { -3.0 } else { 3.0 };
+        let h = 3.0;
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        let mut pts = Vec::new();
+        for (a, b) in [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            let mut p = c;
+            // Side walls: 3 wide along the other horizontal axis, 0.1 high.
+            p[u] += a * if u == 1 { 0.1 } else { h };
+            p[v] += b * if v == 1 { 0.1 } else { h };
+            pts.push(p);
+        }
+        let tris: &[[u32; 3]] = if sign {
+            &[[0, 2, 1], [0, 3, 2]]
+        } else {
+            &[[0, 1, 2], [0, 2, 3]]
+        };
+        g.mesh(&pts, tris, glass);
+    }
+    g.camera([0.0, 3.0, 0.0], LOOK_DOWN, 0.05);
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            spp: 256,
+            max_depth: 16,
+            ..Options::default()
+        },
+    );
+    let r = ((1.5f64 - 1.0) / (1.5 + 1.0)).powi(2);
+    within(
+        mean_luminance(&out),
+        le as f64 * (1.0 - r) / (1.0 + r),
+        0.003,
+        "glass slab transmittance",
+    );
+}
+
+fn unweave_dielectric() -> serde_json::Value {
+    json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.0},
+        "extensions": {"UNWEAVE_spectral": {"model": "dielectric", "ior": 1.5}}
+    })
+}
+
+fn gltf_transmission() -> serde_json::Value {
+    json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.0},
+        "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0}}
+    })
+}
+
+#[test]
+fn glass_slab_transmits_one_minus_r_over_one_plus_r_spectral() {
+    glass_slab::<Spectral>(unweave_dielectric(), "UNWEAVE_spectral");
+}
+
+#[test]
+fn glass_slab_transmits_one_minus_r_over_one_plus_r_rgb() {
+    glass_slab::<Rgb>(unweave_dielectric(), "UNWEAVE_spectral");
+}
+
+#[test]
+fn gltf_transmission_slab_transmits_one_minus_r_over_one_plus_r() {
+    glass_slab::<Spectral>(gltf_transmission(), "KHR_materials_transmission");
+}
