@@ -174,19 +174,31 @@ impl TriangleSoa {
         }
         #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
         {
-            let mut best: Option<(u32, TriangleHit)> = None;
-            let mut bits = mask;
-            let mut t_max = t_max;
-            while bits != 0 {
-                let j = bits.trailing_zeros();
-                bits &= bits - 1;
-                if let Some(hit) = self.intersect(first + j as usize, ray, t_min, t_max) {
-                    t_max = hit.t;
-                    best = Some((j, hit));
-                }
-            }
-            best
+            self.closest_one_by_one(first, mask, ray, t_min, None, t_max)
         }
+    }
+
+    /// The scalar test on the slots `first + j` for the set bits j of `bits`, keeping the
+    /// closest of them and `best` (whose distance is `t_max`).
+    #[inline]
+    fn closest_one_by_one(
+        &self,
+        first: usize,
+        mut bits: u32,
+        ray: &ShearedRay,
+        t_min: f32,
+        mut best: Option<(u32, TriangleHit)>,
+        mut t_max: f32,
+    ) -> Option<(u32, TriangleHit)> {
+        while bits != 0 {
+            let j = bits.trailing_zeros();
+            bits &= bits - 1;
+            if let Some(hit) = self.intersect(first + j as usize, ray, t_min, t_max) {
+                t_max = hit.t;
+                best = Some((j, hit));
+            }
+        }
+        best
     }
 
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
@@ -298,16 +310,7 @@ impl TriangleSoa {
             ));
         }
         // Lanes with an edge function exactly 0 take the scalar path (f64 edge functions).
-        let mut bits = on_edge;
-        while bits != 0 {
-            let j = bits.trailing_zeros();
-            bits &= bits - 1;
-            if let Some(hit) = self.intersect(first + j as usize, ray, t_min, best_t) {
-                best_t = hit.t;
-                best = Some((j, hit));
-            }
-        }
-        best
+        self.closest_one_by_one(first, on_edge, ray, t_min, best, best_t)
     }
 }
 

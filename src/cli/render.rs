@@ -310,33 +310,21 @@ pub fn run(args: RenderArgs) -> Result<()> {
     install_interrupt_handler();
     let checkpoint_path = args.output.with_extension("ckpt");
     let t_render = Instant::now();
+    let job = Progressive {
+        scene: &scene,
+        accel: &accel,
+        ctx: &ctx,
+        camera: &camera,
+        settings: &settings,
+        first_sample,
+        bar: &bar,
+        checkpoint_every_s: args.checkpoint,
+        checkpoint_path: &checkpoint_path,
+        settings_hash: &settings_hash,
+    };
     pool.install(|| match mode {
-        RenderMode::Spectral => progressive::<Spectral>(
-            &scene,
-            &accel,
-            &ctx,
-            &camera,
-            &settings,
-            &mut film,
-            first_sample,
-            &bar,
-            args.checkpoint,
-            &checkpoint_path,
-            &settings_hash,
-        ),
-        RenderMode::Rgb => progressive::<Rgb>(
-            &scene,
-            &accel,
-            &ctx,
-            &camera,
-            &settings,
-            &mut film,
-            first_sample,
-            &bar,
-            args.checkpoint,
-            &checkpoint_path,
-            &settings_hash,
-        ),
+        RenderMode::Spectral => job.run::<Spectral>(&mut film),
+        RenderMode::Rgb => job.run::<Rgb>(&mut film),
     })?;
     let render_seconds = t_render.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -411,43 +399,49 @@ pub fn run(args: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// Renders one sample per pixel at a time until done or interrupted, checkpointing on schedule.
-#[allow(clippy::too_many_arguments)]
-fn progressive<C: Carrier>(
-    scene: &Scene,
-    accel: &Accel,
-    ctx: &ColorContext,
-    camera: &unweave::scene::Camera,
-    settings: &RenderSettings,
-    film: &mut Film,
+/// A progressive render: one sample per pixel at a time until done or interrupted, with
+/// checkpoints on schedule.
+struct Progressive<'a> {
+    scene: &'a Scene,
+    accel: &'a Accel,
+    ctx: &'a ColorContext,
+    camera: &'a unweave::scene::Camera,
+    settings: &'a RenderSettings,
+    /// First sample index still to render.
     first_sample: u64,
-    bar: &ProgressBar,
+    bar: &'a ProgressBar,
     checkpoint_every_s: Option<f64>,
-    checkpoint_path: &Path,
-    settings_hash: &str,
-) -> Result<()> {
-    let renderer = Renderer::<C>::new(scene, accel, ctx, camera, settings);
-    if renderer.has_no_lights() {
-        eprintln!(
-            "warning: {}: the scene has no lights or emissive materials; the image will be black",
-            scene.source.display()
-        );
-    }
-    let progress = |n: u64| bar.inc(n);
-    let mut last_checkpoint = Instant::now();
-    for s in first_sample..settings.sample_end {
-        if INTERRUPTED.load(Ordering::SeqCst) {
-            break;
+    checkpoint_path: &'a Path,
+    settings_hash: &'a str,
+}
+
+impl Progressive<'_> {
+    /// Adds the remaining samples to `film` with carrier `C`.
+    fn run<C: Carrier>(&self, film: &mut Film) -> Result<()> {
+        let renderer =
+            Renderer::<C>::new(self.scene, self.accel, self.ctx, self.camera, self.settings);
+        if renderer.has_no_lights() {
+            eprintln!(
+                "warning: {}: the scene has no lights or emissive materials; the image will be black",
+                self.scene.source.display()
+            );
         }
-        renderer.render_samples(film, s..s + 1, &progress);
-        if let Some(every) = checkpoint_every_s {
-            if last_checkpoint.elapsed().as_secs_f64() >= every {
-                checkpoint::write(checkpoint_path, film, s + 1, settings_hash)?;
-                last_checkpoint = Instant::now();
+        let progress = |n: u64| self.bar.inc(n);
+        let mut last_checkpoint = Instant::now();
+        for s in self.first_sample..self.settings.sample_end {
+            if INTERRUPTED.load(Ordering::SeqCst) {
+                break;
+            }
+            renderer.render_samples(film, s..s + 1, &progress);
+            if let Some(every) = self.checkpoint_every_s {
+                if last_checkpoint.elapsed().as_secs_f64() >= every {
+                    checkpoint::write(self.checkpoint_path, film, s + 1, self.settings_hash)?;
+                    last_checkpoint = Instant::now();
+                }
             }
         }
+        Ok(())
     }
-    Ok(())
 }
 
 /// Spectral OpenEXR layout (Fichet, Pacanowski & Wilkie 2021, JCGT 10(3)): one channel per band
