@@ -264,3 +264,61 @@ fn truncated_glb_fails_cleanly() {
     let e = render_fails(&p);
     assert!(e.contains("cut.glb"), "{e}");
 }
+
+/// TRIANGLE_STRIP and TRIANGLE_FAN primitives (glTF 2.0 §3.7.2.1) become the same front-facing
+/// triangles as the equivalent TRIANGLES list: a single-sided emitter seen from its front reads
+/// its luminance in all three forms (a wrong winding would show its black back).
+#[test]
+fn strips_and_fans_render_like_triangle_lists() {
+    let le = 321.0f32;
+    // Square corners a, b, c, d counter-clockwise seen from +Y.
+    let quad = [
+        [-5.0, 0.0, 5.0],
+        [5.0, 0.0, 5.0],
+        [5.0, 0.0, -5.0],
+        [-5.0, 0.0, -5.0],
+    ];
+    for (mode, indices) in [
+        (4u32, vec![0u32, 1, 2, 0, 2, 3]),
+        (5, vec![0, 1, 3, 2]),
+        (6, vec![0, 1, 2, 3]),
+    ] {
+        let mut g = GltfBuilder::default();
+        let m = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], le)), None);
+        g.materials[m]["doubleSided"] = json!(false);
+        g.mesh_with_mode(&quad, &indices, mode, m);
+        g.camera([0.0, 3.0, 0.0], LOOK_DOWN, 0.3);
+        let scene = g.scene();
+        assert_eq!(scene.triangles.len(), 2, "mode {mode}");
+        let out = render_scene::<Rgb>(&scene, &Options::default());
+        let y = mean_luminance(&out);
+        assert!((y / le as f64 - 1.0).abs() < 1e-3, "mode {mode}: {y} cd/m²");
+    }
+}
+
+#[test]
+fn impossible_camera_angles_are_errors() {
+    let d = temp_dir("camera");
+    for (field, value, pointer) in [
+        ("yfov", json!(0.0), "/cameras/0/perspective/yfov"),
+        ("yfov", json!(3.5), "/cameras/0/perspective/yfov"),
+        (
+            "aspectRatio",
+            json!(-1.0),
+            "/cameras/0/perspective/aspectRatio",
+        ),
+    ] {
+        let mut doc = triangle_doc();
+        let mut perspective = json!({"yfov": 0.8, "znear": 0.01});
+        perspective[field] = value;
+        doc["cameras"] = json!([{"type": "perspective", "perspective": perspective}]);
+        doc["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"camera": 0, "translation": [0.2, 0.2, 2.0]}));
+        doc["scenes"][0]["nodes"] = json!([0, 1]);
+        let p = write_temp(&d, &format!("{field}.gltf"), &doc.to_string());
+        let e = render_fails(&p);
+        assert!(e.contains(pointer), "{e}");
+    }
+}

@@ -38,13 +38,19 @@ fn count_triangles(node: &gltf::Node<'_>, depth: usize) -> u64 {
     }
     let own: u64 = node.mesh().map_or(0, |m| {
         m.primitives()
-            .filter(|p| p.mode() == gltf::mesh::Mode::Triangles)
             .map(|p| {
                 let n = p
                     .indices()
                     .map(|a| a.count())
-                    .or_else(|| p.get(&gltf::Semantic::Positions).map(|a| a.count()));
-                n.unwrap_or(0) as u64 / 3
+                    .or_else(|| p.get(&gltf::Semantic::Positions).map(|a| a.count()))
+                    .unwrap_or(0) as u64;
+                match p.mode() {
+                    gltf::mesh::Mode::Triangles => n / 3,
+                    gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan => {
+                        n.saturating_sub(2)
+                    }
+                    _ => 0,
+                }
             })
             .sum()
     });
@@ -722,6 +728,21 @@ impl Builder<'_> {
         if let Some(cam) = node.camera() {
             match cam.projection() {
                 gltf::camera::Projection::Perspective(p) => {
+                    let yfov = p.yfov();
+                    if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+                        return Err(self.err(
+                            &format!("/cameras/{}/perspective/yfov", cam.index()),
+                            format!("must be an angle in radians between 0 and π, found {yfov}"),
+                        ));
+                    }
+                    if let Some(aspect) = p.aspect_ratio() {
+                        if !(aspect > 0.0 && aspect.is_finite()) {
+                            return Err(self.err(
+                                &format!("/cameras/{}/perspective/aspectRatio", cam.index()),
+                                format!("must be a positive number, found {aspect}"),
+                            ));
+                        }
+                    }
                     let (_scale, rotation, translation) = world.to_scale_rotation_translation();
                     self.cameras.push(Camera {
                         name: cam
@@ -791,11 +812,16 @@ impl Builder<'_> {
         let flips = Mat3::from_mat4(world).determinant() < 0.0;
         for prim in mesh.primitives() {
             let pointer = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
-            if prim.mode() != gltf::mesh::Mode::Triangles {
+            let mode = prim.mode();
+            if !matches!(
+                mode,
+                gltf::mesh::Mode::Triangles
+                    | gltf::mesh::Mode::TriangleStrip
+                    | gltf::mesh::Mode::TriangleFan
+            ) {
                 self.warnings.push(format!(
-                    "{}: {pointer}/mode: {:?} primitives are not rendered (only TRIANGLES)",
+                    "{}: {pointer}/mode: {mode:?} primitives are not rendered (only TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN)",
                     self.file.display(),
-                    prim.mode()
                 ));
                 continue;
             }
@@ -831,11 +857,20 @@ impl Builder<'_> {
                 ));
             }
             let n = positions.len();
-            let indices: Vec<u32> = match reader.read_indices() {
+            let vertex_indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..n as u32).collect(),
             };
-            if indices.len() % 3 != 0 {
+            let strip_or_fan = mode != gltf::mesh::Mode::Triangles;
+            if strip_or_fan && vertex_indices.len() < 3 {
+                self.warnings.push(format!(
+                    "{}: {pointer}: {mode:?} with {} indices has no triangle",
+                    self.file.display(),
+                    vertex_indices.len()
+                ));
+            }
+            let indices = triangle_list(mode, vertex_indices);
+            if !strip_or_fan && indices.len() % 3 != 0 {
                 self.warnings.push(format!(
                     "{}: {pointer}: {} indices is not a multiple of 3; the last {} ignored",
                     self.file.display(),
@@ -947,9 +982,45 @@ impl Builder<'_> {
     }
 }
 
+/// The triangle-list indices of a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN primitive
+/// (glTF 2.0 §3.7.2.1): strip triangle i is (vᵢ, v_{i+1+i%2}, v_{i+2−i%2}), keeping every
+/// triangle's winding; fan triangle i is (v_{i+1}, v_{i+2}, v₀).
+fn triangle_list(mode: gltf::mesh::Mode, indices: Vec<u32>) -> Vec<u32> {
+    let n = indices.len();
+    match mode {
+        gltf::mesh::Mode::TriangleStrip => (0..n.saturating_sub(2))
+            .flat_map(|i| {
+                let odd = i % 2;
+                [indices[i], indices[i + 1 + odd], indices[i + 2 - odd]]
+            })
+            .collect(),
+        gltf::mesh::Mode::TriangleFan => (0..n.saturating_sub(2))
+            .flat_map(|i| [indices[i + 1], indices[i + 2], indices[0]])
+            .collect(),
+        _ => indices,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn strips_and_fans_become_triangle_lists() {
+        use gltf::mesh::Mode;
+        // glTF 2.0 §3.7.2.1, with vertices 10..15.
+        let v: Vec<u32> = (10..15).collect();
+        assert_eq!(
+            triangle_list(Mode::TriangleStrip, v.clone()),
+            [10, 11, 12, 11, 13, 12, 12, 13, 14]
+        );
+        assert_eq!(
+            triangle_list(Mode::TriangleFan, v.clone()),
+            [11, 12, 10, 12, 13, 10, 13, 14, 10]
+        );
+        assert_eq!(triangle_list(Mode::Triangles, v.clone()), v);
+        assert!(triangle_list(Mode::TriangleStrip, vec![1, 2]).is_empty());
+    }
 
     #[test]
     fn gltf_paths_become_json_pointers() {

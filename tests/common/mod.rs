@@ -54,6 +54,19 @@ impl GltfBuilder {
 
     /// A triangle mesh (world-space positions, counter-clockwise front faces) with a material.
     pub fn mesh(&mut self, positions: &[[f32; 3]], triangles: &[[u32; 3]], material: usize) {
+        let flat: Vec<u32> = triangles.iter().flatten().copied().collect();
+        self.mesh_with_mode(positions, &flat, 4, material);
+    }
+
+    /// A mesh primitive of glTF `mode` (4 TRIANGLES, 5 TRIANGLE_STRIP, 6 TRIANGLE_FAN) over
+    /// `indices`.
+    pub fn mesh_with_mode(
+        &mut self,
+        positions: &[[f32; 3]],
+        indices: &[u32],
+        mode: u32,
+        material: usize,
+    ) {
         let mut pb = Vec::new();
         let mut lo = [f32::MAX; 3];
         let mut hi = [f32::MIN; 3];
@@ -66,13 +79,11 @@ impl GltfBuilder {
         }
         let pa = self.push_accessor(&pb, positions.len(), "VEC3", 5126, 34962, Some((lo, hi)));
         let mut ib = Vec::new();
-        for t in triangles {
-            for i in t {
-                ib.extend_from_slice(&i.to_le_bytes());
-            }
+        for i in indices {
+            ib.extend_from_slice(&i.to_le_bytes());
         }
-        let ia = self.push_accessor(&ib, triangles.len() * 3, "SCALAR", 5125, 34963, None);
-        self.meshes.push(json!({"primitives": [{"attributes": {"POSITION": pa}, "indices": ia, "material": material}]}));
+        let ia = self.push_accessor(&ib, indices.len(), "SCALAR", 5125, 34963, None);
+        self.meshes.push(json!({"primitives": [{"attributes": {"POSITION": pa}, "indices": ia, "material": material, "mode": mode}]}));
         self.nodes.push(json!({"mesh": self.meshes.len() - 1}));
     }
 
