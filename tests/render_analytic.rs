@@ -422,3 +422,69 @@ fn glass_slab_transmits_one_minus_r_over_one_plus_r_rgb() {
 fn gltf_transmission_slab_transmits_one_minus_r_over_one_plus_r() {
     glass_slab::<Spectral>(gltf_transmission(), "KHR_materials_transmission");
 }
+
+/// A Lambertian plane under a uniform environment of luminance L sees it over its whole upper
+/// hemisphere: E = π L, so its radiance is ρ L; with a point light added the two add up. Checks
+/// environment sampling, escaped BSDF rays and their MIS weights (a wrong weight double-counts
+/// or loses part of ρ L).
+fn environment<C: Carrier>(with_point_light: bool) {
+    let (l_env, rho, i_cd, d) = (200.0f32, 0.5f32, 300.0f32, 2.0f32);
+    let mut g = plane_scene(rho, 5.0);
+    if with_point_light {
+        g.light(
+            json!({"type": "point", "intensity": i_cd}),
+            [0.0, d, 0.0],
+            IDENTITY,
+        );
+    }
+    let mut scene = g.scene();
+    scene.environment = Some(unweave::scene::ColorSpec::rgb(glam::Vec3::splat(l_env)));
+    let out = render_scene::<C>(
+        &scene,
+        &Options {
+            spp: 256,
+            ..Options::default()
+        },
+    );
+    let point = if with_point_light {
+        rho * i_cd / (PI * d * d)
+    } else {
+        0.0
+    };
+    within(
+        mean_luminance(&out),
+        (rho * l_env + point) as f64,
+        0.01,
+        "plane under a uniform environment",
+    );
+    // The environment itself is seen where camera rays leave the scene.
+    let mut sky = GltfBuilder::default();
+    let m = sky.lambertian([rho; 3], None, None);
+    sky.square([0.0, -10.0, 0.0], 1.0, 1, false, m);
+    sky.camera([0.0, 0.0, 0.0], IDENTITY, 0.1);
+    let mut empty = sky.scene();
+    empty.environment = Some(unweave::scene::ColorSpec::rgb(glam::Vec3::splat(l_env)));
+    let bg = render_scene::<C>(&empty, &Options::default());
+    within(
+        mean_luminance(&bg),
+        l_env as f64,
+        0.005,
+        "environment seen directly",
+    );
+}
+
+#[test]
+fn uniform_environment_lights_a_plane_to_rho_l_spectral() {
+    environment::<Spectral>(false);
+}
+
+#[test]
+fn uniform_environment_lights_a_plane_to_rho_l_rgb() {
+    environment::<Rgb>(false);
+}
+
+#[test]
+fn uniform_environment_and_point_light_add_up() {
+    environment::<Spectral>(true);
+    environment::<Rgb>(true);
+}

@@ -38,12 +38,15 @@ import numpy as np
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 LLVM_DEFAULT = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 
-# (scene, spectra modes, what it checks). Paths relative to the repository root.
+# (scene, spectra modes, extra arguments of both `render` and `export-mitsuba`, what it checks).
+# Paths relative to the repository root.
 CI_SCENES = [
-    ("scenes/cornell-box.gltf", ["explicit", "rgb"], "Mitsuba's cornell_box(): RGB albedos, RGB area light, diffuse interreflection"),
-    ("tests/scenes/conductor.gltf", ["explicit"], "rough GGX gold conductor (eta/k spectra), measured D65 emission"),
-    ("tests/scenes/dielectric.gltf", ["explicit", "rgb"], "rough (roughness 0.3) and smooth IOR-1.5 dielectric spheres"),
-    ("tests/scenes/punctual.gltf", ["explicit"], "point light with illuminant A SPD, directional light, ColorChecker reflectances"),
+    ("scenes/cornell-box.gltf", ["explicit", "rgb"], [], "Mitsuba's cornell_box(): RGB albedos, RGB area light, diffuse interreflection"),
+    ("tests/scenes/conductor.gltf", ["explicit"], [], "rough GGX gold conductor (eta/k spectra), measured D65 emission"),
+    ("tests/scenes/dielectric.gltf", ["explicit", "rgb"], [], "rough (roughness 0.3) and smooth IOR-1.5 dielectric spheres"),
+    ("tests/scenes/punctual.gltf", ["explicit"], [], "point light with illuminant A SPD, directional light, ColorChecker reflectances"),
+    ("tests/scenes/punctual.gltf", ["explicit"], ["--environment", "20", "--environment-spectrum", "daylight:5000"],
+     "the same lit also by a uniform 20 cd/m2 CIE daylight 5000 K environment (Mitsuba `constant`)"),
 ]
 
 
@@ -218,12 +221,13 @@ class Mitsuba:
         return [np.asarray(self.mi.render(scene, seed=seed_base + s), dtype=np.float64) for s in seeds]
 
 
-def unweave_render(exe, scene, spp, res, max_depth, rr_depth, seeds, seed_base, tmp, threads):
+def unweave_render(exe, scene, spp, res, max_depth, rr_depth, seeds, seed_base, tmp, threads, extra=()):
     out = []
     for s in seeds:
         exr = os.path.join(tmp, f"unweave-{s}.exr")
         cmd = [exe, "render", scene, "-o", exr, "--mode", "spectral", "--spp", str(spp), "--res", res,
-               "--max-depth", str(max_depth), "--rr-depth", str(rr_depth), "--seed", str(seed_base + s), "-q"]
+               "--max-depth", str(max_depth), "--rr-depth", str(rr_depth), "--seed", str(seed_base + s), "-q",
+               *extra]
         if threads:
             cmd += ["--threads", str(threads)]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -231,9 +235,9 @@ def unweave_render(exe, scene, spp, res, max_depth, rr_depth, seeds, seed_base, 
     return out
 
 
-def export(exe, scene, outdir, spectra, spp, res, max_depth, rr_depth):
+def export(exe, scene, outdir, spectra, spp, res, max_depth, rr_depth, extra=()):
     r = subprocess.run([exe, "export-mitsuba", scene, "-o", outdir, "--spp", str(spp), "--res", res,
-                        "--max-depth", str(max_depth), "--rr-depth", str(rr_depth), "--spectra", spectra],
+                        "--max-depth", str(max_depth), "--rr-depth", str(rr_depth), "--spectra", spectra, *extra],
                        capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"export-mitsuba {scene} failed:\n{r.stderr}")
@@ -310,12 +314,12 @@ def print_table(summary, result, top):
           f"{k}x{k} Y blocks {100 * summary['max_abs_rel_block_Y']:.2f} %; Sidak p* = {summary['critical_p']:.2e} -> {verdict}")
 
 
-def run_case(args, mitsuba, scene, spectra, tmp, label=None, unweave_scene=None, cache=None):
+def run_case(args, mitsuba, scene, spectra, tmp, label=None, unweave_scene=None, cache=None, extra=()):
     res = args.res
     seeds = list(range(args.seeds))
-    key = (scene, spectra)
-    outdir = os.path.join(tmp, f"{os.path.splitext(os.path.basename(scene))[0]}-{spectra}")
-    info = export(args.unweave, scene, outdir, spectra, args.spp, res, args.max_depth, args.rr_depth)
+    key = (scene, spectra, tuple(extra))
+    outdir = os.path.join(tmp, f"{os.path.splitext(os.path.basename(scene))[0]}-{spectra}-{len(extra)}")
+    info = export(args.unweave, scene, outdir, spectra, args.spp, res, args.max_depth, args.rr_depth, extra)
     t0 = time.time()
     if cache is not None and key in cache:
         m_imgs = cache[key]
@@ -325,15 +329,16 @@ def run_case(args, mitsuba, scene, spectra, tmp, label=None, unweave_scene=None,
             cache[key] = m_imgs
     t1 = time.time()
     u_imgs = unweave_render(args.unweave, unweave_scene or scene, args.spp, res, args.max_depth, args.rr_depth,
-                            seeds, 0, tmp, args.threads)
+                            seeds, 0, tmp, args.threads, extra)
     t2 = time.time()
     result = compare(u_imgs, m_imgs, args.blocks, args.alpha, args.floor)
-    s = summarise(label or os.path.relpath(scene, ROOT), spectra, res, info, result, args.blocks)
+    name = label or " ".join([os.path.relpath(scene, ROOT), *extra])
+    s = summarise(name, spectra, res, info, result, args.blocks)
     s["seconds_mitsuba"], s["seconds_unweave"] = round(t1 - t0, 2), round(t2 - t1, 2)
     print_table(s, result, args.top)
     if args.report:
         os.makedirs(args.report, exist_ok=True)
-        stem = f"{os.path.splitext(os.path.basename(s['scene']))[0]}-{spectra}"
+        stem = f"{os.path.splitext(os.path.basename(scene))[0]}-{spectra}" + ("-environment" if extra else "")
         if label:
             stem = label.replace(" ", "_").replace("/", "_")
         write_png(os.path.join(args.report, stem + "-relY.png"),
@@ -400,12 +405,12 @@ def main():
         return load_shared(args)
     cases = []
     if args.ci:
-        for scene, modes, _ in CI_SCENES:
+        for scene, modes, extra, _ in CI_SCENES:
             for mode in modes:
-                cases.append((os.path.join(ROOT, scene), mode))
+                cases.append((os.path.join(ROOT, scene), mode, extra))
     for scene in args.scenes:
         for mode in args.spectra.split(","):
-            cases.append((scene, mode))
+            cases.append((scene, mode, []))
     if not cases:
         ap.error("no scenes given (or use --ci)")
     mitsuba = Mitsuba(args.variant)
@@ -414,8 +419,8 @@ def main():
     tmp = tempfile.mkdtemp(prefix="unweave-mitsuba-check-")
     summaries, ok, cache = [], True, {}
     try:
-        for scene, mode in cases:
-            s = run_case(args, mitsuba, scene, mode, tmp, cache=cache)
+        for scene, mode, extra in cases:
+            s = run_case(args, mitsuba, scene, mode, tmp, cache=cache, extra=extra)
             summaries.append(s)
             if s["comparable"] and not s["pass"]:
                 ok = False
@@ -426,7 +431,7 @@ def main():
             perturbations.append((os.path.join(ROOT, "scenes/cornell-box.gltf"), "red", 0.95))
         if args.perturb:
             name, factor = args.perturb.rsplit("=", 1)
-            for scene, _ in cases[:1]:
+            for scene, _, _ in cases[:1]:
                 perturbations.append((scene, name, float(factor)))
         for scene, material, factor in perturbations:
             pscene = perturbed_copy(scene, material, factor, tmp)

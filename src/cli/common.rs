@@ -1,8 +1,47 @@
 //! Option parsing shared by the subcommands that render (`render`, `compare`, `export-mitsuba`).
 
 use anyhow::{bail, Context as _, Result};
+use clap::Args;
 use std::path::Path;
-use unweave::scene::Camera;
+use unweave::scene::{Camera, ColorSpec};
+use unweave::spectrum::Spectrum;
+
+/// `--environment` and `--environment-spectrum`: a uniform environment around the scene.
+#[derive(Args, Clone, Debug, Default)]
+pub struct EnvironmentArgs {
+    /// Surround the scene with a uniform environment of this luminance, in cd/m², lighting it
+    /// from every direction that leaves it and seen behind it (glTF has no environment light).
+    /// For scale: overcast sky ≈ 2000–8000 cd/m², clear blue sky ≈ 5000–10000 cd/m².
+    #[arg(long, value_name = "CD_M2")]
+    pub environment: Option<f32>,
+    /// Spectral shape of --environment: a built-in name (D65, daylight:6500, blackbody:5000, …)
+    /// or a CSV `wavelength_nm,value` (default: the working space's white, D65 for sRGB).
+    #[arg(long, value_name = "SPECTRUM", requires = "environment")]
+    pub environment_spectrum: Option<String>,
+}
+
+impl EnvironmentArgs {
+    /// The environment's colour (luminance in cd/m²), or `None` without `--environment`.
+    pub fn color(&self) -> Result<Option<ColorSpec>> {
+        let Some(luminance_cd_m2) = self.environment else {
+            return Ok(None);
+        };
+        if !(luminance_cd_m2.is_finite() && luminance_cd_m2 >= 0.0) {
+            bail!("--environment: expected a luminance in cd/m² (≥ 0), found {luminance_cd_m2}");
+        }
+        let spectrum = match &self.environment_spectrum {
+            Some(reference) => Some(
+                Spectrum::from_reference(reference, Path::new("."))
+                    .map_err(|e| anyhow::anyhow!("--environment-spectrum: {e}"))?,
+            ),
+            None => None,
+        };
+        Ok(Some(ColorSpec {
+            rgb: glam::Vec3::splat(luminance_cd_m2),
+            spectrum,
+        }))
+    }
+}
 
 /// Parses `--res WxH` (1–16384 pixels each way).
 pub fn parse_res(s: &str) -> Result<(usize, usize)> {

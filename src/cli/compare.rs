@@ -1,7 +1,7 @@
 //! `unweave compare`: render a scene spectrally and in RGB (one render per working space) with
 //! the same seed, samples and exposure, and report where and by how much they differ.
 
-use crate::cli::common::resolution;
+use crate::cli::common::{resolution, EnvironmentArgs};
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -65,6 +65,8 @@ pub struct CompareArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub environment: EnvironmentArgs,
 }
 
 /// A file-name-safe form of a light reference (`F11`, `spectra/x.csv` → `x`).
@@ -102,7 +104,8 @@ pub fn run(args: CompareArgs) -> Result<()> {
         spaces.push((name.trim().to_string(), s));
     }
     let exposure: Exposure = args.exposure.parse().map_err(|e| anyhow::anyhow!("{e}"))?;
-    let scene = Scene::load(&args.scene)?;
+    let mut scene = Scene::load(&args.scene)?;
+    scene.environment = args.environment.color()?;
     let has_light = !scene.lights.is_empty() || scene.materials.iter().any(|m| m.is_emissive());
     if !has_light {
         return Err(CompareError::NoLights {
@@ -154,6 +157,9 @@ fn recoloured(scene: &Scene, spd: &unweave::spectrum::Spectrum) -> Scene {
         if m.is_emissive() {
             m.emission.spectrum = Some(spd.clone());
         }
+    }
+    if let Some(env) = &mut s.environment {
+        env.spectrum = Some(spd.clone());
     }
     s
 }

@@ -1,7 +1,7 @@
 //! `unweave export-mitsuba`: glTF scene → Mitsuba 3 XML + binary PLY meshes, for the radiometric
 //! cross-check (`docs/crosscheck.md`). The writer is `unweave::io::mitsuba`.
 
-use crate::cli::common::resolution;
+use crate::cli::common::{resolution, EnvironmentArgs};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -49,6 +49,8 @@ pub struct ExportMitsubaArgs {
     /// Exit with an error when the export is not comparable (approximated or dropped features).
     #[arg(long)]
     pub strict: bool,
+    #[command(flatten)]
+    pub environment: EnvironmentArgs,
 }
 
 /// Runs `unweave export-mitsuba`.
@@ -59,7 +61,8 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
     if args.max_depth == 0 {
         bail!("--max-depth 0: must be at least 1 (1 = directly visible emission)");
     }
-    let scene = Scene::load(&args.scene)?;
+    let mut scene = Scene::load(&args.scene)?;
+    scene.environment = args.environment.color()?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }

@@ -1,6 +1,6 @@
 //! `unweave render`: glTF scene → scene-referred EXR (luminance in cd/m²), with a PNG preview.
 
-use crate::cli::common::{check_writable, resolution};
+use crate::cli::common::{check_writable, resolution, EnvironmentArgs};
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -102,6 +102,8 @@ pub struct RenderArgs {
     /// Camera by name or index (default: the first; a framing camera if the scene has none).
     #[arg(long)]
     pub camera: Option<String>,
+    #[command(flatten)]
+    pub environment: EnvironmentArgs,
     /// Working space of the film and EXR (and of RGB-mode arithmetic): srgb, acescg, rec2020, p3.
     #[arg(long, default_value = "srgb")]
     pub working_space: String,
@@ -213,7 +215,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     };
 
     let t_load = Instant::now();
-    let (scene, scene_bytes) = match &args.scene {
+    let (mut scene, scene_bytes) = match &args.scene {
         Some(path) => {
             let bytes = std::fs::read(path)
                 .map_err(|e| anyhow::anyhow!("{}: cannot read the scene: {e}", path.display()))?;
@@ -228,6 +230,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             CORNELL_BOX_GLTF.to_vec(),
         ),
     };
+    scene.environment = args.environment.color()?;
     let load_seconds = t_load.elapsed().as_secs_f64();
     for w in &scene.warnings {
         eprintln!("warning: {w}");
@@ -235,8 +238,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
     let settings_text = format!(
-        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} camera={:?} working={} observer={} bands={}",
-        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.camera, working.name, args.observer, args.spectral_bands
+        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} camera={:?} working={} observer={} bands={} environment={:?}/{:?}",
+        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.camera, working.name, args.observer, args.spectral_bands, args.environment.environment, args.environment.environment_spectrum
     );
     let settings_hash = format!(
         "{:016x}",

@@ -5,7 +5,9 @@
 //!   emission only, 2 adds direct lighting, and so on; Russian roulette starts at `rr_depth`
 //!   (default 5, as Mitsuba) with survival probability min(max(throughput · η²), 0.95).
 //! - Emitter sampling picks a light in proportion to power and samples area lights uniformly by
-//!   area; BSDF-sampled hits on emitters are weighted by the power heuristic (Veach 1997, §9.2).
+//!   area and the uniform environment uniformly over the sphere; BSDF-sampled hits on emitters
+//!   and BSDF-sampled rays that escape to the environment are weighted by the power heuristic
+//!   (Veach 1997, §9.2).
 //! - At a dispersive interface the secondary wavelengths are terminated (Wilkie et al. 2014).
 //! - Samples whose radiance is NaN, infinite or negative are counted and not splatted.
 //! - Pixels are independent and every random number comes from [`Sampler`], so the image is
@@ -20,7 +22,8 @@ pub use surface::PreparedMaterial;
 use crate::accel::Accel;
 use crate::film::{PixelFilter, PixelSum};
 use crate::light::{
-    area_pdf_solid_angle, sample_triangle_barycentrics, spot_falloff, LightRef, Lights,
+    area_pdf_solid_angle, sample_triangle_barycentrics, sample_uniform_sphere, spot_falloff,
+    LightRef, Lights,
 };
 use crate::scene::{Camera, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext};
@@ -199,7 +202,19 @@ impl<C: Carrier> Context<'_, C> {
         };
         let max_depth = self.settings.max_depth;
         let mut depth = 1u32;
-        while let Some((sp, dist)) = self.intersect(origin, dir, sampler) {
+        loop {
+            let Some((sp, dist)) = self.intersect(origin, dir, sampler) else {
+                // -- escaped: the environment, MIS-weighted against light sampling --
+                if let Some(env) = &self.lights.environment {
+                    let weight = if prev_delta {
+                        1.0
+                    } else {
+                        power_heuristic(prev_pdf_bsdf, self.lights.environment_pdf())
+                    };
+                    radiance += throughput * C::eval(env, wl) * weight;
+                }
+                break;
+            };
             let m = &scene.materials[sp.material as usize];
             let pm = &self.materials[sp.material as usize];
             let wo = -dir;
@@ -352,6 +367,22 @@ impl<C: Carrier> Context<'_, C> {
                 }
                 let li = C::eval(&l.intensity, wl) * falloff;
                 Some(f * li / pmf)
+            }
+            LightRef::Environment => {
+                let env = self.lights.environment.as_ref()?;
+                let wi = sample_uniform_sphere(u_point);
+                let pdf_light = self.lights.environment_pdf();
+                let f = shading.bsdf.eval(wo_local, shading.frame.to_local(wi));
+                if f.is_black() || !self.geometry_allows(sp, wo_local, shading, wi) {
+                    return None;
+                }
+                let origin = self.offset(sp.p, sp.ng, wi);
+                if !self.visible(origin, wi, f32::MAX / 4.0) {
+                    return None;
+                }
+                let pdf_bsdf = shading.bsdf.pdf(wo_local, shading.frame.to_local(wi));
+                let w = power_heuristic(pdf_light, pdf_bsdf);
+                Some(f * C::eval(env, wl) * (w / pdf_light))
             }
             LightRef::Area(i) => {
                 let a = self.lights.area[i];

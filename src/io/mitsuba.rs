@@ -604,6 +604,14 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
             }
         }
     }
+    if let Some(env) = &scene.environment {
+        let _ = writeln!(
+            xml,
+            "  <!-- uniform environment: {} cd/m² -->\n  <emitter type=\"constant\">\n    {}\n  </emitter>",
+            ColorContext::rec709_luminance(env.rgb),
+            w.emission("radiance", env)
+        );
+    }
     xml.push_str("</scene>\n");
     MitsubaExport {
         xml,

@@ -11,6 +11,13 @@
 //!
 //! Area lights are sampled uniformly by area on the chosen triangle (pdf converted to solid
 //! angle at the receiver) and combined with BSDF sampling by MIS (Veach 1997, power heuristic).
+//!
+//! A uniform environment (radiance L from every direction that leaves the scene, luminance in
+//! cd/m²) is sampled uniformly over the sphere (pdf 1/4π). It is selected with probability 1/2
+//! when the scene has other emitters too, which share the other half by power — as pbrt-v4's
+//! `BVHLightSampler` treats infinite lights; the power an environment sends through the scene's
+//! bounding sphere (4π · πR² · L) says little about what a given point receives from it, and
+//! selecting by it starves small lights of samples.
 
 use crate::scene::{PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext};
@@ -47,6 +54,8 @@ pub enum LightRef {
     Punctual(usize),
     /// Index into `area`.
     Area(usize),
+    /// The uniform environment.
+    Environment,
 }
 
 /// All emitters of a scene.
@@ -62,6 +71,10 @@ pub struct Lights<C: Carrier> {
     area_pmf: Vec<f32>,
     /// For each scene triangle, its index in `area` or `u32::MAX`.
     area_of_triangle: Vec<u32>,
+    /// Uniform environment radiance, if any.
+    pub environment: Option<C::Color>,
+    /// Selection probability of the environment.
+    environment_pmf: f32,
 }
 
 impl<C: Carrier> Lights<C> {
@@ -125,6 +138,16 @@ impl<C: Carrier> Lights<C> {
             area_power.push(p.max(1e-12));
         }
         power.extend(area_power);
+        let environment = scene
+            .environment
+            .as_ref()
+            .filter(|env| ColorContext::rec709_luminance(env.rgb) > 0.0)
+            .map(|env| C::emission(ctx, env));
+        if environment.is_some() {
+            // Half of all selections, whatever the other emitters' power (see the module doc).
+            let others: f32 = power.iter().sum();
+            power.push(if power.is_empty() { 1.0 } else { others });
+        }
         let total: f32 = power.iter().sum();
         let mut cdf = Vec::with_capacity(power.len());
         let mut acc = 0.0;
@@ -146,13 +169,28 @@ impl<C: Carrier> Lights<C> {
                 }
             })
             .collect();
+        let environment_pmf = match (&environment, cdf.len()) {
+            (Some(_), n) if n >= 2 => cdf[n - 1] - cdf[n - 2],
+            (Some(_), _) => 1.0,
+            (None, _) => 0.0,
+        };
         Self {
             punctual,
             area,
             cdf,
             area_pmf,
             area_of_triangle,
+            environment,
+            environment_pmf,
         }
+    }
+
+    /// Solid-angle pdf with which light sampling produces a given direction toward the
+    /// environment (selection probability × 1/4π).
+    #[inline]
+    #[must_use]
+    pub fn environment_pdf(&self) -> f32 {
+        self.environment_pmf * std::f32::consts::FRAC_1_PI * 0.25
     }
 
     /// True when the scene has no emitter.
@@ -173,11 +211,13 @@ impl<C: Carrier> Lights<C> {
             .partition_point(|&c| c <= u)
             .min(self.cdf.len() - 1);
         let pmf = self.cdf[i] - if i == 0 { 0.0 } else { self.cdf[i - 1] };
-        let np = self.punctual.len();
+        let (np, na) = (self.punctual.len(), self.area.len());
         Some(if i < np {
             (LightRef::Punctual(i), pmf)
-        } else {
+        } else if i < np + na {
             (LightRef::Area(i - np), pmf)
+        } else {
+            (LightRef::Environment, pmf)
         })
     }
 
@@ -216,6 +256,16 @@ pub fn area_pdf_solid_angle(pmf: f32, area: f32, dist2: f32, cos_light: f32) -> 
     }
 }
 
+/// Uniform direction on the unit sphere from u ∈ [0,1)² (pdf 1/4π; pbrt-v4 `SampleUniformSphere`).
+#[inline]
+#[must_use]
+pub fn sample_uniform_sphere(u: Vec2) -> Vec3 {
+    let z = 1.0 - 2.0 * u.x;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let (sin, cos) = (std::f32::consts::TAU * u.y).sin_cos();
+    Vec3::new(r * cos, r * sin, z)
+}
+
 /// Uniform point on a triangle from u ∈ [0,1)² (barycentrics b1, b2), Heitz 2019's
 /// low-distortion square-to-triangle map.
 #[inline]
@@ -246,6 +296,34 @@ mod tests {
         assert_eq!(spot_falloff(outer.cos(), inner, outer), 0.0);
         let mid = 0.5 * (inner.cos() + outer.cos());
         assert!((spot_falloff(mid, inner, outer) - 0.25).abs() < 1e-5);
+    }
+
+    #[test]
+    fn uniform_sphere_directions_are_unit_and_uniform() {
+        // Unit length; mean direction 0; the fraction within any cap of half-angle θ is
+        // (1 − cos θ)/2 (Archimedes' hat-box theorem).
+        let n = 200;
+        let (mut mean, mut in_cap) = (Vec3::ZERO, 0usize);
+        let axis = Vec3::new(0.3, -0.5, 0.8).normalize();
+        let cos_cap = 0.6f32;
+        for i in 0..n {
+            for j in 0..n {
+                let w = sample_uniform_sphere(Vec2::new(
+                    (i as f32 + 0.5) / n as f32,
+                    (j as f32 + 0.5) / n as f32,
+                ));
+                assert!((w.length() - 1.0).abs() < 1e-5);
+                mean += w;
+                in_cap += usize::from(w.dot(axis) > cos_cap);
+            }
+        }
+        let total = (n * n) as f32;
+        assert!((mean / total).length() < 1e-3);
+        let fraction = in_cap as f32 / total;
+        assert!(
+            (fraction - (1.0 - cos_cap) / 2.0).abs() < 3e-3,
+            "{fraction}"
+        );
     }
 
     #[test]

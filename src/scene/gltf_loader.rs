@@ -408,6 +408,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         materials,
         textures,
         lights: builder.lights,
+        environment: None,
         cameras,
         warnings,
         stats: builder.stats,

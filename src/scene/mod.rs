@@ -115,6 +115,10 @@ pub struct Scene {
     pub textures: Vec<Texture>,
     /// Punctual lights.
     pub lights: Vec<PunctualLight>,
+    /// Uniform environment: radiance arriving from every direction that escapes the scene, as a
+    /// colour whose luminance is the environment's luminance in cd/m² (glTF has no environment;
+    /// `unweave render --environment` sets it). `None`: black.
+    pub environment: Option<ColorSpec>,
     /// Cameras in the scene (at least one: a framing camera is added when the file has none).
     pub cameras: Vec<Camera>,
     /// Warnings (unsupported optional extensions, clamped values, …).
