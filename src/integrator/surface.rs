@@ -158,6 +158,7 @@ pub struct Shading {
 
 /// Builds the BSDF of material `m` at `sp` seen from direction `wo` (toward the viewer).
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn shade<C: Carrier>(
     scene: &Scene,
     ctx: &ColorContext,
@@ -255,6 +256,7 @@ pub fn shade<C: Carrier>(
 }
 
 /// Emitted radiance at a point toward `wo` (luminance-normalised carrier units).
+#[inline]
 pub fn emitted<C: Carrier>(
     scene: &Scene,
     ctx: &ColorContext,

@@ -82,7 +82,7 @@ impl SigmoidPolynomial {
     }
 
     /// The reflectance at four wavelengths (nm) at once.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn eval4(&self, lambda_nm: Vec4) -> Vec4 {
         if self.c2.is_infinite() {
