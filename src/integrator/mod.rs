@@ -26,8 +26,8 @@ use crate::light::{
     LightRef, Lights,
 };
 use crate::scene::{Camera, PunctualKind, Scene};
-use crate::spectrum::carrier::{Carrier, ColorContext};
-use crate::spectrum::{SampledSpectrum, SampledWavelengths};
+use crate::spectrum::carrier::{Carrier, ColorContext, RenderMode};
+use crate::spectrum::{SampledSpectrum, SampledWavelengths, WavelengthPdf};
 use glam::{Vec2, Vec3, Vec4Swizzles};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -92,6 +92,8 @@ struct Context<'a, C: Carrier> {
     settings: &'a RenderSettings,
     /// Ray offset scale: a fraction of the scene's size.
     epsilon_scale: f32,
+    /// Density of the hero wavelengths (spectral mode), guided by the emitters' spectra.
+    wavelengths: WavelengthPdf,
 }
 
 /// Per-sample first-hit AOVs.
@@ -542,22 +544,30 @@ impl<'a, C: Carrier> Renderer<'a, C> {
         } else {
             1.0
         };
+        let lights = Lights::new(scene, ctx);
+        let materials: Vec<PreparedMaterial<C>> = scene
+            .materials
+            .iter()
+            .map(|m| PreparedMaterial::new(m, ctx))
+            .collect();
+        let wavelengths = if C::MODE == RenderMode::Spectral {
+            emitter_guided_wavelengths(scene, ctx, &lights, &materials)
+        } else {
+            WavelengthPdf::visible()
+        };
         let context = Context::<C> {
             scene,
             accel,
             ctx,
-            lights: Lights::new(scene, ctx),
-            materials: scene
-                .materials
-                .iter()
-                .map(|m| PreparedMaterial::new(m, ctx))
-                .collect(),
+            lights,
+            materials,
             has_alpha: scene
                 .materials
                 .iter()
                 .any(|m| m.alpha != crate::scene::AlphaMode::Opaque),
             settings,
             epsilon_scale: extent * 1e-5,
+            wavelengths,
         };
         Self { context, camera }
     }
@@ -601,7 +611,8 @@ impl<'a, C: Carrier> Renderer<'a, C> {
                         let mut sampler =
                             Sampler::with_kind(settings.sampler, settings.seed, pixel_index, s);
                         let offset = settings.filter.sample_offset(sampler.next_2d());
-                        let mut wl = C::sample_wavelengths(sampler.next_1d());
+                        let mut wl =
+                            C::sample_wavelengths(&self.context.wavelengths, sampler.next_1d());
                         let film_pos =
                             Vec2::new(x as f32 + 0.5 + offset.x, y as f32 + 0.5 + offset.y);
                         let ndc = Vec2::new(
@@ -643,6 +654,45 @@ impl<'a, C: Carrier> Renderer<'a, C> {
         film.invalid_samples += invalid.load(Ordering::Relaxed);
         film.spp += spp;
     }
+}
+
+/// The hero-wavelength density for a scene: the emitters' luminance-normalised spectra, each
+/// weighted by its light-selection probability (area lights summed per material), guide half of
+/// the samples ([`WavelengthPdf::guided`]).
+fn emitter_guided_wavelengths<C: Carrier>(
+    scene: &Scene,
+    ctx: &ColorContext,
+    lights: &Lights<C>,
+    materials: &[PreparedMaterial<C>],
+) -> WavelengthPdf {
+    let mut emitters: Vec<(&C::Color, f32)> = (0..lights.punctual.len())
+        .map(|i| (&lights.punctual[i].intensity, lights.punctual_pmf(i)))
+        .collect();
+    let mut per_material = vec![0.0f32; materials.len()];
+    for a in &lights.area {
+        if let Some((_, pmf)) = lights.area_light_of(a.triangle) {
+            per_material[scene.triangle_materials[a.triangle as usize] as usize] += pmf;
+        }
+    }
+    for (m, &pmf) in materials.iter().zip(&per_material) {
+        if pmf > 0.0 {
+            emitters.push((&m.emission, pmf));
+        }
+    }
+    if let Some(env) = &lights.environment {
+        emitters.push((env, lights.environment_pmf()));
+    }
+    let at = |lambda_nm: f32| SampledWavelengths {
+        lambda_nm: glam::Vec4::splat(lambda_nm),
+        pdf: glam::Vec4::ONE,
+    };
+    WavelengthPdf::guided(
+        |lambda_nm| {
+            let wl = at(lambda_nm);
+            emitters.iter().map(|(c, w)| w * C::eval(c, &wl)[0]).sum()
+        },
+        |lambda_nm| ctx.observer.xyz_bar_f32(lambda_nm).element_sum(),
+    )
 }
 
 /// Accumulated samples of a whole image: per-pixel sums in f64 and first-hit AOVs.

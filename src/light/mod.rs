@@ -185,6 +185,18 @@ impl<C: Carrier> Lights<C> {
         }
     }
 
+    /// Selection probability of punctual light `i`.
+    #[must_use]
+    pub fn punctual_pmf(&self, i: usize) -> f32 {
+        self.cdf[i] - if i == 0 { 0.0 } else { self.cdf[i - 1] }
+    }
+
+    /// Selection probability of the environment (0 without one).
+    #[must_use]
+    pub fn environment_pmf(&self) -> f32 {
+        self.environment_pmf
+    }
+
     /// Solid-angle pdf with which light sampling produces a given direction toward the
     /// environment (selection probability × 1/4π).
     #[inline]

@@ -18,7 +18,9 @@
 //! constant in the hot loop; in RGB mode the working-space luminance of the RGB is cd/m².
 
 use super::uplift::{UpliftTable, UpliftedRgb};
-use super::{SampledSpectrum, SampledWavelengths, Spectrum, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+use super::{
+    SampledSpectrum, SampledWavelengths, Spectrum, WavelengthPdf, LAMBDA_MAX_NM, LAMBDA_MIN_NM,
+};
 use crate::color::adaptation::{adaptation_matrix, ChromaticAdaptation};
 use crate::color::space::conversion_matrix;
 use crate::color::{Observer, RgbSpace};
@@ -179,8 +181,8 @@ pub trait Carrier: Send + Sync + 'static {
     /// A colour prepared for evaluation at sampled wavelengths.
     type Color: Clone + Send + Sync + std::fmt::Debug;
 
-    /// The wavelengths of one path from a uniform sample u ∈ [0, 1).
-    fn sample_wavelengths(u: f32) -> SampledWavelengths;
+    /// The wavelengths of one path from a uniform sample u ∈ [0, 1), drawn from `pdf`.
+    fn sample_wavelengths(pdf: &WavelengthPdf, u: f32) -> SampledWavelengths;
     /// Drops the secondary wavelengths (a no-op in RGB mode).
     fn terminate_secondary(wl: &mut SampledWavelengths);
     /// A reflectance-like colour (albedo, transmission tint) in [0, 1].
@@ -216,8 +218,8 @@ impl Carrier for Spectral {
     type Color = SpectralColor;
 
     #[inline]
-    fn sample_wavelengths(u: f32) -> SampledWavelengths {
-        SampledWavelengths::sample_visible(u)
+    fn sample_wavelengths(pdf: &WavelengthPdf, u: f32) -> SampledWavelengths {
+        pdf.sample_wavelengths(u)
     }
 
     #[inline]
@@ -304,7 +306,7 @@ impl Carrier for Rgb {
     type Color = Vec3;
 
     #[inline]
-    fn sample_wavelengths(u: f32) -> SampledWavelengths {
+    fn sample_wavelengths(_pdf: &WavelengthPdf, u: f32) -> SampledWavelengths {
         // Unused by the RGB carrier, but kept so both modes consume the same sample dimensions.
         SampledWavelengths::sample_visible(u)
     }
@@ -382,7 +384,10 @@ mod tests {
         let n = 20_000;
         let mut sum = Vec3::ZERO;
         for i in 0..n {
-            let wl = Spectral::sample_wavelengths((i as f32 + 0.5) / n as f32);
+            let wl = Spectral::sample_wavelengths(
+                &WavelengthPdf::visible(),
+                (i as f32 + 0.5) / n as f32,
+            );
             sum += Spectral::to_film(&c, SampledSpectrum::splat(1.0), &wl);
         }
         let est = sum / n as f32;

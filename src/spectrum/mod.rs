@@ -17,12 +17,14 @@ pub mod daylight;
 mod sampled;
 mod tabulated;
 pub mod uplift;
+mod wavelength_pdf;
 
 pub use sampled::{
     sample_visible_wavelength, visible_wavelength_pdf, SampledSpectrum, SampledWavelengths,
     LAMBDA_MAX_NM, LAMBDA_MIN_NM, N_SAMPLES,
 };
 pub use tabulated::Tabulated;
+pub use wavelength_pdf::WavelengthPdf;
 
 use glam::Vec4;
 use std::path::Path;

@@ -1,0 +1,210 @@
+//! Hero-wavelength sampling guided by the scene's emitters.
+//!
+//! pbrt-v4's visible-wavelength pdf (Pharr, Jakob & Humphreys 2023, §4.6.5) suits broadband
+//! light, but under narrow-band emitters — laser projectors, LEDs, low-pressure lamps — most of
+//! its wavelengths carry no light and the image is speckled with colour noise. Here the density is
+//! a mixture, ½ · the visible pdf + ½ · the emitters' summed spectra (each weighted by its share of
+//! light selection, so by its photometric power) times x̄ + ȳ + z̄, tabulated on 1 nm bins over
+//! 360–830 nm (each bin the mean of 4 points in it, so a line narrower than a bin is not missed)
+//! and sampled by inverting its piecewise-constant CDF. The visible half keeps every wavelength
+//! reachable (reflectance and transmission still vary between lines); the emission half puts
+//! samples where the light is. As with pbrt's scheme, the hero's u is rotated by ¼, ½, ¾ for the
+//! other three wavelengths, so each is marginally distributed by the same pdf and the film
+//! estimator Σ L(λᵢ)/(4 p(λᵢ)) is unchanged.
+
+use super::sampled::{visible_wavelength_pdf, SampledWavelengths, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+use super::N_SAMPLES;
+use glam::Vec4;
+
+/// Number of 1 nm bins over 360–830 nm.
+const BINS: usize = (LAMBDA_MAX_NM - LAMBDA_MIN_NM) as usize;
+
+/// A piecewise-constant wavelength pdf over 360–830 nm.
+#[derive(Clone, Debug)]
+pub struct WavelengthPdf {
+    /// Density of each 1 nm bin, per nm (sums to 1).
+    density: Vec<f32>,
+    /// CDF at the bins' upper edges; `cdf[BINS − 1]` = 1.
+    cdf: Vec<f32>,
+}
+
+impl WavelengthPdf {
+    /// The mixture ½ visible + ½ `emission`·(x̄ + ȳ + z̄): `emission(λ)` is the scene's summed,
+    /// power-weighted emitter spectrum and `sensitivity(λ)` is x̄ + ȳ + z̄. Without emission (zero
+    /// everywhere), the visible pdf alone.
+    #[must_use]
+    pub fn guided(emission: impl Fn(f32) -> f32, sensitivity: impl Fn(f32) -> f32) -> Self {
+        let bin_mean = |f: &dyn Fn(f32) -> f32, b: usize| {
+            (0..4)
+                .map(|k| f(LAMBDA_MIN_NM + b as f32 + (k as f32 + 0.5) / 4.0))
+                .sum::<f32>()
+                / 4.0
+        };
+        let guide: Vec<f64> = (0..BINS)
+            .map(|b| {
+                let g = bin_mean(&|l| emission(l).max(0.0) * sensitivity(l).max(0.0), b);
+                if g.is_finite() {
+                    f64::from(g)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let guide_total: f64 = guide.iter().sum();
+        let visible: Vec<f64> = (0..BINS)
+            .map(|b| f64::from(bin_mean(&visible_wavelength_pdf, b)))
+            .collect();
+        let visible_total: f64 = visible.iter().sum();
+        let density: Vec<f64> = if guide_total > 0.0 {
+            (0..BINS)
+                .map(|b| 0.5 * visible[b] / visible_total + 0.5 * guide[b] / guide_total)
+                .collect()
+        } else {
+            visible.iter().map(|v| v / visible_total).collect()
+        };
+        Self::from_bin_probabilities(&density)
+    }
+
+    /// The visible pdf alone, tabulated.
+    #[must_use]
+    pub fn visible() -> Self {
+        Self::guided(|_| 0.0, |_| 0.0)
+    }
+
+    fn from_bin_probabilities(p: &[f64]) -> Self {
+        let total: f64 = p.iter().sum();
+        let mut acc = 0.0;
+        let mut cdf = Vec::with_capacity(BINS);
+        for v in p {
+            acc += v / total;
+            cdf.push(acc as f32);
+        }
+        *cdf.last_mut().expect("bins") = 1.0;
+        Self {
+            // 1 nm bins: probability = density per nm.
+            density: p.iter().map(|v| (v / total) as f32).collect(),
+            cdf,
+        }
+    }
+
+    /// Density at `lambda_nm`, per nm (0 outside 360–830 nm).
+    #[must_use]
+    pub fn pdf(&self, lambda_nm: f32) -> f32 {
+        if !(LAMBDA_MIN_NM..LAMBDA_MAX_NM).contains(&lambda_nm) {
+            return 0.0;
+        }
+        self.density[((lambda_nm - LAMBDA_MIN_NM) as usize).min(BINS - 1)]
+    }
+
+    /// Inverse CDF: a wavelength (nm) and its density for u ∈ [0, 1).
+    #[inline]
+    #[must_use]
+    pub fn sample(&self, u: f32) -> (f32, f32) {
+        let b = self.cdf.partition_point(|&c| c <= u).min(BINS - 1);
+        let lo = if b == 0 { 0.0 } else { self.cdf[b - 1] };
+        let p = self.cdf[b] - lo;
+        // Kept 1e-3 nm inside the bin: near 830 nm an f32 step is 6e-5 nm, and a wavelength
+        // rounded onto the next bin's edge would not have this bin's density.
+        let within = if p > 0.0 {
+            ((u - lo) / p).clamp(0.0, 0.999)
+        } else {
+            0.5
+        };
+        (LAMBDA_MIN_NM + b as f32 + within, self.density[b])
+    }
+
+    /// The four wavelengths of a path: the hero from u, the others from u + i/4 (mod 1).
+    #[inline]
+    #[must_use]
+    pub fn sample_wavelengths(&self, u: f32) -> SampledWavelengths {
+        let mut lambda = [0.0; N_SAMPLES];
+        let mut pdf = [0.0; N_SAMPLES];
+        for i in 0..N_SAMPLES {
+            let mut ui = u + i as f32 / N_SAMPLES as f32;
+            if ui >= 1.0 {
+                ui -= 1.0;
+            }
+            (lambda[i], pdf[i]) = self.sample(ui);
+        }
+        SampledWavelengths {
+            lambda_nm: Vec4::from_array(lambda),
+            pdf: Vec4::from_array(pdf),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 2 nm-wide line at 532 nm on a dim broadband floor.
+    fn laser(l: f32) -> f32 {
+        if (531.0..533.0).contains(&l) {
+            100.0
+        } else {
+            0.01
+        }
+    }
+
+    #[test]
+    fn density_integrates_to_one_and_matches_its_samples() {
+        let d = WavelengthPdf::guided(laser, |_| 1.0);
+        let integral: f64 = (0..BINS)
+            .map(|b| f64::from(d.pdf(LAMBDA_MIN_NM + b as f32 + 0.5)))
+            .sum();
+        assert!((integral - 1.0).abs() < 1e-5, "{integral}");
+        // Histogram of stratified samples against the density, per bin.
+        let n = 470_000;
+        let mut counts = vec![0u32; BINS];
+        for i in 0..n {
+            let (l, p) = d.sample((i as f32 + 0.5) / n as f32);
+            assert!((LAMBDA_MIN_NM..LAMBDA_MAX_NM).contains(&l));
+            assert_eq!(p, d.pdf(l));
+            counts[(l - LAMBDA_MIN_NM) as usize] += 1;
+        }
+        for b in 0..BINS {
+            let expected = f64::from(d.pdf(LAMBDA_MIN_NM + b as f32 + 0.5)) * n as f64;
+            assert!(
+                (f64::from(counts[b]) - expected).abs() <= 2.0 + 1e-3 * expected,
+                "bin {b}: {} vs {expected}",
+                counts[b]
+            );
+        }
+        // Half of the samples fall on the line (the emission half of the mixture).
+        let on_line: u32 = counts[171..173].iter().sum();
+        assert!(on_line as f64 > 0.49 * n as f64, "{on_line}");
+    }
+
+    #[test]
+    fn without_emission_it_is_the_visible_pdf() {
+        let d = WavelengthPdf::visible();
+        for l in [380.0f32, 450.5, 538.0, 700.25, 829.0] {
+            let bin = l.floor();
+            let mean = (0..4)
+                .map(|k| visible_wavelength_pdf(bin + (k as f32 + 0.5) / 4.0))
+                .sum::<f32>()
+                / 4.0;
+            assert!((d.pdf(l) / mean - 1.0).abs() < 1e-3, "{l}");
+        }
+    }
+
+    #[test]
+    fn estimator_of_a_line_integral_is_exact_in_expectation() {
+        // ∫ laser(λ) dλ estimated with the guided pdf's rotated samples: mean of Σ f/(4p).
+        let d = WavelengthPdf::guided(laser, |_| 1.0);
+        let exact: f64 = 2.0 * 100.0 + 468.0 * 0.01;
+        let n = 4096;
+        let mut sum = 0.0f64;
+        for i in 0..n {
+            let wl = d.sample_wavelengths((i as f32 + 0.5) / n as f32);
+            for k in 0..N_SAMPLES {
+                sum += f64::from(laser(wl.lambda_nm[k]) / wl.pdf[k]) / N_SAMPLES as f64;
+            }
+        }
+        let estimate = sum / n as f64;
+        assert!(
+            (estimate / exact - 1.0).abs() < 1e-3,
+            "{estimate} vs {exact}"
+        );
+    }
+}
