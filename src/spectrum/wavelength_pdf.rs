@@ -162,12 +162,11 @@ mod tests {
             assert_eq!(p, d.pdf(l));
             counts[(l - LAMBDA_MIN_NM) as usize] += 1;
         }
-        for b in 0..BINS {
+        for (b, &count) in counts.iter().enumerate() {
             let expected = f64::from(d.pdf(LAMBDA_MIN_NM + b as f32 + 0.5)) * n as f64;
             assert!(
-                (f64::from(counts[b]) - expected).abs() <= 2.0 + 1e-3 * expected,
-                "bin {b}: {} vs {expected}",
-                counts[b]
+                (f64::from(count) - expected).abs() <= 2.0 + 1e-3 * expected,
+                "bin {b}: {count} vs {expected}"
             );
         }
         // Half of the samples fall on the line (the emission half of the mixture).
