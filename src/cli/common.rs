@@ -11,7 +11,7 @@ use unweave::spectrum::Spectrum;
 pub struct EnvironmentArgs {
     /// Surround the scene with a uniform environment of this luminance, in cd/m², lighting it
     /// from every direction that leaves it and seen behind it (glTF has no environment light).
-    /// For scale: overcast sky ≈ 2000–8000 cd/m², clear blue sky ≈ 5000–10000 cd/m².
+    /// For scale: a daylit sky is of the order of 1000–10000 cd/m².
     #[arg(long, value_name = "CD_M2")]
     pub environment: Option<f32>,
     /// Spectral shape of --environment: a built-in name (D65, daylight:6500, blackbody:5000, …)
