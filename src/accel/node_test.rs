@@ -29,9 +29,6 @@ pub struct NodeRay {
     /// offset from `child_min_*` to the near plane's array.
     #[cfg_attr(not(target_feature = "avx2"), allow(dead_code))]
     near_offset: [usize; 3],
-    /// The obvhs ray, for the fallback test.
-    #[cfg_attr(target_feature = "avx2", allow(dead_code))]
-    bvh_ray: obvhs::ray::Ray,
 }
 
 impl NodeRay {
@@ -39,15 +36,18 @@ impl NodeRay {
     #[inline]
     #[must_use]
     pub fn new(origin: Vec3A, direction: Vec3A, t_min: f32, t_max: f32) -> Self {
-        let bvh_ray = obvhs::ray::Ray::new(origin, direction, t_min, t_max);
+        use obvhs::ray::safe_inverse;
         let near = |d: f32| if d < 0.0 { 8 } else { 0 };
         Self {
             origin,
-            inv_direction: bvh_ray.inv_direction,
+            inv_direction: Vec3A::new(
+                safe_inverse(direction.x),
+                safe_inverse(direction.y),
+                safe_inverse(direction.z),
+            ),
             t_min,
             t_max,
             near_offset: [near(direction.x), near(direction.y), near(direction.z)],
-            bvh_ray,
         }
     }
 
@@ -62,8 +62,14 @@ impl NodeRay {
         }
         #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
         {
-            let mut ray = self.bvh_ray;
-            ray.tmax = self.t_max;
+            // obvhs reads the direction only for its signs, which 1/direction shares.
+            let ray = obvhs::ray::Ray {
+                origin: self.origin,
+                direction: self.inv_direction,
+                inv_direction: self.inv_direction,
+                tmin: self.t_min,
+                tmax: self.t_max,
+            };
             node.intersect_ray(&ray, oct_inv4)
         }
     }

@@ -71,10 +71,8 @@ pub struct Lights<C: Carrier> {
     area_pmf: Vec<f32>,
     /// For each scene triangle, its index in `area` or `u32::MAX`.
     area_of_triangle: Vec<u32>,
-    /// Uniform environment radiance, if any.
+    /// Uniform environment radiance, if any (selected last, after punctual and area lights).
     pub environment: Option<C::Color>,
-    /// Selection probability of the environment.
-    environment_pmf: f32,
 }
 
 impl<C: Carrier> Lights<C> {
@@ -169,11 +167,6 @@ impl<C: Carrier> Lights<C> {
                 }
             })
             .collect();
-        let environment_pmf = match (&environment, cdf.len()) {
-            (Some(_), n) if n >= 2 => cdf[n - 1] - cdf[n - 2],
-            (Some(_), _) => 1.0,
-            (None, _) => 0.0,
-        };
         Self {
             punctual,
             area,
@@ -181,20 +174,29 @@ impl<C: Carrier> Lights<C> {
             area_pmf,
             area_of_triangle,
             environment,
-            environment_pmf,
         }
+    }
+
+    /// Selection probability of entry `i` of the selection CDF.
+    #[inline]
+    fn pmf(&self, i: usize) -> f32 {
+        self.cdf[i] - if i == 0 { 0.0 } else { self.cdf[i - 1] }
     }
 
     /// Selection probability of punctual light `i`.
     #[must_use]
     pub fn punctual_pmf(&self, i: usize) -> f32 {
-        self.cdf[i] - if i == 0 { 0.0 } else { self.cdf[i - 1] }
+        self.pmf(i)
     }
 
     /// Selection probability of the environment (0 without one).
+    #[inline]
     #[must_use]
     pub fn environment_pmf(&self) -> f32 {
-        self.environment_pmf
+        match self.environment {
+            Some(_) => self.pmf(self.cdf.len() - 1),
+            None => 0.0,
+        }
     }
 
     /// Solid-angle pdf with which light sampling produces a given direction toward the
@@ -202,7 +204,7 @@ impl<C: Carrier> Lights<C> {
     #[inline]
     #[must_use]
     pub fn environment_pdf(&self) -> f32 {
-        self.environment_pmf * std::f32::consts::FRAC_1_PI * 0.25
+        self.environment_pmf() * std::f32::consts::FRAC_1_PI * 0.25
     }
 
     /// True when the scene has no emitter.
@@ -222,7 +224,7 @@ impl<C: Carrier> Lights<C> {
             .cdf
             .partition_point(|&c| c <= u)
             .min(self.cdf.len() - 1);
-        let pmf = self.cdf[i] - if i == 0 { 0.0 } else { self.cdf[i - 1] };
+        let pmf = self.pmf(i);
         let (np, na) = (self.punctual.len(), self.area.len());
         Some(if i < np {
             (LightRef::Punctual(i), pmf)

@@ -265,10 +265,12 @@ pub fn sample_visible_wavelength(u: f32) -> f32 {
 }
 
 impl SampledWavelengths {
-    /// Samples the hero wavelength from u ∈ [0, 1) with the visible pdf and rotates u by
-    /// 1/4, 2/4, 3/4 for the secondaries.
+    /// The hero wavelength and its pdf from `inverse_cdf(u)`, the secondaries from
+    /// `inverse_cdf(u + i/4 mod 1)`, i = 1, 2, 3 (hero-wavelength sampling, Wilkie et al. 2014):
+    /// each wavelength is marginally distributed by the same pdf.
+    #[inline]
     #[must_use]
-    pub fn sample_visible(u: f32) -> Self {
+    pub fn sample_rotated(u: f32, inverse_cdf: impl Fn(f32) -> (f32, f32)) -> Self {
         let mut lambda = [0.0; N_SAMPLES];
         let mut pdf = [0.0; N_SAMPLES];
         for i in 0..N_SAMPLES {
@@ -276,7 +278,7 @@ impl SampledWavelengths {
             if ui >= 1.0 {
                 ui -= 1.0;
             }
-            (lambda[i], pdf[i]) = sample_visible_wavelength_with_pdf(ui);
+            (lambda[i], pdf[i]) = inverse_cdf(ui);
         }
         Self {
             lambda_nm: Vec4::from_array(lambda),
@@ -284,23 +286,19 @@ impl SampledWavelengths {
         }
     }
 
+    /// Samples the hero wavelength from u ∈ [0, 1) with the visible pdf and rotates u by
+    /// 1/4, 2/4, 3/4 for the secondaries.
+    #[must_use]
+    pub fn sample_visible(u: f32) -> Self {
+        Self::sample_rotated(u, sample_visible_wavelength_with_pdf)
+    }
+
     /// Samples the hero uniformly over 360–830 nm and rotates the others by a quarter of the
     /// range (pdf 1/470 per nm each). Used by tests and as a simple reference.
     #[must_use]
     pub fn sample_uniform(u: f32) -> Self {
         let range = LAMBDA_MAX_NM - LAMBDA_MIN_NM;
-        let mut lambda = [0.0; N_SAMPLES];
-        for (i, l) in lambda.iter_mut().enumerate() {
-            let mut ui = u + i as f32 / N_SAMPLES as f32;
-            if ui >= 1.0 {
-                ui -= 1.0;
-            }
-            *l = LAMBDA_MIN_NM + ui * range;
-        }
-        Self {
-            lambda_nm: Vec4::from_array(lambda),
-            pdf: Vec4::splat(1.0 / range),
-        }
+        Self::sample_rotated(u, |ui| (LAMBDA_MIN_NM + ui * range, 1.0 / range))
     }
 
     /// The hero wavelength, in nm.

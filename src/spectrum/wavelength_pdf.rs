@@ -13,8 +13,6 @@
 //! estimator Σ L(λᵢ)/(4 p(λᵢ)) is unchanged.
 
 use super::sampled::{visible_wavelength_pdf, SampledWavelengths, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
-use super::N_SAMPLES;
-use glam::Vec4;
 
 /// Number of 1 nm bins over 360–830 nm.
 const BINS: usize = (LAMBDA_MAX_NM - LAMBDA_MIN_NM) as usize;
@@ -117,25 +115,14 @@ impl WavelengthPdf {
     #[inline]
     #[must_use]
     pub fn sample_wavelengths(&self, u: f32) -> SampledWavelengths {
-        let mut lambda = [0.0; N_SAMPLES];
-        let mut pdf = [0.0; N_SAMPLES];
-        for i in 0..N_SAMPLES {
-            let mut ui = u + i as f32 / N_SAMPLES as f32;
-            if ui >= 1.0 {
-                ui -= 1.0;
-            }
-            (lambda[i], pdf[i]) = self.sample(ui);
-        }
-        SampledWavelengths {
-            lambda_nm: Vec4::from_array(lambda),
-            pdf: Vec4::from_array(pdf),
-        }
+        SampledWavelengths::sample_rotated(u, |ui| self.sample(ui))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::spectrum::N_SAMPLES;
 
     /// A 2 nm-wide line at 532 nm on a dim broadband floor.
     fn laser(l: f32) -> f32 {
