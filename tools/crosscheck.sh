@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The project's test command (README, "Testing"): the Rust test suite with optimised code,
-# then, when the Python environment from tools/requirements.txt is in .venv, the Mitsuba 3
-# cross-check (docs/crosscheck.md) and the distributed-render test (docs/distributed.md).
+# Second half of the project's test command (README, "Testing"; it follows `cargo test --release`):
+# the Khronos glTF-Validator over the committed scenes, then, when the Python environment from
+# tools/requirements.txt is in .venv, the Mitsuba 3 cross-check (docs/crosscheck.md), the export
+# of the shared third-party scenes, and the distributed-render test (docs/distributed.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --release
 if command -v npm >/dev/null; then
     (cd tools/gltf-validate && npm install --silent --no-audit --no-fund >/dev/null)
     node tools/gltf-validate/validate.js scenes/*.gltf tests/scenes/*.gltf
