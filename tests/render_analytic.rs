@@ -438,7 +438,9 @@ fn environment<C: Carrier>(with_point_light: bool) {
         );
     }
     let mut scene = g.scene();
-    scene.environment = Some(unweave::scene::ColorSpec::rgb(glam::Vec3::splat(l_env)));
+    scene.environment = Some(unweave::scene::Environment::Uniform(
+        unweave::scene::ColorSpec::rgb(glam::Vec3::splat(l_env)),
+    ));
     let out = render_scene::<C>(
         &scene,
         &Options {
@@ -463,7 +465,9 @@ fn environment<C: Carrier>(with_point_light: bool) {
     sky.square([0.0, -10.0, 0.0], 1.0, 1, false, m);
     sky.camera([0.0, 0.0, 0.0], IDENTITY, 0.1);
     let mut empty = sky.scene();
-    empty.environment = Some(unweave::scene::ColorSpec::rgb(glam::Vec3::splat(l_env)));
+    empty.environment = Some(unweave::scene::Environment::Uniform(
+        unweave::scene::ColorSpec::rgb(glam::Vec3::splat(l_env)),
+    ));
     let bg = render_scene::<C>(&empty, &Options::default());
     within(
         mean_luminance(&bg),

@@ -35,6 +35,9 @@ import zlib
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import sky_map  # noqa: E402 - the environment-map case's sky (tools/sky_map.py)
+
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 LLVM_DEFAULT = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 
@@ -47,7 +50,10 @@ CI_SCENES = [
     ("tests/scenes/punctual.gltf", ["explicit"], [], "point light with illuminant A SPD, directional light, ColorChecker reflectances"),
     ("tests/scenes/punctual.gltf", ["explicit"], ["--environment", "20", "--environment-spectrum", "daylight:5000"],
      "the same lit also by a uniform 20 cd/m2 CIE daylight 5000 K environment (Mitsuba `constant`)"),
+    ("tests/scenes/conductor.gltf", ["explicit"], ["--environment-map", "{sky}", "--environment-rotation", "30"],
+     "the gold sphere also lit by a smooth sky-and-sun map (512x256, rotated 30 deg; Mitsuba `envmap`)"),
 ]
+
 
 
 # -- statistics --------------------------------------------------------------------------------
@@ -332,7 +338,7 @@ def run_case(args, mitsuba, scene, spectra, tmp, label=None, unweave_scene=None,
                             seeds, 0, tmp, args.threads, extra)
     t2 = time.time()
     result = compare(u_imgs, m_imgs, args.blocks, args.alpha, args.floor)
-    name = label or " ".join([os.path.relpath(scene, ROOT), *extra])
+    name = label or " ".join([os.path.relpath(scene, ROOT), *(os.path.basename(a) if os.path.isabs(a) else a for a in extra)])
     s = summarise(name, spectra, res, info, result, args.blocks)
     s["seconds_mitsuba"], s["seconds_unweave"] = round(t1 - t0, 2), round(t2 - t1, 2)
     print_table(s, result, args.top)
@@ -417,6 +423,10 @@ def main():
     print(f"Mitsuba {mitsuba.version} {mitsuba.variant}; {args.res}, {args.seeds} seeds x {args.spp} spp, max depth "
           f"{args.max_depth}, rr depth {args.rr_depth}, alpha {args.alpha} (Sidak), floor {100 * args.floor:.2f} %")
     tmp = tempfile.mkdtemp(prefix="unweave-mitsuba-check-")
+    if any("{sky}" in a for _, _, extra in cases for a in extra):
+        sky = os.path.join(tmp, "sky.exr")
+        sky_map.write(sky)
+        cases = [(scene, mode, [a.replace("{sky}", sky) for a in extra]) for scene, mode, extra in cases]
     summaries, ok, cache = [], True, {}
     try:
         for scene, mode, extra in cases:

@@ -2,11 +2,12 @@
 
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
-use std::path::Path;
-use unweave::scene::{Camera, ColorSpec};
+use std::path::{Path, PathBuf};
+use unweave::scene::{Camera, ColorSpec, Environment, EnvironmentMap};
 use unweave::spectrum::Spectrum;
 
-/// `--environment` and `--environment-spectrum`: a uniform environment around the scene.
+/// `--environment [--environment-spectrum]` or `--environment-map [--environment-scale]
+/// [--environment-rotation]`: what surrounds the scene.
 #[derive(Args, Clone, Debug, Default)]
 pub struct EnvironmentArgs {
     /// Surround the scene with a uniform environment of this luminance, in cd/m², lighting it
@@ -18,11 +19,42 @@ pub struct EnvironmentArgs {
     /// or a CSV `wavelength_nm,value` (default: the working space's white, D65 for sRGB).
     #[arg(long, value_name = "SPECTRUM", requires = "environment")]
     pub environment_spectrum: Option<String>,
+    /// Surround the scene with a latitude-longitude (equirectangular) OpenEXR environment map,
+    /// Y up: top row +Y, image centre +Z, left/right edges −Z (Mitsuba's `envmap` convention).
+    /// Its RGB (primaries from `chromaticities`, Rec.709 if absent) × `whiteLuminance` (1 if
+    /// absent) × --environment-scale is radiance, luminance in cd/m² — so an EXR written by
+    /// `unweave render` lights a scene at its true level. Importance-sampled by luminance.
+    #[arg(long, value_name = "EXR", conflicts_with = "environment")]
+    pub environment_map: Option<PathBuf>,
+    /// Factor on --environment-map's radiance (e.g. to bring a relative HDRI to cd/m²).
+    #[arg(
+        long,
+        value_name = "FACTOR",
+        default_value_t = 1.0,
+        requires = "environment_map"
+    )]
+    pub environment_scale: f32,
+    /// Rotate --environment-map about +Y by this angle in degrees (counter-clockwise seen from
+    /// above, map to world).
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        requires = "environment_map"
+    )]
+    pub environment_rotation: f32,
 }
 
 impl EnvironmentArgs {
-    /// The environment's colour (luminance in cd/m²), or `None` without `--environment`.
-    pub fn color(&self) -> Result<Option<ColorSpec>> {
+    /// The environment (luminance in cd/m²), or `None` without `--environment` or
+    /// `--environment-map`.
+    pub fn environment(&self) -> Result<Option<Environment>> {
+        if let Some(path) = &self.environment_map {
+            let map =
+                EnvironmentMap::from_exr(path, self.environment_scale, self.environment_rotation)
+                    .context("--environment-map")?;
+            return Ok(Some(Environment::Map(std::sync::Arc::new(map))));
+        }
         let Some(luminance_cd_m2) = self.environment else {
             return Ok(None);
         };
@@ -36,10 +68,27 @@ impl EnvironmentArgs {
             ),
             None => None,
         };
-        Ok(Some(ColorSpec {
+        Ok(Some(Environment::Uniform(ColorSpec {
             rgb: glam::Vec3::splat(luminance_cd_m2),
             spectrum,
-        }))
+        })))
+    }
+
+    /// A short description for image headers and logs.
+    pub fn describe(&self) -> String {
+        match (&self.environment_map, self.environment) {
+            (Some(path), _) => format!(
+                "map:{}×{}@{}°",
+                path.display(),
+                self.environment_scale,
+                self.environment_rotation
+            ),
+            (None, Some(l)) => format!(
+                "uniform:{l}cd/m2:{}",
+                self.environment_spectrum.as_deref().unwrap_or("white")
+            ),
+            (None, None) => "none".into(),
+        }
     }
 }
 

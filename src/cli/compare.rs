@@ -22,7 +22,7 @@ use unweave::film::PixelFilter;
 use unweave::integrator::{render, RenderOutput, RenderSettings};
 use unweave::io::exr::{write_exr, AttributeValue, ExrImage, ExrLayer};
 use unweave::io::png::{write_png, PngColour};
-use unweave::scene::Scene;
+use unweave::scene::{Environment, Scene};
 use unweave::spectrum::carrier::{ColorContext, Rgb, Spectral};
 
 /// Arguments of `unweave compare`.
@@ -105,7 +105,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
     }
     let exposure: Exposure = args.exposure.parse().map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut scene = Scene::load(&args.scene)?;
-    scene.environment = args.environment.color()?;
+    scene.environment = args.environment.environment()?;
     let has_light = !scene.lights.is_empty() || scene.materials.iter().any(|m| m.is_emissive());
     if !has_light {
         return Err(CompareError::NoLights {
@@ -158,7 +158,8 @@ fn recoloured(scene: &Scene, spd: &unweave::spectrum::Spectrum) -> Scene {
             m.emission.spectrum = Some(spd.clone());
         }
     }
-    if let Some(env) = &mut s.environment {
+    // A uniform environment takes the test light's SPD too; a map keeps its texels' colours.
+    if let Some(Environment::Uniform(env)) = &mut s.environment {
         env.spectrum = Some(spd.clone());
     }
     s

@@ -62,7 +62,7 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
         bail!("--max-depth 0: must be at least 1 (1 = directly visible emission)");
     }
     let mut scene = Scene::load(&args.scene)?;
-    scene.environment = args.environment.color()?;
+    scene.environment = args.environment.environment()?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }

@@ -230,7 +230,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             CORNELL_BOX_GLTF.to_vec(),
         ),
     };
-    scene.environment = args.environment.color()?;
+    scene.environment = args.environment.environment()?;
     let load_seconds = t_load.elapsed().as_secs_f64();
     for w in &scene.warnings {
         eprintln!("warning: {w}");
@@ -238,8 +238,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
     let settings_text = format!(
-        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} camera={:?} working={} observer={} bands={} environment={:?}/{:?}",
-        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.camera, working.name, args.observer, args.spectral_bands, args.environment.environment, args.environment.environment_spectrum
+        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} camera={:?} working={} observer={} bands={} environment={}",
+        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe()
     );
     let settings_hash = format!(
         "{:016x}",

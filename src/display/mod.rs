@@ -252,18 +252,6 @@ impl DisplayImage {
     }
 }
 
-/// The RGB space of an EXR: its `chromaticities`, or Rec.709/D65 when absent.
-#[must_use]
-pub fn exr_space(image: &ExrImage) -> RgbSpace {
-    match image.chromaticities {
-        Some(c) => {
-            let xy = |v: [f32; 2]| DVec2::new(f64::from(v[0]), f64::from(v[1]));
-            RgbSpace::from_chromaticities("exr", xy(c[0]), xy(c[1]), xy(c[2]), xy(c[3]))
-        }
-        None => RgbSpace::srgb().clone(),
-    }
-}
-
 fn rgb_channels<'a>(image: &'a ExrImage, layer: &str) -> Result<[&'a [f32]; 3], DisplayError> {
     let layers = || {
         image
@@ -372,7 +360,7 @@ pub fn render_to_display(
     t: &DisplayTransform,
 ) -> Result<DisplayImage, DisplayError> {
     let [r, g, b] = rgb_channels(image, &t.layer)?;
-    let space = exr_space(image);
+    let space = image.rgb_space();
     let white = image.white_luminance.map_or(1.0, f64::from);
     let k = space.luminance_coefficients();
     let n = image.width * image.height;

@@ -314,7 +314,7 @@ pub fn transforms_from_image(
 /// Per-pixel luminance in cd/m² of a linear sRGB/Rec.709 EXR (its own primaries if tagged).
 #[must_use]
 pub fn luminance_cd_m2(hdr: &ExrImage) -> Vec<f64> {
-    let space = crate::display::exr_space(hdr);
+    let space = hdr.rgb_space();
     let k = space.luminance_coefficients();
     let white = hdr.white_luminance.map_or(1.0, f64::from);
     match hdr.layer("") {

@@ -5,7 +5,8 @@
 //!   emission only, 2 adds direct lighting, and so on; Russian roulette starts at `rr_depth`
 //!   (default 5, as Mitsuba) with survival probability min(max(throughput · η²), 0.95).
 //! - Emitter sampling picks a light in proportion to power and samples area lights uniformly by
-//!   area and the uniform environment uniformly over the sphere; BSDF-sampled hits on emitters
+//!   area and the environment by its own sampler (uniform over the sphere, or a map by texel
+//!   luminance, [`crate::light::environment`]); BSDF-sampled hits on emitters
 //!   and BSDF-sampled rays that escape to the environment are weighted by the power heuristic
 //!   (Veach 1997, §9.2).
 //! - At a dispersive interface the secondary wavelengths are terminated (Wilkie et al. 2014).
@@ -22,8 +23,7 @@ pub use surface::PreparedMaterial;
 use crate::accel::Accel;
 use crate::film::{PixelFilter, PixelSum};
 use crate::light::{
-    area_pdf_solid_angle, sample_triangle_barycentrics, sample_uniform_sphere, spot_falloff,
-    LightRef, Lights,
+    area_pdf_solid_angle, sample_triangle_barycentrics, spot_falloff, LightRef, Lights,
 };
 use crate::scene::{Camera, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext, RenderMode};
@@ -116,8 +116,30 @@ impl<C: Carrier> Context<'_, C> {
         }
     }
 
-    /// Closest hit that is not cut out by alpha.
+    /// Closest hit that is not cut out by alpha, and its distance.
+    #[inline(always)]
     fn intersect(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        sampler: &mut Sampler,
+    ) -> Option<(SurfacePoint, f32)> {
+        if self.has_alpha {
+            return self.intersect_through_alpha(origin, dir, sampler);
+        }
+        let hit = self.accel.closest_hit(origin, dir, f32::INFINITY)?;
+        let m =
+            &self.scene.materials[self.scene.triangle_materials[hit.triangle as usize] as usize];
+        Some((
+            SurfacePoint::new(self.scene, &hit, origin, dir, m.normal_texture.is_some()),
+            hit.t,
+        ))
+    }
+
+    /// [`Self::intersect`] in a scene with alpha-masked or blended materials: up to
+    /// `MAX_TRANSPARENT_LAYERS` cut-out surfaces are stepped through.
+    #[inline(never)]
+    fn intersect_through_alpha(
         &self,
         mut origin: Vec3,
         dir: Vec3,
@@ -129,13 +151,8 @@ impl<C: Carrier> Context<'_, C> {
             let m = &self.scene.materials
                 [self.scene.triangle_materials[hit.triangle as usize] as usize];
             let sp = SurfacePoint::new(self.scene, &hit, origin, dir, m.normal_texture.is_some());
-            let u = if self.has_alpha {
-                sampler.next_1d()
-            } else {
-                0.0
-            };
             travelled += hit.t;
-            if !is_transparent(self.scene, m, &sp, u) {
+            if !is_transparent(self.scene, m, &sp, sampler.next_1d()) {
                 return Some((sp, travelled));
             }
             origin = self.offset(sp.p, sp.ng, dir);
@@ -214,7 +231,8 @@ impl<C: Carrier> Context<'_, C> {
         loop {
             let Some((sp, dist)) = self.intersect(origin, dir, sampler) else {
                 if self.lights.environment.is_some() {
-                    radiance += throughput * self.environment_seen(prev_delta, prev_pdf_bsdf, wl);
+                    radiance +=
+                        throughput * self.environment_seen(dir, prev_delta, prev_pdf_bsdf, wl);
                 }
                 break;
             };
@@ -442,9 +460,10 @@ impl<C: Carrier> Context<'_, C> {
 
     /// Radiance of the environment reached by an escaping ray, MIS-weighted against light
     /// sampling unless the ray came from a delta lobe (or the camera).
-    #[inline(always)]
+    #[inline(never)]
     fn environment_seen(
         &self,
+        dir: Vec3,
         prev_delta: bool,
         prev_pdf_bsdf: f32,
         wl: &SampledWavelengths,
@@ -455,15 +474,13 @@ impl<C: Carrier> Context<'_, C> {
         let weight = if prev_delta {
             1.0
         } else {
-            power_heuristic(prev_pdf_bsdf, self.lights.environment_pdf())
+            power_heuristic(prev_pdf_bsdf, self.lights.environment_pdf(dir))
         };
-        C::eval(env, wl) * weight
+        env.radiance(self.ctx, dir, wl) * weight
     }
 
-    /// Next-event estimation toward the uniform environment (direction uniform on the sphere).
-    /// Inlined: as an out-of-line call it slowed the common path by 6 % (measured, Cornell box),
-    /// through how the surrounding loop was compiled.
-    #[inline(always)]
+    /// Next-event estimation toward the environment (a direction from its own sampler).
+    #[inline(never)]
     fn sample_environment(
         &self,
         sp: &SurfacePoint,
@@ -473,8 +490,8 @@ impl<C: Carrier> Context<'_, C> {
         wl: &SampledWavelengths,
     ) -> Option<SampledSpectrum> {
         let env = self.lights.environment.as_ref()?;
-        let wi = sample_uniform_sphere(u);
-        let pdf_light = self.lights.environment_pdf();
+        let (wi, pdf_dir) = env.sample(u)?;
+        let pdf_light = self.lights.environment_pmf() * pdf_dir;
         let f = shading.bsdf.eval(wo_local, shading.frame.to_local(wi));
         if f.is_black() || !self.geometry_allows(sp, wo_local, shading, wi) {
             return None;
@@ -485,7 +502,7 @@ impl<C: Carrier> Context<'_, C> {
         }
         let pdf_bsdf = shading.bsdf.pdf(wo_local, shading.frame.to_local(wi));
         let w = power_heuristic(pdf_light, pdf_bsdf);
-        Some(f * C::eval(env, wl) * (w / pdf_light))
+        Some(f * env.radiance(self.ctx, wi, wl) * (w / pdf_light))
     }
 
     /// Light leaks through shading normals: wi must be on the side the BSDF lobe implies.
@@ -680,7 +697,7 @@ fn emitter_guided_wavelengths<C: Carrier>(
         }
     }
     if let Some(env) = &lights.environment {
-        emitters.push((env, lights.environment_pmf()));
+        emitters.push((env.representative(), lights.environment_pmf()));
     }
     let at = |lambda_nm: f32| SampledWavelengths {
         lambda_nm: glam::Vec4::splat(lambda_nm),

@@ -63,6 +63,9 @@ pub struct SurfacePoint {
 
 impl SurfacePoint {
     /// The hit point of `origin + t·dir`; `need_tangent` computes the tangent frame (normal maps).
+    /// Inlined: called out of line, its result was copied by wide loads that stalled on the
+    /// narrower stores that had just written it (5 % of the Cornell box, measured by perf).
+    #[inline(always)]
     pub fn new(scene: &Scene, hit: &Hit, origin: Vec3, dir: Vec3, need_tangent: bool) -> Self {
         let tri = scene.triangles[hit.triangle as usize];
         let [i0, i1, i2] = tri.map(|v| v as usize);

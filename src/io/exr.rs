@@ -110,6 +110,25 @@ impl ExrImage {
         self.layers.iter().find(|l| l.name == name)
     }
 
+    /// The RGB space of the pixels: from `chromaticities`, or Rec.709/D65 when absent (the
+    /// OpenEXR default).
+    #[must_use]
+    pub fn rgb_space(&self) -> crate::color::RgbSpace {
+        match self.chromaticities {
+            Some(c) => {
+                let xy = |v: [f32; 2]| glam::DVec2::new(f64::from(v[0]), f64::from(v[1]));
+                crate::color::RgbSpace::from_chromaticities(
+                    "exr",
+                    xy(c[0]),
+                    xy(c[1]),
+                    xy(c[2]),
+                    xy(c[3]),
+                )
+            }
+            None => crate::color::RgbSpace::srgb().clone(),
+        }
+    }
+
     /// The attribute called `name`, if present.
     #[must_use]
     pub fn attribute(&self, name: &str) -> Option<&AttributeValue> {

@@ -34,9 +34,12 @@
 //! comparable.
 
 use super::atomic::write_atomically;
-use super::IoError;
+use super::{ExrImage, ExrLayer, IoError};
 use crate::color::{Observer, RgbSpace};
-use crate::scene::{Camera, ColorSpec, Ior, Material, MaterialModel, PunctualKind, Scene};
+use crate::scene::{
+    Camera, ColorSpec, Environment, EnvironmentMap, Ior, Material, MaterialModel, PunctualKind,
+    Scene,
+};
 use crate::spectrum::carrier::{Carrier, ColorContext, Spectral, SpectralColor};
 use crate::spectrum::{SampledWavelengths, Spectrum, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
 use glam::{Vec3, Vec4};
@@ -102,6 +105,8 @@ pub struct MitsubaExport {
     pub xml: String,
     /// The meshes it references.
     pub meshes: Vec<PlyMesh>,
+    /// The environment map it references (`ENVIRONMENT_MAP_FILE`), if any.
+    pub environment_map: Option<ExrImage>,
     /// Things that could not be expressed exactly, each naming the object.
     pub warnings: Vec<String>,
     /// Materials mapped to an approximate Mitsuba BSDF (also in `warnings`).
@@ -604,26 +609,72 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
             }
         }
     }
-    if let Some(env) = &scene.environment {
-        let _ = writeln!(
-            xml,
-            "  <!-- uniform environment: {} cd/m² -->\n  <emitter type=\"constant\">\n    {}\n  </emitter>",
-            ColorContext::rec709_luminance(env.rgb),
-            w.emission("radiance", env)
-        );
+    let mut environment_map = None;
+    match &scene.environment {
+        Some(Environment::Uniform(env)) => {
+            let _ = writeln!(
+                xml,
+                "  <!-- uniform environment: {} cd/m² -->\n  <emitter type=\"constant\">\n    {}\n  </emitter>",
+                ColorContext::rec709_luminance(env.rgb),
+                w.emission("radiance", env)
+            );
+        }
+        Some(Environment::Map(map)) => {
+            // Texels in cd/m² as linear Rec.709 RGB: Mitsuba's RGB emitters give film Y = the
+            // RGB's luminance (see the module docs), in spectral variants through its own sRGB
+            // uplift × D65 also with `--spectra explicit`.
+            let _ = writeln!(
+                xml,
+                "  <!-- environment map {} ({}×{} texels, linear Rec.709 in cd/m²); Mitsuba centres \
+                 rows at θ = jπ/(H−1), unweave at (j + ½)π/H: half a texel apart -->\n  \
+                 <emitter type=\"envmap\">\n    <string name=\"filename\" value=\"{ENVIRONMENT_MAP_FILE}\"/>\n    \
+                 <transform name=\"to_world\"><rotate y=\"1\" angle=\"{}\"/></transform>\n  </emitter>",
+                comment(&map.source.display().to_string()),
+                map.width,
+                map.height,
+                map.rotation_y_deg
+            );
+            environment_map = Some(environment_map_image(map));
+        }
+        None => {}
     }
     xml.push_str("</scene>\n");
     MitsubaExport {
         xml,
         meshes,
+        environment_map,
         warnings: w.warnings,
         approximations: w.approximations,
         comparable: w.comparable,
     }
 }
 
-/// Writes `dir/scene.xml`, `dir/meshes/*.ply` and `dir/export.json` (options, warnings and
-/// whether the export is comparable) atomically, creating the directories.
+/// File name of the exported environment map, beside `scene.xml`.
+pub const ENVIRONMENT_MAP_FILE: &str = "environment.exr";
+
+/// The environment map as a float OpenEXR image for Mitsuba: linear Rec.709, cd/m².
+fn environment_map_image(map: &EnvironmentMap) -> ExrImage {
+    let channel = |c: usize| -> Vec<f32> { map.texels_rec709.iter().map(|t| t[c]).collect() };
+    ExrImage {
+        width: map.width,
+        height: map.height,
+        layers: vec![ExrLayer::new(
+            "",
+            vec![
+                ("R".into(), channel(0)),
+                ("G".into(), channel(1)),
+                ("B".into(), channel(2)),
+            ],
+        )],
+        chromaticities: Some(super::exr::chromaticities_of(RgbSpace::srgb())),
+        white_luminance: Some(1.0),
+        attributes: Vec::new(),
+        half: false,
+    }
+}
+
+/// Writes `dir/scene.xml`, `dir/meshes/*.ply`, the environment map if any and `dir/export.json`
+/// (options, warnings and whether the export is comparable) atomically, creating the directories.
 ///
 /// # Errors
 /// [`IoError::Io`] naming the directory or file that could not be created or written.
@@ -637,6 +688,9 @@ pub fn write(export: &MitsubaExport, opts: &ExportOptions, dir: &Path) -> Result
         write_atomically(&dir.join(&m.relative_path), |f| {
             std::io::Write::write_all(f, &m.bytes)
         })?;
+    }
+    if let Some(image) = &export.environment_map {
+        super::write_exr(&dir.join(ENVIRONMENT_MAP_FILE), image)?;
     }
     let summary = serde_json::json!({
         "comparable": export.comparable,

@@ -12,12 +12,18 @@
 //! Area lights are sampled uniformly by area on the chosen triangle (pdf converted to solid
 //! angle at the receiver) and combined with BSDF sampling by MIS (Veach 1997, power heuristic).
 //!
-//! A uniform environment (radiance L from every direction that leaves the scene, luminance in
-//! cd/m²) is sampled uniformly over the sphere (pdf 1/4π). It is selected with probability 1/2
+//! The environment (radiance from every direction that leaves the scene, luminance in cd/m²;
+//! uniform or a latitude-longitude map, [`environment`]) is sampled uniformly over the sphere
+//! or, for a map, by its texels' luminance. It is selected with probability 1/2
 //! when the scene has other emitters too, which share the other half by power — as pbrt-v4's
 //! `BVHLightSampler` treats infinite lights; the power an environment sends through the scene's
 //! bounding sphere (4π · πR² · L) says little about what a given point receives from it, and
 //! selecting by it starves small lights of samples.
+
+pub mod distribution;
+pub mod environment;
+
+pub use environment::EnvironmentLight;
 
 use crate::scene::{PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext};
@@ -54,7 +60,7 @@ pub enum LightRef {
     Punctual(usize),
     /// Index into `area`.
     Area(usize),
-    /// The uniform environment.
+    /// The environment.
     Environment,
 }
 
@@ -71,8 +77,8 @@ pub struct Lights<C: Carrier> {
     area_pmf: Vec<f32>,
     /// For each scene triangle, its index in `area` or `u32::MAX`.
     area_of_triangle: Vec<u32>,
-    /// Uniform environment radiance, if any (selected last, after punctual and area lights).
-    pub environment: Option<C::Color>,
+    /// The environment, if any (selected last, after punctual and area lights).
+    pub environment: Option<EnvironmentLight<C>>,
 }
 
 impl<C: Carrier> Lights<C> {
@@ -139,8 +145,7 @@ impl<C: Carrier> Lights<C> {
         let environment = scene
             .environment
             .as_ref()
-            .filter(|env| ColorContext::rec709_luminance(env.rgb) > 0.0)
-            .map(|env| C::emission(ctx, env));
+            .and_then(|env| EnvironmentLight::new(env, ctx));
         if environment.is_some() {
             // Half of all selections, whatever the other emitters' power (see the module doc).
             let others: f32 = power.iter().sum();
@@ -199,12 +204,15 @@ impl<C: Carrier> Lights<C> {
         }
     }
 
-    /// Solid-angle pdf with which light sampling produces a given direction toward the
-    /// environment (selection probability × 1/4π).
+    /// Solid-angle pdf with which light sampling produces direction `dir` toward the
+    /// environment (selection probability × the environment's own direction pdf).
     #[inline]
     #[must_use]
-    pub fn environment_pdf(&self) -> f32 {
-        self.environment_pmf() * std::f32::consts::FRAC_1_PI * 0.25
+    pub fn environment_pdf(&self, dir: Vec3) -> f32 {
+        match &self.environment {
+            Some(env) => self.environment_pmf() * env.pdf(dir),
+            None => 0.0,
+        }
     }
 
     /// True when the scene has no emitter.

@@ -7,6 +7,7 @@
 //! the JSON path of the offending object (`scene.gltf: /materials/3/...: ...`).
 
 mod camera;
+mod environment;
 mod gltf_loader;
 mod material;
 mod precheck;
@@ -14,6 +15,7 @@ mod spectral_ext;
 mod texture;
 
 pub use camera::Camera;
+pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::SUPPORTED_EXTENSIONS;
 pub use material::{AlphaMode, Attenuation, ColorSpec, Ior, Material, MaterialModel};
 pub use texture::{srgb_decode, Texels, Texture, TextureRef, Wrap};
@@ -115,10 +117,10 @@ pub struct Scene {
     pub textures: Vec<Texture>,
     /// Punctual lights.
     pub lights: Vec<PunctualLight>,
-    /// Uniform environment: radiance arriving from every direction that escapes the scene, as a
-    /// colour whose luminance is the environment's luminance in cd/m² (glTF has no environment;
-    /// `unweave render --environment` sets it). `None`: black.
-    pub environment: Option<ColorSpec>,
+    /// Radiance arriving from every direction that escapes the scene, luminance in cd/m²: uniform
+    /// or a latitude-longitude map (glTF has no environment; `unweave render --environment` or
+    /// `--environment-map` sets it). `None`: black.
+    pub environment: Option<Environment>,
     /// Cameras in the scene (at least one: a framing camera is added when the file has none).
     pub cameras: Vec<Camera>,
     /// Warnings (unsupported optional extensions, clamped values, …).
