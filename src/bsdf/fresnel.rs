@@ -100,6 +100,12 @@ impl Complex {
 
 #[inline]
 fn conductor_lane(cos_i: f32, eta: f32, k: f32) -> f32 {
+    if eta == 0.0 && k == 0.0 {
+        // Not a material: the RGB carrier's unused fourth lane (R, G, B, 0), which must stay a
+        // finite 0 — the equations divide by η + i k, and one NaN lane made the integrator
+        // reject every sample that met a conductor in RGB mode.
+        return 0.0;
+    }
     let eta = Complex::new(eta, k);
     let sin2_i = 1.0 - cos_i * cos_i;
     let sin2_t = Complex::new(sin2_i, 0.0).div(eta.mul(eta));
@@ -266,6 +272,13 @@ mod tests {
         assert!((f[1] - dielectric(0.5, 1.5)).abs() < 1e-5);
         assert!((f[2] as f64 - conductor_reference(0.5, 0.2, 3.0)).abs() < 1e-5);
         assert!(f[3].abs() < 1e-7, "η = 1, k = 0 reflects nothing: {}", f[3]);
+        // The RGB carrier's padding lane (η = k = 0) stays finite and 0.
+        let rgb = conductor(
+            0.7,
+            SampledSpectrum::new(0.43, 0.5, 1.2, 0.0),
+            SampledSpectrum::new(2.455, 2.0, 1.8, 0.0),
+        );
+        assert!(rgb.is_finite() && rgb[3] == 0.0, "{rgb:?}");
     }
 
     fn fresnel_gold(c: f32, n: f32, k: f32) -> f32 {
