@@ -62,7 +62,7 @@ pub struct SurfacePoint {
 }
 
 impl SurfacePoint {
-    /// The hit point of `origin + t·dir`; `need_tangent` computes the tangent frame (normal maps).
+    /// The hit point of `origin + t·dir` (on the triangle); `need_tangent` computes the tangent frame (normal maps).
     pub fn new(scene: &Scene, hit: &Hit, origin: Vec3, dir: Vec3, need_tangent: bool) -> Self {
         let tri = scene.triangles[hit.triangle as usize];
         let [i0, i1, i2] = tri.map(|v| v as usize);
@@ -113,7 +113,19 @@ impl SurfacePoint {
             }
         };
         Self {
-            p: origin + dir * hit.t,
+            // From the barycentrics, not `origin + t·dir`: the latter's rounding error grows
+            // with the distance travelled (a camera 1000 units from a unit sphere put hit
+            // points up to ~6e-5 below the surface, under the ray offset, and mirror rays
+            // re-hit their own facet), the former's only with |p| (pbrt-v4 §6.8.5).
+            p: {
+                let p = b0 * p0 + b1 * p1 + b2 * p2;
+                debug_assert!(
+                    (p - (origin + dir * hit.t)).length()
+                        <= 1e-4 * (1.0 + hit.t + p.abs().max_element()),
+                    "hit point off the ray"
+                );
+                p
+            },
             n_face: ng,
             ng: if ns.dot(ng) < 0.0 { -ng } else { ng },
             ns,
