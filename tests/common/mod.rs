@@ -113,6 +113,71 @@ impl GltfBuilder {
         self.mesh(&pts, tris, material);
     }
 
+    /// A square of half-size `h` centred at `c` whose front face (counter-clockwise winding)
+    /// points along the unit vector `normal`, at any orientation.
+    pub fn quad(&mut self, c: [f32; 3], normal: [f32; 3], h: f32, material: usize) {
+        let n = glam::Vec3::from(normal).normalize();
+        let u = n.any_orthonormal_vector();
+        let v = n.cross(u);
+        let c = glam::Vec3::from(c);
+        let pts: Vec<[f32; 3]> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .iter()
+            .map(|&(a, b)| (c + (u * a + v * b) * h).to_array())
+            .collect();
+        // u × v = u × (n × u) = n, so (−u−v) → (u−v) → (u+v) is counter-clockwise seen from +n.
+        self.mesh(&pts, &[[0, 1, 2], [0, 2, 3]], material);
+    }
+
+    /// A UV sphere (flat-shaded: no NORMAL attribute) of `n_lat` rings and `n_lon` segments,
+    /// front faces outward (or inward when `inward`). Returns its triangles' world-space vertex
+    /// triples so a test can compute references over the exact facets.
+    pub fn sphere(
+        &mut self,
+        c: [f32; 3],
+        radius: f32,
+        n_lon: u32,
+        n_lat: u32,
+        inward: bool,
+        material: usize,
+    ) -> Vec<[glam::Vec3; 3]> {
+        let mut pts = Vec::new();
+        for i in 0..=n_lat {
+            let theta = std::f32::consts::PI * i as f32 / n_lat as f32;
+            for j in 0..n_lon {
+                let phi = 2.0 * std::f32::consts::PI * j as f32 / n_lon as f32;
+                pts.push([
+                    c[0] + radius * theta.sin() * phi.cos(),
+                    c[1] + radius * theta.cos(),
+                    c[2] + radius * theta.sin() * phi.sin(),
+                ]);
+            }
+        }
+        let idx = |i: u32, j: u32| i * n_lon + j % n_lon;
+        let mut tris = Vec::new();
+        for i in 0..n_lat {
+            for j in 0..n_lon {
+                // Outward winding: (i, j) → (i, j+1) → (i+1, j) runs counter-clockwise seen from
+                // outside (θ grows downward from +Y, φ from +X toward +Z).
+                let (a, b, c2, d) = (idx(i, j), idx(i, j + 1), idx(i + 1, j), idx(i + 1, j + 1));
+                if i != 0 {
+                    tris.push([a, b, c2]);
+                }
+                if i + 1 != n_lat {
+                    tris.push([b, d, c2]);
+                }
+            }
+        }
+        if inward {
+            for t in &mut tris {
+                t.swap(1, 2);
+            }
+        }
+        self.mesh(&pts, &tris, material);
+        tris.iter()
+            .map(|t| t.map(|k| glam::Vec3::from(pts[k as usize])))
+            .collect()
+    }
+
     /// A Lambertian material (UNWEAVE_spectral model) with grey albedo and optional emission.
     pub fn lambertian(
         &mut self,
@@ -156,7 +221,23 @@ impl GltfBuilder {
 
     /// A perspective camera at `position` with rotation (x, y, z, w) and vertical fov.
     pub fn camera(&mut self, position: [f32; 3], rotation: [f32; 4], yfov_rad: f32) {
-        self.cameras.push(json!({"type": "perspective", "perspective": {"yfov": yfov_rad, "znear": 0.001, "aspectRatio": 1.0}}));
+        self.camera_with_aspect(position, rotation, yfov_rad, Some(1.0));
+    }
+
+    /// A perspective camera with the glTF `aspectRatio` given (or absent when `None`).
+    pub fn camera_with_aspect(
+        &mut self,
+        position: [f32; 3],
+        rotation: [f32; 4],
+        yfov_rad: f32,
+        aspect_ratio: Option<f32>,
+    ) {
+        let mut p = json!({"yfov": yfov_rad, "znear": 0.001});
+        if let Some(a) = aspect_ratio {
+            p["aspectRatio"] = json!(a);
+        }
+        self.cameras
+            .push(json!({"type": "perspective", "perspective": p}));
         self.nodes.push(json!({"translation": position, "rotation": rotation, "camera": self.cameras.len() - 1}));
     }
 
@@ -203,6 +284,11 @@ pub const LOOK_DOWN: [f32; 4] = [
 /// Identity rotation.
 pub const IDENTITY: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
 
+/// Quaternion (x, y, z, w) rotating a node's −Z (where cameras and lights point) onto `dir`.
+pub fn look_along(dir: [f32; 3]) -> [f32; 4] {
+    glam::Quat::from_rotation_arc(glam::Vec3::NEG_Z, glam::Vec3::from(dir).normalize()).to_array()
+}
+
 pub struct Options {
     pub res: usize,
     pub spp: u64,
@@ -225,11 +311,21 @@ impl Default for Options {
 
 /// Renders `scene` with carrier `C` in linear sRGB, CIE 1931 2°.
 pub fn render_scene<C: Carrier>(scene: &Scene, o: &Options) -> RenderOutput {
+    render_scene_sized::<C>(scene, o, o.res, o.res)
+}
+
+/// [`render_scene`] at `width` × `height` pixels (`o.res` is ignored).
+pub fn render_scene_sized<C: Carrier>(
+    scene: &Scene,
+    o: &Options,
+    width: usize,
+    height: usize,
+) -> RenderOutput {
     let accel = Accel::build(&scene.positions, &scene.triangles);
     let ctx = ColorContext::new(RgbSpace::srgb(), Observer::cie1931_2());
     let settings = RenderSettings {
-        width: o.res,
-        height: o.res,
+        width,
+        height,
         sample_start: 0,
         sample_end: o.spp,
         seed: o.seed,
@@ -248,6 +344,12 @@ pub fn render_scene<C: Carrier>(scene: &Scene, o: &Options) -> RenderOutput {
         &|_| {},
         &AtomicBool::new(false),
     )
+}
+
+/// Luminance (cd/m²) of every pixel, row-major (sRGB working space).
+pub fn luminances(out: &RenderOutput) -> Vec<f64> {
+    let k = glam::Vec3::new(0.212_639, 0.715_169, 0.072_192);
+    out.rgb.iter().map(|c| c.dot(k) as f64).collect()
 }
 
 /// Mean luminance (cd/m²) over the whole image (sRGB working space).
