@@ -1,5 +1,11 @@
 //! Perspective cameras (glTF 2.0 §3.10.2): the camera looks down its local −Z with +Y up.
 //!
+//! `yfov` is always the vertical field of view of the image. `aspectRatio`, when present, sets
+//! the default image shape (the CLI's `--res` absent); the projection uses the image's own
+//! width/height, so an image of another shape widens or narrows the horizontal field rather
+//! than stretching the picture, as glTF viewers do with their viewport
+//! (`tests/render_lights.rs` checks both).
+//!
 //! When a scene has no camera, [`Camera::framing`] places one on the +Z side of the scene's
 //! bounding box centre, looking toward −Z, with a 39.6° vertical field of view (a 35 mm lens on
 //! a 24 mm-high frame), at the distance where the bounding sphere just fits the vertical view.

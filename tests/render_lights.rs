@@ -1,0 +1,411 @@
+//! Punctual lights (`KHR_lights_punctual`), emissive surfaces (`doubleSided`,
+//! `KHR_materials_emissive_strength`) and the glTF perspective camera, rendered with both
+//! carriers against closed forms written here. Cases already in `render_analytic.rs` (a point
+//! light head-on at one distance, a directional light rotated to 60°, a spot pointing straight
+//! down, a directly seen emissive quad) are not repeated.
+//!
+//! - Lambertian radiance L = ρ E / π, with E = I cos θ / d² (point, spot; I in cd) or E = E⊥ cos θ
+//!   (directional; E⊥ in lux).
+//! - Spot cone: KHR_lights_punctual's reference attenuation, `lightAngleScale =
+//!   1/max(0.001, cos inner − cos outer)`, `offset = −cos outer · scale`,
+//!   `a = saturate(cos θ · scale + offset)²`, defaults inner 0 and outer π/4; `range` absent.
+//! - A differential area facing a parallel rectangle (one corner above it, sides a, b, height c)
+//!   has the view factor `F = (1/2π)[X/√(1+X²) atan(Y/√(1+X²)) + Y/√(1+Y²) atan(X/√(1+Y²))]`,
+//!   X = a/c, Y = b/c (Howell, *A Catalog of Radiation Heat Transfer Configuration Factors*,
+//!   B-3), so under an emitter of luminance Le, L = ρ Le F.
+//! - Camera (glTF 2.0 §3.10.2): a point (X, Y, −Z) in camera space lands at
+//!   ndc = (X/(Z tan(yfov/2) aspect), Y/(Z tan(yfov/2))), +x right and +y up.
+//!
+//! Each assertion states the relative error measured at its seed and sample count.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use serde_json::json;
+use std::f64::consts::PI;
+use unweave::spectrum::carrier::{Carrier, Rgb, Spectral};
+
+fn within(measured: f64, expected: f64, rel: f64, what: &str) {
+    let e = (measured - expected) / expected.abs().max(1e-12);
+    println!("{what}: measured {measured:.6}, expected {expected:.6}, rel. error {e:+.5}");
+    assert!(
+        e.abs() <= rel,
+        "{what}: measured {measured}, expected {expected} (rel. error {e:+.5} > {rel})"
+    );
+}
+
+fn direct() -> Options {
+    Options {
+        max_depth: 2,
+        spp: 16,
+        ..Options::default()
+    }
+}
+
+/// A Lambertian square of half-size 50 through the origin with unit normal `n`, seen along `n`
+/// from 4 units by a narrow camera (every pixel sees a neighbourhood of the origin).
+fn tilted_plane(g: &mut GltfBuilder, rho: f32, n: Vec3) {
+    let m = g.lambertian([rho; 3], None, None);
+    g.quad([0.0; 3], n.to_array(), 50.0, m);
+    g.camera((n * 4.0).to_array(), look_along((-n).to_array()), 0.002);
+}
+
+/// Normal tilted by `deg` from +Y toward +X.
+fn tilt(deg: f64) -> Vec3 {
+    let t = deg.to_radians() as f32;
+    Vec3::new(t.sin(), t.cos(), 0.0)
+}
+
+// -- point light: inverse square and cosine law --
+
+fn point_light<C: Carrier>() {
+    let (i_cd, rho) = (300.0f64, 0.6f32);
+    for (d, deg) in [
+        (1.0f32, 0.0f64),
+        (3.0, 0.0),
+        (7.0, 0.0),
+        (2.0, 40.0),
+        (2.0, 70.0),
+    ] {
+        let mut g = GltfBuilder::default();
+        tilted_plane(&mut g, rho, tilt(deg));
+        // The light straight above the origin: the angle of incidence is the tilt.
+        g.light(
+            json!({"type": "point", "intensity": i_cd}),
+            [0.0, d, 0.0],
+            IDENTITY,
+        );
+        let out = render_scene::<C>(&g.scene(), &direct());
+        let expected = rho as f64 * i_cd * deg.to_radians().cos() / (PI * (d * d) as f64);
+        // Measured |error| ≤ 0.002 % (rgb) and +0.086 % at every distance and tilt (spectral:
+        // the wavelength estimate of the light's luminance, 1024 samples, same seeds each time).
+        within(
+            mean_luminance(&out),
+            expected,
+            0.003,
+            &format!("{:?} point light, d = {d}, plane tilted {deg}°", C::MODE),
+        );
+    }
+}
+
+#[test]
+fn point_light_inverse_square_and_cosine_law_rgb() {
+    point_light::<Rgb>();
+}
+
+#[test]
+fn point_light_inverse_square_and_cosine_law_spectral() {
+    point_light::<Spectral>();
+}
+
+// -- directional light on a tilted plane --
+
+fn directional<C: Carrier>() {
+    let (e_lux, rho) = (2000.0f64, 0.4f32);
+    for deg in [30.0f64, 60.0, 80.0] {
+        let mut g = GltfBuilder::default();
+        tilted_plane(&mut g, rho, tilt(deg));
+        g.light(
+            json!({"type": "directional", "intensity": e_lux}),
+            [0.0, 10.0, 0.0],
+            LOOK_DOWN,
+        );
+        let out = render_scene::<C>(&g.scene(), &direct());
+        let expected = rho as f64 * e_lux * deg.to_radians().cos() / PI;
+        // Measured |error| ≤ 0.0001 % (rgb) and +0.014 % (spectral).
+        within(
+            mean_luminance(&out),
+            expected,
+            0.003,
+            &format!("{:?} directional on a plane tilted {deg}°", C::MODE),
+        );
+    }
+}
+
+#[test]
+fn directional_lux_on_a_tilted_plane_rgb() {
+    directional::<Rgb>();
+}
+
+#[test]
+fn directional_lux_on_a_tilted_plane_spectral() {
+    directional::<Spectral>();
+}
+
+// -- spot light: tilted axis, several angles, default cone --
+
+/// KHR_lights_punctual's reference angular attenuation (see the module docs).
+fn khr_spot_attenuation(cos_theta: f64, inner: f64, outer: f64) -> f64 {
+    let scale = 1.0 / (inner.cos() - outer.cos()).max(0.001);
+    let offset = -outer.cos() * scale;
+    (cos_theta * scale + offset).clamp(0.0, 1.0).powi(2)
+}
+
+fn spot<C: Carrier>(cone: Option<(f64, f64)>) {
+    let (i_cd, h, rho) = (500.0f64, 2.0f32, 0.7f32);
+    // The spot's axis is tilted 0.4 rad from straight down toward +X.
+    let axis = Vec3::new(0.4f32.sin(), -0.4f32.cos(), 0.0);
+    let (inner, outer) = cone.unwrap_or((0.0, std::f64::consts::FRAC_PI_4));
+    for x in [-1.0f32, 0.0, 0.5, 0.85, 1.2, 1.6, 2.6, 4.0] {
+        let mut g = GltfBuilder::default();
+        let m = g.lambertian([rho; 3], None, None);
+        g.square([0.0; 3], 50.0, 1, false, m);
+        g.camera([x, 5.0, 0.0], LOOK_DOWN, 0.002);
+        let spot = match cone {
+            Some((i, o)) => json!({"innerConeAngle": i, "outerConeAngle": o}),
+            None => json!({}),
+        };
+        g.light(
+            json!({"type": "spot", "intensity": i_cd, "spot": spot}),
+            [0.0, h, 0.0],
+            look_along(axis.to_array()),
+        );
+        let out = render_scene::<C>(&g.scene(), &direct());
+        let to_point = Vec3::new(x, -h, 0.0);
+        let r2 = to_point.length_squared() as f64;
+        let cos_axis = to_point.normalize().dot(axis) as f64;
+        let cos_incidence = h as f64 / r2.sqrt();
+        let expected =
+            rho as f64 * i_cd * khr_spot_attenuation(cos_axis, inner, outer) * cos_incidence
+                / r2
+                / PI;
+        let what = format!(
+            "{:?} spot {cone:?}, point x = {x} ({:.3} rad off the axis)",
+            C::MODE,
+            cos_axis.acos()
+        );
+        let measured = mean_luminance(&out);
+        if expected == 0.0 {
+            assert!(measured < 1e-6, "{what}: outside the cone but {measured}");
+        } else {
+            // Measured |error| ≤ 0.002 % (rgb) and +0.101 … +0.105 % (spectral, wavelength
+            // noise common to every point) where lit.
+            within(measured, expected, 0.004, &what);
+        }
+    }
+}
+
+#[test]
+fn tilted_spot_cone_falloff_rgb() {
+    spot::<Rgb>(Some((0.2, 0.7)));
+    spot::<Rgb>(None);
+}
+
+#[test]
+fn tilted_spot_cone_falloff_spectral() {
+    spot::<Spectral>(Some((0.2, 0.7)));
+    spot::<Spectral>(None);
+}
+
+// -- emission: sides, strength --
+
+const SPP_EMISSION: u64 = 1024;
+const SEED_EMISSION: u64 = 9;
+
+/// Camera at the centre of a unit sphere of emissive material: which faces emit.
+fn emissive_sphere_from_inside<C: Carrier>(inward: bool, double_sided: bool) -> f64 {
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.0; 3], Some(([0.2, 0.5, 0.8], 40.0)), None);
+    g.materials[m]["doubleSided"] = json!(double_sided);
+    g.sphere([0.0; 3], 1.0, 32, 16, inward, m);
+    g.camera([0.0; 3], IDENTITY, 1.2);
+    mean_luminance(&render_scene::<C>(
+        &g.scene(),
+        &Options {
+            res: 8,
+            spp: SPP_EMISSION,
+            seed: SEED_EMISSION,
+            ..Options::default()
+        },
+    ))
+}
+
+fn emission_sides<C: Carrier>() {
+    // emissiveFactor (0.2, 0.5, 0.8) × emissiveStrength 40: luminance 40 Y(0.2, 0.5, 0.8) with
+    // Rec.709's Y = 0.2126 R + 0.7152 G + 0.0722 B.
+    let le = 40.0 * (0.2126 * 0.2 + 0.7152 * 0.5 + 0.0722 * 0.8);
+    // Documented (light/mod.rs): emissive surfaces emit from the front face only unless the
+    // material is doubleSided. Measured: exactly 0 from the back; −0.003 % (rgb) and −0.061 %
+    // (spectral, 1024 spp; the uplifted (0.2, 0.5, 0.8) × illuminant round trip is bounded by
+    // 2e-3 per channel in tests/uplift_roundtrip.rs) otherwise.
+    within(
+        emissive_sphere_from_inside::<C>(true, false),
+        le,
+        0.002,
+        "front faces toward the camera",
+    );
+    within(
+        emissive_sphere_from_inside::<C>(false, true),
+        le,
+        0.002,
+        "back faces, doubleSided",
+    );
+    let back = emissive_sphere_from_inside::<C>(false, false);
+    assert!(back == 0.0, "single-sided emitter seen from behind: {back}");
+}
+
+#[test]
+fn emission_is_front_face_unless_double_sided_rgb() {
+    emission_sides::<Rgb>();
+}
+
+#[test]
+fn emission_is_front_face_unless_double_sided_spectral() {
+    emission_sides::<Spectral>();
+}
+
+/// View factor from a differential area to a parallel a × b rectangle with one corner above it
+/// at height c (Howell B-3).
+fn view_factor_corner(a: f64, b: f64, c: f64) -> f64 {
+    let (x, y) = (a / c, b / c);
+    let sx = (1.0 + x * x).sqrt();
+    let sy = (1.0 + y * y).sqrt();
+    (x / sx * (y / sx).atan() + y / sy * (x / sy).atan()) / (2.0 * PI)
+}
+
+/// A Lambertian floor under an emissive square of half-size 1 at height 1 (facing down, or up
+/// when `facing_up`), seen from below the emitter's centre through a gap: L = ρ Le F.
+fn area_light<C: Carrier>(facing_up: bool, double_sided: bool) -> f64 {
+    let (le, rho) = (500.0f32, 0.5f32);
+    let mut g = GltfBuilder::default();
+    let floor = g.lambertian([rho; 3], None, None);
+    g.square([0.0; 3], 50.0, 1, false, floor);
+    let lamp = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], le)), None);
+    g.materials[lamp]["doubleSided"] = json!(double_sided);
+    g.square([0.0, 1.0, 0.0], 1.0, 1, !facing_up, lamp);
+    // The camera sits between floor and lamp, looking down at the floor below the centre.
+    g.camera([0.0, 0.5, 0.0], LOOK_DOWN, 0.002);
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            spp: 256,
+            max_depth: 2,
+            ..Options::default()
+        },
+    );
+    mean_luminance(&out) / (rho * le) as f64
+}
+
+fn area_light_sides<C: Carrier>() {
+    let f = 4.0 * view_factor_corner(1.0, 1.0, 1.0);
+    // Measured: rgb +0.035 % / +0.054 %, spectral +0.043 % / +0.064 % (area sampling + BSDF
+    // sampling with MIS, 256 spp × 64 pixels). View factor 0.55413.
+    within(
+        area_light::<C>(false, false),
+        f,
+        0.004,
+        "emitter facing the floor",
+    );
+    within(
+        area_light::<C>(true, true),
+        f,
+        0.004,
+        "emitter facing away, doubleSided",
+    );
+    let away = area_light::<C>(true, false);
+    assert!(
+        away == 0.0,
+        "single-sided emitter facing away lit the floor: {away}"
+    );
+}
+
+#[test]
+fn area_light_view_factor_and_sides_rgb() {
+    area_light_sides::<Rgb>();
+}
+
+#[test]
+fn area_light_view_factor_and_sides_spectral() {
+    area_light_sides::<Spectral>();
+}
+
+// -- camera: yfov / aspectRatio --
+
+/// An emissive rectangle (half-size `hw` × `hh`, centre (cx, cy)) at distance `dist` in front of
+/// the camera, on black. Returns (area in pixels, centroid x, centroid y) from the image.
+fn project(width: usize, height: usize, aspect_ratio: Option<f32>, yfov: f32) -> (f64, f64, f64) {
+    let le = 100.0f32;
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], le)), None);
+    let (cx, cy, hw, hh, dist) = (0.9f32, -0.35f32, 0.6f32, 0.25f32, 5.0f32);
+    let pts = [
+        [cx - hw, cy - hh, -dist],
+        [cx + hw, cy - hh, -dist],
+        [cx + hw, cy + hh, -dist],
+        [cx - hw, cy + hh, -dist],
+    ];
+    g.mesh(&pts, &[[0, 1, 2], [0, 2, 3]], m);
+    g.camera_with_aspect([0.0; 3], IDENTITY, yfov, aspect_ratio);
+    let out = render_scene_sized::<Rgb>(
+        &g.scene(),
+        &Options {
+            spp: 64,
+            max_depth: 1,
+            ..Options::default()
+        },
+        width,
+        height,
+    );
+    let y = luminances(&out);
+    let (mut area, mut sx, mut sy) = (0.0, 0.0, 0.0);
+    for r in 0..height {
+        for c in 0..width {
+            let cover = y[r * width + c] / le as f64;
+            area += cover;
+            sx += cover * (c as f64 + 0.5);
+            sy += cover * (r as f64 + 0.5);
+        }
+    }
+    (area, sx / area, sy / area)
+}
+
+/// Predicted pixel area and centre of the rectangle of [`project`] for an image `width` ×
+/// `height` with horizontal scale from `aspect`.
+fn predicted(width: usize, height: usize, aspect: f64, yfov: f64) -> (f64, f64, f64) {
+    let (cx, cy, hw, hh, dist) = (0.9f64, -0.35f64, 0.6f64, 0.25f64, 5.0f64);
+    let t = (0.5 * yfov).tan();
+    // Pixel coordinates, clipped to the frame.
+    let px_x =
+        |x: f64| ((1.0 + x / (dist * t * aspect)) * width as f64 / 2.0).clamp(0.0, width as f64);
+    let px_y = |y: f64| ((1.0 - y / (dist * t)) * height as f64 / 2.0).clamp(0.0, height as f64);
+    let (x0, x1) = (px_x(cx - hw), px_x(cx + hw));
+    let (y0, y1) = (px_y(cy + hh), px_y(cy - hh));
+    ((x1 - x0) * (y1 - y0), 0.5 * (x0 + x1), 0.5 * (y0 + y1))
+}
+
+#[test]
+fn perspective_camera_maps_yfov_and_aspect_ratio() {
+    let yfov = 0.5f32;
+    for (w, h, aspect) in [
+        (64usize, 32usize, Some(2.0f32)),
+        (64, 32, None),
+        (48, 48, Some(1.0)),
+    ] {
+        let (area, x, y) = project(w, h, aspect, yfov);
+        let (pa, px, py) = predicted(w, h, w as f64 / h as f64, yfov as f64);
+        // Measured: area −0.08 % (64×32) and −0.006 % (48×48, clipped by the frame's right
+        // edge); a 1 % error in tan(yfov/2) moves the area by 2 %.
+        within(
+            area,
+            pa,
+            0.005,
+            &format!("{w}×{h} aspectRatio {aspect:?}: area (px)"),
+        );
+        assert!(
+            (x - px).abs() < 0.05 && (y - py).abs() < 0.05,
+            "{w}×{h}: centroid ({x:.3}, {y:.3}), predicted ({px:.3}, {py:.3})"
+        );
+    }
+    // An aspectRatio that disagrees with the image: yfov is kept and the horizontal field follows
+    // the image (the design documented in scene/camera.rs; glTF's projection matrix would
+    // squeeze the picture horizontally instead).
+    let (area, x, y) = project(32, 32, Some(2.0), yfov);
+    let (pa, px, py) = predicted(32, 32, 1.0, yfov as f64);
+    // Measured +0.05 %.
+    within(area, pa, 0.005, "32×32 with aspectRatio 2: area (px)");
+    assert!(
+        (x - px).abs() < 0.05 && (y - py).abs() < 0.05,
+        "32×32 / aspectRatio 2: centroid ({x:.3}, {y:.3}), predicted ({px:.3}, {py:.3})"
+    );
+}
