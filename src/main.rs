@@ -4,6 +4,8 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 
+use cli::output::note;
+
 /// unweave — a spectral path tracer for glTF 2.0 scenes, with an RGB comparison mode.
 ///
 /// Renders are scene-referred: EXR pixels are linear RGB in the working space, scaled so that
@@ -55,7 +57,7 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            note!("error: {err:#}");
             std::process::ExitCode::FAILURE
         }
     }

@@ -1,7 +1,7 @@
 //! `unweave color`: colorimetry without rendering — a spectrum's XYZ/Lab/sRGB/dominant
 //! wavelength, conversion between colour spaces, ΔE, and the list of built-in names.
 
-use std::io::Write as _;
+use crate::cli::output::note;
 use std::path::Path;
 
 use anyhow::{bail, Context};
@@ -196,11 +196,7 @@ pub fn run(args: ColorArgs) -> anyhow::Result<()> {
         ColorCommand::DeltaE(a) => delta(&a, &mut o),
         ColorCommand::List(a) => list(&a, &mut o),
     }?;
-    // A closed pipe (`| head`) is not an error worth a panic.
-    match std::io::stdout().lock().write_all(o.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e).context("writing to stdout"),
-        _ => Ok(()),
-    }
+    crate::cli::output::stdout(&o)
 }
 
 fn load(reference: &str, what: &str) -> anyhow::Result<Spectrum> {
@@ -220,7 +216,7 @@ fn spectrum(a: &SpectrumArgs, o: &mut String) -> anyhow::Result<()> {
         return emission(a, observer, &eval, o);
     }
     for w in spd.reflectance_warnings(&a.reference) {
-        eprintln!("warning: {w}");
+        note!("warning: {w}");
     }
     let illum = load(&a.illuminant, "--illuminant")?;
     let illum_eval = |l: f64| f64::from(illum.eval(l as f32));

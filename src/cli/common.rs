@@ -26,8 +26,8 @@ impl EnvironmentArgs {
         let Some(luminance_cd_m2) = self.environment else {
             return Ok(None);
         };
-        if !(luminance_cd_m2.is_finite() && luminance_cd_m2 >= 0.0) {
-            bail!("--environment: expected a luminance in cd/m² (≥ 0), found {luminance_cd_m2}");
+        if !(0.0..=unweave::scene::MAX_PHOTOMETRIC).contains(&luminance_cd_m2) {
+            bail!("--environment: expected a luminance in cd/m² (0–1e20), found {luminance_cd_m2}");
         }
         let spectrum = match &self.environment_spectrum {
             Some(reference) => Some(

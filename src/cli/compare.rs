@@ -2,6 +2,7 @@
 //! the same seed, samples and exposure, and report where and by how much they differ.
 
 use crate::cli::common::{resolution, EnvironmentArgs};
+use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -114,7 +115,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
         .into());
     }
     for w in &scene.warnings {
-        eprintln!("warning: {w}");
+        note!("warning: {w}");
     }
     let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
     let mut overrides = Vec::new();
@@ -424,9 +425,9 @@ fn compare_one(
         write!(w, "{md}")
     })?;
     if !args.quiet {
-        eprintln!("{}", dir.display());
+        note!("{}", dir.display());
         for r in &report.rgb {
-            eprintln!(
+            note!(
                 "  {}: ΔE00 mean {:.3}, median {:.3}, p95 {:.3}, max {:.3} (colour scale 0–{})",
                 r.working_space,
                 r.delta_e_2000.mean,

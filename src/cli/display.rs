@@ -2,6 +2,7 @@
 //! strip → .cube, baking, applying). [`DisplayOptions`] is the reusable option set that
 //! `unweave render --png` flattens in.
 
+use crate::cli::output::note;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
@@ -226,9 +227,9 @@ pub fn display_file(
     let image = read_exr(input)?;
     let out =
         render_to_display(&image, &transform).with_context(|| format!("{}", input.display()))?;
-    eprintln!("exposure: {}", out.exposure);
+    note!("exposure: {}", out.exposure);
     for w in &out.warnings {
-        eprintln!("warning: {w}");
+        note!("warning: {w}");
     }
     out.write(output)?;
     Ok(out)
@@ -237,7 +238,7 @@ pub fn display_file(
 /// Runs `unweave display`.
 pub fn run(args: DisplayArgs) -> anyhow::Result<()> {
     display_file(&args.input, &args.output, &args.options)?;
-    eprintln!("wrote {}", args.output.display());
+    note!("wrote {}", args.output.display());
     Ok(())
 }
 
@@ -314,7 +315,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             }
             let (w, h, rgb) = identity_strip(size, bits);
             write_png(&output, w, h, &rgb, bits, PngColour::Srgb)?;
-            eprintln!("wrote {} ({w}×{h}, {size}³ identity)", output.display());
+            note!("wrote {} ({w}×{h}, {size}³ identity)", output.display());
         }
         LutCommand::FromImage { input, output } => {
             let png = read_png(&input)?;
@@ -332,7 +333,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 lut3d: Some(lut),
             }
             .write(&output)?;
-            eprintln!("wrote {}", output.display());
+            note!("wrote {}", output.display());
         }
         LutCommand::Bake {
             output,
@@ -342,6 +343,9 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
         } => {
             if !(2..=256).contains(&size) {
                 bail!("--size {size}: expected 2..=256");
+            }
+            if !(scene_max.is_finite() && scene_max > 0.0) {
+                bail!("--scene-max {scene_max}: expected a positive scene value");
             }
             let mut options = options;
             let shaper = options.shaper.take().unwrap_or(default_shaper());
@@ -361,7 +365,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 lut3d: Some(lut),
             }
             .write(&output)?;
-            eprintln!(
+            note!(
                 "wrote {} (apply with --lut {} --baked --shaper <the same shaper>)",
                 output.display(),
                 output.display()
@@ -409,7 +413,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 options.baked = true;
                 display_file(&input, &output, &options)?;
             }
-            eprintln!("wrote {}", output.display());
+            note!("wrote {}", output.display());
         }
     }
     Ok(())

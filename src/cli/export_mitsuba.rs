@@ -2,6 +2,7 @@
 //! cross-check (`docs/crosscheck.md`). The writer is `unweave::io::mitsuba`.
 
 use crate::cli::common::{resolution, EnvironmentArgs};
+use crate::cli::output::note;
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -64,7 +65,7 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
     let mut scene = Scene::load(&args.scene)?;
     scene.environment = args.environment.color()?;
     for w in &scene.warnings {
-        eprintln!("warning: {w}");
+        note!("warning: {w}");
     }
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
@@ -82,9 +83,9 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
     let export = build(&scene, &camera, &opts);
     let xml = write(&export, &opts, &args.output)?;
     for w in &export.warnings {
-        eprintln!("warning: {w}");
+        note!("warning: {w}");
     }
-    eprintln!(
+    note!(
         "{}: {} meshes, {} punctual lights, {width}x{height}, {} spp, max depth {}, --spectra {}; {}",
         xml.display(),
         export.meshes.len(),

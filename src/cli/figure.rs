@@ -1,5 +1,6 @@
 //! `unweave figure`: draws the 'Light and Color' chapter's figures from the library's own data.
 
+use crate::cli::output::note;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
@@ -78,7 +79,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 
 fn write_one(figure: Figure, options: &FigureOptions, path: &Path) -> Result<()> {
     write_figure(figure, options, path)?;
-    eprintln!("{}: {}", path.display(), figure.summary());
+    note!("{}: {}", path.display(), figure.summary());
     Ok(())
 }
 
@@ -118,7 +119,7 @@ pub fn run(args: FigureArgs) -> Result<()> {
             };
             let path = args.output.join(format!("{}.{ext}", figure.name()));
             if let Err(e) = write_one(figure, &options, &path) {
-                eprintln!("error: {}: {e:#}", figure.name());
+                note!("error: {}: {e:#}", figure.name());
                 failed.push(figure.name());
             }
         }

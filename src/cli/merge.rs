@@ -1,6 +1,7 @@
 //! `unweave merge`: combine the parts of a split render (`unweave render --sample-range`) into
 //! one EXR, weighted by their spp (see `unweave::io::merge` for the checks and the rounding).
 
+use crate::cli::output::note;
 use anyhow::{bail, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -32,7 +33,7 @@ pub fn run(args: MergeArgs) -> Result<()> {
     }
     let merged = unweave::io::merge::merge_files(&args.parts, &args.output)?;
     for w in &merged.warnings {
-        eprintln!("warning: {w}");
+        note!("warning: {w}");
     }
     if !args.quiet {
         let spp: u64 = merged.ranges.iter().map(|(a, b)| b - a).sum();
@@ -41,7 +42,7 @@ pub fn run(args: MergeArgs) -> Result<()> {
             .iter()
             .map(|(a, b)| format!("{a}..{b}"))
             .collect();
-        eprintln!(
+        note!(
             "{}: {}x{}, {} parts (samples {}), {spp} spp",
             args.output.display(),
             merged.image.width,

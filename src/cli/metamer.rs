@@ -279,6 +279,5 @@ pub fn run(args: MetamerArgs) -> Result<()> {
         &(serde_json::to_string_pretty(&json)? + "\n"),
     )?;
     write_text(&args.output.join("metamer.md"), &md)?;
-    print!("{md}");
-    Ok(())
+    crate::cli::output::stdout(&md)
 }

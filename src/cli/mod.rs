@@ -8,4 +8,5 @@ pub mod export_mitsuba;
 pub mod figure;
 pub mod merge;
 pub mod metamer;
+pub mod output;
 pub mod render;

@@ -1,6 +1,7 @@
 //! `unweave render`: glTF scene → scene-referred EXR (luminance in cd/m²), with a PNG preview.
 
 use crate::cli::common::{check_writable, resolution, EnvironmentArgs};
+use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -166,10 +167,10 @@ fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| {
         if INTERRUPTED.swap(true, Ordering::SeqCst) {
             // Second signal: leave at once, without touching the output.
-            eprintln!("\ninterrupted twice: exiting without writing");
+            note!("\ninterrupted twice: exiting without writing");
             std::process::exit(130);
         }
-        eprintln!("\ninterrupt: finishing the samples in flight and writing the image (press Ctrl-C again to quit at once)");
+        note!("\ninterrupt: finishing the samples in flight and writing the image (press Ctrl-C again to quit at once)");
     });
 }
 
@@ -182,11 +183,19 @@ fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
     h
 }
 
+/// Most worker threads `--threads` accepts (each reserves a stack; more only thrash).
+const MAX_THREADS: usize = 1024;
+
 /// Runs `unweave render`.
 pub fn run(args: RenderArgs) -> Result<()> {
     check_writable(&args.output)?;
-    if let Some(p) = &args.png {
+    for p in [&args.png, &args.stats].into_iter().flatten() {
         check_writable(p)?;
+    }
+    if let Some(t) = args.threads {
+        if t > MAX_THREADS {
+            bail!("--threads {t}: expected 0 (all cores) to {MAX_THREADS}");
+        }
     }
     if args.spp == 0 || args.spp > 1 << 24 {
         bail!("--spp {}: must be 1–16777216", args.spp);
@@ -233,7 +242,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     scene.environment = args.environment.color()?;
     let load_seconds = t_load.elapsed().as_secs_f64();
     for w in &scene.warnings {
-        eprintln!("warning: {w}");
+        note!("warning: {w}");
     }
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
@@ -285,7 +294,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 );
             }
             if film.spp >= sample_end - sample_start {
-                eprintln!(
+                note!(
                     "{}: already has {} spp; writing the image",
                     state.display(),
                     film.spp
@@ -359,7 +368,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if let Some(png) = &args.png {
         crate::cli::display::display_file(&args.output, png, &args.display)?;
     }
-    eprintln!(
+    note!(
         "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s), {:.2} M paths/s{}",
         args.output.display(),
         out.spp,
@@ -424,7 +433,7 @@ impl Progressive<'_> {
         let renderer =
             Renderer::<C>::new(self.scene, self.accel, self.ctx, self.camera, self.settings);
         if renderer.has_no_lights() {
-            eprintln!(
+            note!(
                 "warning: {}: the scene has no lights or emissive materials; the image will be black",
                 self.scene.source.display()
             );

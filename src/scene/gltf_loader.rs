@@ -145,6 +145,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     let json = if bytes.starts_with(b"glTF") {
         super::precheck::glb_json(bytes, file)?
     } else {
+        super::precheck::not_glb_binary(bytes, file)?;
         bytes
     };
     if let Ok(root) = serde_json::from_slice::<serde_json::Value>(json) {
@@ -270,6 +271,27 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
                     &format!("{pointer}/intensity"),
                     format!("{intensity} is not a non-negative number"),
                 ));
+            }
+            if intensity > super::MAX_PHOTOMETRIC {
+                return Err(err(
+                    &format!("{pointer}/intensity"),
+                    format!(
+                        "{intensity} exceeds the limit of {:e} (cd for point and spot lights, lux for directional)",
+                        super::MAX_PHOTOMETRIC
+                    ),
+                ));
+            }
+            for (i, c) in l.color().iter().enumerate() {
+                // KHR_lights_punctual: color is linear RGB in [0, 1]; the intensity sets the scale.
+                unit_interval(&ctx, &format!("{pointer}/color/{i}"), *c)?;
+            }
+            if let Some(range) = l.range() {
+                if !(range.is_finite() && range > 0.0) {
+                    return Err(err(
+                        &format!("{pointer}/range"),
+                        format!("{range} is not a positive distance"),
+                    ));
+                }
             }
             let kind = match l.kind() {
                 gltf::khr_lights_punctual::Kind::Point => PunctualKind::Point,
@@ -597,6 +619,15 @@ fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Materi
             n.scale(),
         )
     });
+    if let Some((_, scale)) = mat.normal_texture {
+        if !scale.is_finite() {
+            return Err(SceneError::new(
+                ctx.file,
+                &format!("{p}/normalTexture/scale"),
+                format!("{scale} is not a finite number"),
+            ));
+        }
+    }
     let strength = m.emissive_strength().unwrap_or(1.0);
     if !strength.is_finite() || strength < 0.0 {
         return Err(SceneError::new(
@@ -608,6 +639,17 @@ fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Materi
     let ef = m.emissive_factor();
     for (i, c) in ef.iter().enumerate() {
         unit_interval(ctx, &format!("{p}/emissiveFactor/{i}"), *c)?;
+    }
+    let peak_cd_m2 = Vec3::from_array(ef).max_element() * strength;
+    if peak_cd_m2 > super::MAX_PHOTOMETRIC {
+        return Err(SceneError::new(
+            ctx.file,
+            &format!("{p}/extensions/KHR_materials_emissive_strength/emissiveStrength"),
+            format!(
+                "{strength} makes the emission {peak_cd_m2:e} cd/m², beyond the limit of {:e}",
+                super::MAX_PHOTOMETRIC
+            ),
+        ));
     }
     mat.emission = ColorSpec::rgb(Vec3::from_array(ef) * strength);
     mat.emissive_texture = m.emissive_texture().map(|t| texture_ref(&t));
@@ -633,6 +675,25 @@ fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Materi
     if let Some(v) = m.volume() {
         let distance = v.attenuation_distance();
         let color = v.attenuation_color();
+        let vp = format!("{p}/extensions/KHR_materials_volume");
+        let thickness = v.thickness_factor();
+        if !(thickness.is_finite() && thickness >= 0.0) {
+            return Err(SceneError::new(
+                ctx.file,
+                &format!("{vp}/thicknessFactor"),
+                format!("{thickness} is not a non-negative number"),
+            ));
+        }
+        if distance.is_nan() || distance <= 0.0 {
+            return Err(SceneError::new(
+                ctx.file,
+                &format!("{vp}/attenuationDistance"),
+                format!("{distance} is not a positive distance"),
+            ));
+        }
+        for (i, c) in color.iter().enumerate() {
+            unit_interval(ctx, &format!("{vp}/attenuationColor/{i}"), *c)?;
+        }
         if distance.is_finite() && distance > 0.0 && color != [1.0, 1.0, 1.0] {
             mat.attenuation = Some(Attenuation {
                 color: ColorSpec::rgb(Vec3::from_array(color)),
@@ -641,13 +702,35 @@ fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Materi
         }
     }
     if let Some(s) = m.specular() {
+        let sp = format!("{p}/extensions/KHR_materials_specular");
+        unit_interval(ctx, &format!("{sp}/specularFactor"), s.specular_factor())?;
+        for (i, c) in s.specular_color_factor().iter().enumerate() {
+            // KHR_materials_specular: specularColorFactor is in [0, +inf).
+            if !(c.is_finite() && *c >= 0.0) {
+                return Err(SceneError::new(
+                    ctx.file,
+                    &format!("{sp}/specularColorFactor/{i}"),
+                    format!("{c} is not a non-negative number"),
+                ));
+            }
+        }
         mat.specular_factor = s.specular_factor();
         mat.specular_color = Vec3::from_array(s.specular_color_factor());
     }
     mat.double_sided = m.double_sided();
     mat.alpha = match m.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
-        gltf::material::AlphaMode::Mask => AlphaMode::Mask(m.alpha_cutoff().unwrap_or(0.5)),
+        gltf::material::AlphaMode::Mask => {
+            let cutoff = m.alpha_cutoff().unwrap_or(0.5);
+            if !(cutoff.is_finite() && cutoff >= 0.0) {
+                return Err(SceneError::new(
+                    ctx.file,
+                    &format!("{p}/alphaCutoff"),
+                    format!("{cutoff} is not a non-negative number"),
+                ));
+            }
+            AlphaMode::Mask(cutoff)
+        }
         gltf::material::AlphaMode::Blend => AlphaMode::Blend,
     };
     if let Some(ext) = m.extension_value(spectral_ext::NAME) {
@@ -792,6 +875,16 @@ impl Builder<'_> {
         }
         let elem = a.size() as u64;
         let stride = view.stride().map_or(elem, |s| s as u64);
+        if stride < elem {
+            // glTF 2.0 §3.6.2.4: elements may not overlap (the gltf crate asserts on it).
+            return Err(self.err(
+                &format!("/bufferViews/{}/byteStride", view.index()),
+                format!(
+                    "{stride} is smaller than the {elem}-byte elements of accessor {}",
+                    a.index()
+                ),
+            ));
+        }
         if a.count() > 0 {
             let end = a.offset() as u64 + stride * (a.count() as u64 - 1) + elem;
             if end > view.length() as u64 {
@@ -897,6 +990,18 @@ impl Builder<'_> {
             let tangents: Option<Vec<Vec4>> = reader
                 .read_tangents()
                 .map(|t| t.map(Vec4::from_array).collect());
+            for (set, uv) in [(0, &uvs), (1, &uvs1)] {
+                let Some(uv) = uv else { continue };
+                if let Some(i) = uv.iter().position(|t| !t.is_finite()) {
+                    let acc = prim
+                        .get(&gltf::Semantic::TexCoords(set))
+                        .map_or(0, |a| a.index());
+                    return Err(self.err(
+                        &format!("/accessors/{acc}"),
+                        format!("TEXCOORD_{set} {i} is not finite ({})", uv[i]),
+                    ));
+                }
+            }
             for (what, len) in [
                 ("NORMAL", normals.as_ref().map(Vec::len)),
                 ("TEXCOORD_0", uvs.as_ref().map(Vec::len)),

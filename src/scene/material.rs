@@ -60,14 +60,36 @@ impl Ior {
     pub fn at(&self, lambda_nm: f32) -> f32 {
         match self {
             Self::Constant(n) => *n,
+            Self::Sellmeier { .. } => self.unclamped_at(lambda_nm).max(1.0),
+            Self::Cauchy { .. } | Self::Tabulated(_) => self.unclamped_at(lambda_nm),
+        }
+    }
+
+    /// The formula's value at `lambda_nm` without the clamp `at` applies to a Sellmeier n² < 1
+    /// (NaN where n² < 0 or at a pole).
+    #[must_use]
+    fn unclamped_at(&self, lambda_nm: f32) -> f32 {
+        match self {
+            Self::Constant(n) => *n,
             Self::Sellmeier { b, c_um2 } => {
                 let l2 = (lambda_nm * 1e-3).powi(2);
                 let n2 = 1.0 + (0..3).map(|i| b[i] * l2 / (l2 - c_um2[i])).sum::<f32>();
-                n2.max(1.0).sqrt()
+                n2.sqrt()
             }
             Self::Cauchy { a, b_um2 } => a + b_um2 / (lambda_nm * 1e-3).powi(2),
             Self::Tabulated(s) => s.eval(lambda_nm),
         }
+    }
+
+    /// The first wavelength (1 nm steps over 360–830 nm) where the IOR is not a finite number
+    /// in `[min, max]`, with the value found there; `None` when it is valid everywhere.
+    #[must_use]
+    pub fn first_outside(&self, min: f32, max: f32) -> Option<(f32, f32)> {
+        use crate::spectrum::{LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+        (0..=(LAMBDA_MAX_NM - LAMBDA_MIN_NM) as u32)
+            .map(|i| LAMBDA_MIN_NM + i as f32)
+            .map(|l| (l, self.unclamped_at(l)))
+            .find(|&(_, n)| !(n.is_finite() && (min..=max).contains(&n)))
     }
 
     /// True when the IOR depends on wavelength (dispersion).

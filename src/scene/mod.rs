@@ -189,3 +189,9 @@ impl Scene {
 /// Wavelength at which a dispersive IOR is evaluated in RGB mode: the sodium D line, 589.3 nm,
 /// where glass catalogues quote n_d.
 pub const RGB_REFERENCE_NM: f32 = 589.3;
+
+/// Largest photometric quantity a scene may give: luminance in cd/m², point and spot intensity
+/// in cd, directional illuminance in lux. The Sun's disc is about 1.6e9 cd/m²; beyond 1e20 the
+/// path weights (value × 1/pdf × samples) approach the f32 range and the image fills with
+/// infinities, which is refused at load instead of after the render.
+pub const MAX_PHOTOMETRIC: f32 = 1e20;

@@ -64,6 +64,43 @@ pub fn glb_json<'a>(bytes: &'a [u8], file: &Path) -> Result<&'a [u8], SceneError
     Ok(&bytes[20..20 + chunk])
 }
 
+/// Refuses a `.glb` file that does not start with the GLB magic, before it is parsed as JSON
+/// (which would report a meaningless "invalid JSON at line 1").
+///
+/// # Errors
+/// For a file named `*.glb` whose first four bytes are not `glTF`.
+pub fn not_glb_binary(bytes: &[u8], file: &Path) -> Result<(), SceneError> {
+    let is_glb = file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    if is_glb && bytes.is_empty() {
+        return Err(SceneError::new(
+            file,
+            "",
+            "not a valid GLB file: the file is empty",
+        ));
+    }
+    if is_glb {
+        let magic: String = bytes
+            .iter()
+            .take(4)
+            .map(|&b| {
+                if b.is_ascii_graphic() {
+                    char::from(b).to_string()
+                } else {
+                    format!("\\x{b:02x}")
+                }
+            })
+            .collect();
+        return Err(SceneError::new(
+            file,
+            "",
+            format!("not a valid GLB file: starts with `{magic}`, expected the magic `glTF`"),
+        ));
+    }
+    Ok(())
+}
+
 struct Check<'a> {
     file: &'a Path,
     root: &'a Value,

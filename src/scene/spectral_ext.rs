@@ -14,6 +14,9 @@ use std::path::Path;
 /// Extension name.
 pub const NAME: &str = "UNWEAVE_spectral";
 
+/// Largest IOR accepted (as for `KHR_materials_ior`; diamond is 2.42).
+const IOR_MAX: f32 = 10.0;
+
 /// What `UNWEAVE_spectral` says about a material.
 #[derive(Debug, Default)]
 pub struct MaterialSpectral {
@@ -94,18 +97,31 @@ impl Context<'_> {
 
     fn ior(&mut self, value: &Value, pointer: &str) -> Result<Ior, SceneError> {
         if let Some(n) = value.as_f64() {
-            if !(1.0..=10.0).contains(&n) {
-                return Err(self.err(pointer, format!("IOR {n} is outside [1, 10]")));
+            if !(1.0..=f64::from(IOR_MAX)).contains(&n) {
+                return Err(self.err(pointer, format!("IOR {n} is outside [1, {IOR_MAX}]")));
             }
             return Ok(Ior::Constant(n as f32));
         }
         if let Some(map) = value.as_object() {
+            if map.contains_key("sellmeier") && map.contains_key("cauchy") {
+                return Err(self.err(pointer, "give one of `sellmeier` and `cauchy`, not both"));
+            }
+            let formula = |ior: Ior, p: &str| -> Result<Ior, SceneError> {
+                match ior.first_outside(1.0, IOR_MAX) {
+                    Some((l, n)) => Err(self.err(
+                        p,
+                        format!("gives IOR {n} at {l} nm; expected 1–{IOR_MAX} over 360–830 nm"),
+                    )),
+                    None => Ok(ior),
+                }
+            };
             if let Some(s) = map.get("sellmeier").and_then(Value::as_object) {
                 let p = format!("{pointer}/sellmeier");
-                return Ok(Ior::Sellmeier {
+                let ior = Ior::Sellmeier {
                     b: self.coefficients::<3>(s, "B", &p)?,
                     c_um2: self.coefficients::<3>(s, "C", &p)?,
-                });
+                };
+                return formula(ior, &p);
             }
             if let Some(c) = map.get("cauchy").and_then(Value::as_object) {
                 let p = format!("{pointer}/cauchy");
@@ -120,7 +136,7 @@ impl Context<'_> {
                     .and_then(Value::as_f64)
                     .ok_or_else(|| self.err(&p, "expected a number `B` (µm²)"))?
                     as f32;
-                return Ok(Ior::Cauchy { a, b_um2: b });
+                return formula(Ior::Cauchy { a, b_um2: b }, &p);
             }
         }
         let s = self.spectrum(value, pointer)?;
@@ -173,10 +189,25 @@ impl Context<'_> {
                     let k = c
                         .get("k")
                         .ok_or_else(|| self.err(&p, "missing `k` (extinction coefficient)"))?;
-                    out.conductor = Some((
-                        self.spectrum(eta, &format!("{p}/eta"))?,
-                        self.spectrum(k, &format!("{p}/k"))?,
-                    ));
+                    let eta = self.spectrum(eta, &format!("{p}/eta"))?;
+                    let k = self.spectrum(k, &format!("{p}/k"))?;
+                    // A conductor's complex IOR η + ik has η > 0 and k ≥ 0 (η = k = 0 makes
+                    // the Fresnel equations 0/0).
+                    let (eta_min, _) = eta.range_on_domain();
+                    if eta_min.is_nan() || eta_min <= 0.0 {
+                        return Err(self.err(
+                            &format!("{p}/eta"),
+                            format!("η must be positive over 360–830 nm (min {eta_min})"),
+                        ));
+                    }
+                    let (k_min, _) = k.range_on_domain();
+                    if k_min.is_nan() || k_min < 0.0 {
+                        return Err(self.err(
+                            &format!("{p}/k"),
+                            format!("k must be non-negative over 360–830 nm (min {k_min})"),
+                        ));
+                    }
+                    out.conductor = Some((eta, k));
                 }
                 other => self.warnings.push(format!(
                     "{}: {p}: unknown property `{other}` ignored",

@@ -1,0 +1,544 @@
+//! Hostile input that the fuzz tests (`fuzz_*.rs`), `limits.rs` and `scene_gltf.rs` do not
+//! reach, found by attacking the release binary from the shell: a closed stdout/stderr pipe,
+//! glTF values outside the ranges the glTF 2.0 and KHR extension schemas give, `UNWEAVE_spectral`
+//! optical constants that are not physical, and numeric arguments that made the CLI hang, waste
+//! a render or write a LUT from NaN.
+//!
+//! Every refused input is checked for a one-line message naming the file (or argument), the JSON
+//! path and what was expected; the expectations come from the specifications cited at each test.
+
+mod common;
+
+use common::GltfBuilder;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use unweave::scene::Scene;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_unweave"))
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("unweave-robust-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+// -- closed pipes --
+
+/// Runs `unweave ARGS` with stdout and/or stderr on a pipe whose read end this process closes
+/// right after the spawn, before the child has started up: every write to it then fails with
+/// EPIPE (Rust ignores SIGPIPE). Returns the exit status.
+fn run_with_closed_pipes(
+    args: &[&str],
+    close_stdout: bool,
+    close_stderr: bool,
+) -> std::process::ExitStatus {
+    let pipe_or_null = |closed: bool| {
+        if closed {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        }
+    };
+    let mut child = bin()
+        .args(args)
+        .stdout(pipe_or_null(close_stdout))
+        .stderr(pipe_or_null(close_stderr))
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    child.wait().unwrap()
+}
+
+#[test]
+fn closed_stdout_is_not_a_panic() {
+    let d = scratch("pipe");
+    let metamer_dir = d.join("metamer");
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["color", "list"],
+        vec!["color", "spectrum", "colorchecker:dark_skin", "--json"],
+        vec![
+            "color", "convert", "--from", "srgb", "--to", "lab", "1", "0", "0",
+        ],
+        vec!["color", "delta-e", "50", "0", "0", "60", "0", "0"],
+        vec![
+            "metamer",
+            "--under",
+            "D65",
+            "-o",
+            metamer_dir.to_str().unwrap(),
+        ],
+    ];
+    for args in cases {
+        // A panic exits with 101.
+        let status = run_with_closed_pipes(&args, true, false);
+        assert!(status.success(), "{args:?}: {status:?}");
+    }
+    // The metamer files are the product: they were written although nobody read the summary.
+    assert!(metamer_dir.join("metamer.json").is_file());
+}
+
+#[test]
+fn closed_stderr_does_not_stop_the_work() {
+    let d = scratch("stderr");
+    // `color spectrum D65` warns on stderr (a reflectance above 1).
+    let status = run_with_closed_pipes(&["color", "spectrum", "D65"], true, true);
+    assert!(status.success(), "{status:?}");
+    // A render whose messages go nowhere still writes its image.
+    let exr = d.join("r.exr");
+    let status = run_with_closed_pipes(
+        &[
+            "render",
+            "--res",
+            "8x8",
+            "--spp",
+            "1",
+            "-o",
+            exr.to_str().unwrap(),
+        ],
+        true,
+        true,
+    );
+    assert!(status.success(), "{status:?}");
+    assert!(exr.is_file());
+}
+
+// -- glTF values outside their schema ranges --
+
+fn triangle_doc() -> Value {
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.5; 3], None, None);
+    g.mesh(
+        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        &[[0, 1, 2]],
+        m,
+    );
+    g.light(
+        json!({"type": "point", "intensity": 10.0}),
+        [0.0, 0.0, 1.0],
+        common::IDENTITY,
+    );
+    serde_json::from_str(&g.to_json()).unwrap()
+}
+
+fn load(doc: &Value) -> Result<Scene, String> {
+    let bytes = serde_json::to_vec(doc).unwrap();
+    std::panic::catch_unwind(|| {
+        Scene::load_from_slice(&bytes, Path::new("robust.gltf"), Path::new("."))
+    })
+    .map_err(|_| "PANIC".to_owned())?
+    .map_err(|e| e.to_string())
+}
+
+/// `edit` must make the document fail with one line containing every fragment of `expected`.
+#[track_caller]
+fn assert_refused(edit: impl FnOnce(&mut Value), expected: &[&str]) {
+    let mut doc = triangle_doc();
+    assert!(load(&doc).is_ok(), "the unedited document loads");
+    edit(&mut doc);
+    match load(&doc) {
+        Ok(_) => panic!("accepted; expected an error with {expected:?}"),
+        Err(e) => {
+            assert!(e.starts_with("robust.gltf: "), "{e}");
+            assert!(!e.contains('\n'), "not one line: {e}");
+            for x in expected {
+                assert!(e.contains(x), "expected `{x}` in: {e}");
+            }
+        }
+    }
+}
+
+fn material_ext(doc: &mut Value, name: &str, value: Value) {
+    doc["materials"][0]["extensions"][name] = value;
+    doc["extensionsUsed"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!(name));
+}
+
+fn spectral(doc: &mut Value, key: &str, value: Value) {
+    doc["materials"][0]["extensions"]["UNWEAVE_spectral"][key] = value;
+}
+
+/// glTF 2.0 §3.6.2.4: a stride smaller than the element makes elements overlap; the gltf crate
+/// asserted on it (a panic, in release builds too).
+#[test]
+fn byte_stride_smaller_than_the_element() {
+    assert_refused(
+        |d| d["bufferViews"][0]["byteStride"] = json!(4),
+        &[
+            "/bufferViews/0/byteStride",
+            "4 is smaller than the 12-byte elements",
+        ],
+    );
+}
+
+/// KHR_lights_punctual schema: color in [0, 1] (the intensity is the scale), range > 0.
+#[test]
+fn light_color_and_range_follow_the_schema() {
+    let light = "/extensions/KHR_lights_punctual/lights/0";
+    assert_refused(
+        |d| d["extensions"]["KHR_lights_punctual"]["lights"][0]["color"] = json!([-1.0, 0.0, 0.0]),
+        &[&format!("{light}/color/0"), "-1 is outside [0, 1]"],
+    );
+    assert_refused(
+        |d| d["extensions"]["KHR_lights_punctual"]["lights"][0]["color"] = json!([1.0, 5.0, 1.0]),
+        &[&format!("{light}/color/1"), "5 is outside [0, 1]"],
+    );
+    assert_refused(
+        |d| d["extensions"]["KHR_lights_punctual"]["lights"][0]["range"] = json!(0.0),
+        &[&format!("{light}/range"), "not a positive distance"],
+    );
+}
+
+/// Intensities and luminances so large that the render fills with infinities are refused at
+/// load (they used to render for the whole time and then fail to write, or write a black image
+/// with every sample dropped).
+#[test]
+fn photometric_values_beyond_the_f32_headroom() {
+    assert_refused(
+        |d| d["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = json!(3e38),
+        &[
+            "/extensions/KHR_lights_punctual/lights/0/intensity",
+            "exceeds the limit of 1e20",
+        ],
+    );
+    assert_refused(
+        |d| {
+            d["materials"][0]["emissiveFactor"] = json!([1.0, 1.0, 1.0]);
+            material_ext(
+                d,
+                "KHR_materials_emissive_strength",
+                json!({"emissiveStrength": 1e38}),
+            );
+        },
+        &[
+            "/materials/0/extensions/KHR_materials_emissive_strength/emissiveStrength",
+            "beyond the limit of 1e20",
+        ],
+    );
+    // A bright but physical value still loads: 1e9 cd/m², the Sun's disc.
+    let mut doc = triangle_doc();
+    doc["materials"][0]["emissiveFactor"] = json!([1.0, 1.0, 1.0]);
+    material_ext(
+        &mut doc,
+        "KHR_materials_emissive_strength",
+        json!({"emissiveStrength": 1.6e9}),
+    );
+    load(&doc).unwrap();
+}
+
+/// glTF 2.0 material schema and KHR_materials_specular / _volume: alphaCutoff ≥ 0,
+/// specularFactor in [0, 1], specularColorFactor ≥ 0, thicknessFactor ≥ 0,
+/// attenuationDistance > 0, attenuationColor in [0, 1]; normalTexture.scale a number.
+#[test]
+fn material_factors_outside_their_ranges() {
+    assert_refused(
+        |d| {
+            d["materials"][0]["alphaMode"] = json!("MASK");
+            d["materials"][0]["alphaCutoff"] = json!(-1.0);
+        },
+        &[
+            "/materials/0/alphaCutoff",
+            "-1 is not a non-negative number",
+        ],
+    );
+    let spec = "/materials/0/extensions/KHR_materials_specular";
+    assert_refused(
+        |d| material_ext(d, "KHR_materials_specular", json!({"specularFactor": -1.0})),
+        &[&format!("{spec}/specularFactor"), "-1 is outside [0, 1]"],
+    );
+    assert_refused(
+        |d| {
+            material_ext(
+                d,
+                "KHR_materials_specular",
+                json!({"specularColorFactor": [1.0, -2.0, 1.0]}),
+            )
+        },
+        &[
+            &format!("{spec}/specularColorFactor/1"),
+            "not a non-negative number",
+        ],
+    );
+    let vol = "/materials/0/extensions/KHR_materials_volume";
+    assert_refused(
+        |d| material_ext(d, "KHR_materials_volume", json!({"thicknessFactor": -1.0})),
+        &[
+            &format!("{vol}/thicknessFactor"),
+            "-1 is not a non-negative number",
+        ],
+    );
+    assert_refused(
+        |d| {
+            material_ext(
+                d,
+                "KHR_materials_volume",
+                json!({"attenuationDistance": 0.0}),
+            )
+        },
+        &[
+            &format!("{vol}/attenuationDistance"),
+            "0 is not a positive distance",
+        ],
+    );
+    assert_refused(
+        |d| {
+            material_ext(
+                d,
+                "KHR_materials_volume",
+                json!({"attenuationDistance": 1.0, "attenuationColor": [2.0, 0.5, 0.5]}),
+            )
+        },
+        &[&format!("{vol}/attenuationColor/0"), "2 is outside [0, 1]"],
+    );
+    assert_refused(
+        |d| {
+            // 1e39 overflows f32 to infinity when the gltf crate reads it.
+            d["materials"][0]["normalTexture"] = json!({"index": 0, "scale": 1e39});
+            d["textures"] = json!([{"source": 0}]);
+            d["images"] = json!([{"uri": "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAAAAAA6fptVAAAACklEQVR4nGNgAAAAAgABSK+kcQAAAABJRU5ErkJggg=="}]);
+        },
+        &[
+            "/materials/0/normalTexture/scale",
+            "inf is not a finite number",
+        ],
+    );
+}
+
+/// A conductor's complex IOR η + ik has η > 0 and k ≥ 0; η = k = 0 made the Fresnel term 0/0
+/// (69 of 128 samples dropped as NaN in an 8×8, 2 spp render).
+#[test]
+fn conductor_constants_must_be_physical() {
+    let conductor = |eta: f32, k: f32| {
+        json!({"eta": {"wavelengths": [360, 830], "values": [eta, eta]},
+               "k": {"wavelengths": [360, 830], "values": [k, k]}})
+    };
+    let p = "/materials/0/extensions/UNWEAVE_spectral/conductor";
+    assert_refused(
+        |d| {
+            spectral(d, "model", json!("conductor"));
+            spectral(d, "conductor", conductor(0.0, 0.0));
+        },
+        &[&format!("{p}/eta"), "η must be positive", "min 0"],
+    );
+    assert_refused(
+        |d| {
+            spectral(d, "model", json!("conductor"));
+            spectral(d, "conductor", conductor(0.2, -3.0));
+        },
+        &[&format!("{p}/k"), "k must be non-negative", "min -3"],
+    );
+}
+
+/// Dispersion formulas are checked over the whole domain like a constant IOR ([1, 10]).
+/// Expected values by hand: Cauchy A + B/λ² at 360 nm with A = 1.5, B = −10 µm² is
+/// 1.5 − 10/0.1296 = −75.66; Sellmeier with B₁ = −5, C₁ = 0.01 µm² at 360 nm has
+/// n² = 1 − 5·0.1296/0.1196 = −4.42 (no real n); C₁ = 0.25 µm² is a pole at 500 nm.
+#[test]
+fn dispersion_formulas_outside_one_to_ten() {
+    let p = "/materials/0/extensions/UNWEAVE_spectral/ior";
+    let dielectric = |d: &mut Value, ior: Value| {
+        spectral(d, "model", json!("dielectric"));
+        spectral(d, "ior", ior);
+    };
+    assert_refused(
+        |d| dielectric(d, json!({"cauchy": {"A": 1.5, "B": -10.0}})),
+        &[
+            &format!("{p}/cauchy"),
+            "gives IOR -75.66",
+            "at 360 nm",
+            "expected 1–10",
+        ],
+    );
+    assert_refused(
+        |d| dielectric(d, json!({"cauchy": {"A": 0.5, "B": 0.0}})),
+        &[&format!("{p}/cauchy"), "gives IOR 0.5"],
+    );
+    assert_refused(
+        |d| {
+            dielectric(
+                d,
+                json!({"sellmeier": {"B": [-5.0, 0.0, 0.0], "C": [0.01, 0.0, 0.0]}}),
+            )
+        },
+        &[&format!("{p}/sellmeier"), "gives IOR NaN at 360 nm"],
+    );
+    assert_refused(
+        |d| {
+            dielectric(
+                d,
+                json!({"sellmeier": {"B": [1.0, 0.0, 0.0], "C": [0.25, 0.0, 0.0]}}),
+            )
+        },
+        &[&format!("{p}/sellmeier"), "expected 1–10 over 360–830 nm"],
+    );
+    assert_refused(
+        |d| {
+            dielectric(
+                d,
+                json!({"cauchy": {"A": 1.5, "B": 0.004},
+                       "sellmeier": {"B": [1.0, 0.0, 0.0], "C": [0.01, 0.0, 0.0]}}),
+            )
+        },
+        &[p, "give one of `sellmeier` and `cauchy`, not both"],
+    );
+    // Schott N-BK7 (B = 1.03961212, 0.231792344, 1.01046945; C = 0.00600069867, 0.0200179144,
+    // 103.560653 µm²; n_d = 1.5168) stays accepted.
+    let mut doc = triangle_doc();
+    dielectric(
+        &mut doc,
+        json!({"sellmeier": {"B": [1.039_612_1, 0.231_792_34, 1.010_469_4],
+                             "C": [0.006_000_699, 0.020_017_914, 103.560_65]}}),
+    );
+    load(&doc).unwrap();
+}
+
+/// Non-finite texture coordinates are refused like non-finite positions (they used to render,
+/// sampling the texture at an arbitrary texel).
+#[test]
+fn non_finite_texture_coordinates() {
+    assert_refused(
+        |d| {
+            let mut uv = Vec::new();
+            for c in [f32::NAN, 0.0, 1.0, 0.0, 0.0, 1.0] {
+                uv.extend_from_slice(&c.to_le_bytes());
+            }
+            let uri = format!(
+                "data:application/octet-stream;base64,{}",
+                unweave::io::base64::encode(&uv)
+            );
+            d["buffers"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!({"byteLength": 24, "uri": uri}));
+            let views = d["bufferViews"].as_array_mut().unwrap();
+            views.push(json!({"buffer": 1, "byteLength": 24}));
+            let view = views.len() - 1;
+            let accessors = d["accessors"].as_array_mut().unwrap();
+            accessors.push(
+                json!({"bufferView": view, "componentType": 5126, "count": 3, "type": "VEC2"}),
+            );
+            let acc = accessors.len() - 1;
+            d["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(acc);
+        },
+        &["/accessors/2", "TEXCOORD_0 0 is not finite"],
+    );
+}
+
+/// glTF 2.0 §4.4.3: a GLB starts with the magic `glTF`; a `.glb` that does not is reported as
+/// such, not as "invalid JSON at line 1".
+#[test]
+fn glb_with_the_wrong_magic() {
+    let d = scratch("magic");
+    let mut bytes = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/gltf/Box/Box.glb"
+    ))
+    .unwrap();
+    bytes[0..4].copy_from_slice(b"gltf");
+    let path = d.join("box.glb");
+    std::fs::write(&path, &bytes).unwrap();
+    let e = Scene::load(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("box.glb: not a valid GLB file: starts with `gltf`, expected the magic `glTF`"),
+        "{e}"
+    );
+    std::fs::write(&path, b"").unwrap();
+    let e = Scene::load(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("box.glb: not a valid GLB file: the file is empty"),
+        "{e}"
+    );
+}
+
+// -- numeric arguments --
+
+/// Runs `unweave ARGS`, expects failure with one `error:` line containing `expected`, and no
+/// file left in `dir`.
+#[track_caller]
+fn assert_cli_refused(dir: &Path, args: &[&str], expected: &str) {
+    let out = bin().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "accepted {args:?}: {stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    assert!(
+        errors[0].contains(expected),
+        "expected `{expected}` in: {stderr}"
+    );
+    let left: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(Result::ok)
+        .map(|e| e.file_name())
+        .collect();
+    assert!(left.is_empty(), "{args:?} left {left:?}");
+}
+
+#[test]
+fn numeric_arguments_that_hung_or_wasted_a_render() {
+    let d = scratch("args");
+    let exr = d.join("out.exr");
+    let exr = exr.to_str().unwrap();
+    // 100 000 worker threads: the render never started (killed after 60 s).
+    assert_cli_refused(
+        &d,
+        &[
+            "render",
+            "--threads",
+            "100000",
+            "--res",
+            "8x8",
+            "--spp",
+            "1",
+            "-q",
+            "-o",
+            exr,
+        ],
+        "--threads 100000: expected 0 (all cores) to 1024",
+    );
+    // --stats into a missing directory: the render ran, wrote its EXR, then failed.
+    assert_cli_refused(
+        &d,
+        &[
+            "render",
+            "--stats",
+            "/nonexistent-unweave/s.json",
+            "--res",
+            "8x8",
+            "--spp",
+            "1",
+            "-q",
+            "-o",
+            exr,
+        ],
+        "/nonexistent-unweave/s.json: the output directory /nonexistent-unweave does not exist",
+    );
+    // --environment 1e38: the render ran, then refused to write NaN pixels.
+    assert_cli_refused(
+        &d,
+        &["render", "--environment", "1e38", "--res", "8x8", "--spp", "1", "-q", "-o", exr],
+        "--environment: expected a luminance in cd/m² (0–1e20), found 100000000000000000000000000000000000000",
+    );
+    // lut bake --scene-max NaN wrote a LUT.
+    let cube = d.join("b.cube");
+    for bad in ["nan", "0", "-1"] {
+        assert_cli_refused(
+            &d,
+            &[
+                "lut",
+                "bake",
+                "--size",
+                "3",
+                &format!("--scene-max={bad}"),
+                "-o",
+                cube.to_str().unwrap(),
+            ],
+            "--scene-max",
+        );
+    }
+}
