@@ -288,3 +288,49 @@ fn bad_environment_maps_are_clear_errors() {
     assert!(e.contains("rg.exr") && e.contains("R, G and B"), "{e}");
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// The command line: a negative rotation parses, the map lights the render, and a uniform
+/// `--environment` together with a map is refused.
+#[test]
+fn environment_map_options_on_the_command_line() {
+    let dir = temp_dir("cli");
+    let map = dir.join("sky.exr");
+    write_map(&map, 16, 8, None, |_, j| {
+        [if j < 4 { 100.0 } else { 0.0 }; 3]
+    });
+    let out = dir.join("out.exr");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/punctual.gltf");
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_unweave"))
+            .args(["render", scene, "-o"])
+            .arg(&out)
+            .args(["--res", "8x8", "--spp", "4", "-q"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let map_arg = map.to_str().unwrap();
+    let ok = run(&[
+        "--environment-map",
+        map_arg,
+        "--environment-rotation",
+        "-30",
+    ]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(out.exists());
+    let both = run(&["--environment-map", map_arg, "--environment", "10"]);
+    assert!(!both.status.success());
+    let err = String::from_utf8_lossy(&both.stderr);
+    assert!(err.contains("--environment"), "{err}");
+    let missing = run(&["--environment-map", "no-such-map.exr"]);
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert!(
+        !missing.status.success() && err.contains("no-such-map.exr"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}

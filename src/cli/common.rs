@@ -40,7 +40,8 @@ pub struct EnvironmentArgs {
         long,
         value_name = "DEG",
         default_value_t = 0.0,
-        requires = "environment_map"
+        requires = "environment_map",
+        allow_negative_numbers = true
     )]
     pub environment_rotation: f32,
 }

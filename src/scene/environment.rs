@@ -106,7 +106,17 @@ impl EnvironmentMap {
                     i / image.width
                 )));
             }
-            texels_rec709.push((to_rec709 * rgb * k).max(Vec3::ZERO));
+            let texel = (to_rec709 * rgb * k).max(Vec3::ZERO);
+            if texel.max_element() > super::MAX_PHOTOMETRIC {
+                return Err(format(format!(
+                    "texel ({}, {}) is {:e} cd/m² after scaling; the limit is {:e}",
+                    i % image.width,
+                    i / image.width,
+                    texel.max_element(),
+                    super::MAX_PHOTOMETRIC
+                )));
+            }
+            texels_rec709.push(texel);
         }
         Ok(Self {
             source: path.to_path_buf(),
