@@ -29,7 +29,7 @@ use glam::Vec3;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 use unweave::integrator::RenderOutput;
-use unweave::scene::{ColorSpec, Scene};
+use unweave::scene::{ColorSpec, Environment, Scene};
 use unweave::spectrum::carrier::{Carrier, Rgb, Spectral};
 
 /// Environment radiance (luminance, cd/m²).
@@ -37,7 +37,7 @@ const L_ENV: f32 = 100.0;
 
 fn with_environment(g: &GltfBuilder) -> Scene {
     let mut s = g.scene();
-    s.environment = Some(ColorSpec::rgb(Vec3::splat(L_ENV)));
+    s.environment = Some(Environment::Uniform(ColorSpec::rgb(Vec3::splat(L_ENV))));
     s
 }
 
