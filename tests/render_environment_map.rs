@@ -88,13 +88,13 @@ fn sun_and_sky_irradiance_lux() -> f64 {
 }
 
 fn sun_and_sky_plane<C: Carrier>() {
-    let dir = temp_dir("sun");
+    let dir = temp_dir(&format!("sun-{}", std::any::type_name::<C>().replace("::", "-")));
     let path = dir.join("sun.exr");
     // The file holds a quarter of the radiance; whiteLuminance 2 and scale 2 restore it.
     write_map(&path, 64, 32, Some(2.0), |i, j| {
         [(sun_and_sky(i, j) / 4.0) as f32; 3]
     });
-    let map = EnvironmentMap::from_exr(&path, 2.0, 0.0).unwrap();
+    let map = EnvironmentMap::from_file(&path, 2.0, 0.0).unwrap();
     let rho = 0.5f32;
     let mut g = GltfBuilder::default();
     let m = g.lambertian([rho; 3], None, None);
@@ -152,7 +152,7 @@ fn map_orientation_follows_the_documented_convention() {
     });
     // Camera looking along `look` (a rotation taking −Z onto it).
     let seen = |rotation_y_deg: f32, camera_rotation: [f32; 4]| {
-        let map = EnvironmentMap::from_exr(&path, 1.0, rotation_y_deg).unwrap();
+        let map = EnvironmentMap::from_file(&path, 1.0, rotation_y_deg).unwrap();
         let mut g = GltfBuilder::default();
         let m = g.lambertian([0.5; 3], None, None);
         // A speck far below, only so the scene is not empty.
@@ -233,7 +233,7 @@ fn constant_coloured_map_matches_the_uniform_environment() {
         out.rgb.iter().copied().sum::<Vec3>() / n
     };
     let map = render(Environment::Map(Arc::new(
-        EnvironmentMap::from_exr(&path, 1.0, 0.0).unwrap(),
+        EnvironmentMap::from_file(&path, 1.0, 0.0).unwrap(),
     )));
     let uniform = render(Environment::Uniform(unweave::scene::ColorSpec::rgb(
         Vec3::from(rgb),
@@ -251,19 +251,19 @@ fn constant_coloured_map_matches_the_uniform_environment() {
 fn bad_environment_maps_are_clear_errors() {
     let dir = temp_dir("bad");
     let missing = dir.join("missing.exr");
-    let e = EnvironmentMap::from_exr(&missing, 1.0, 0.0)
+    let e = EnvironmentMap::from_file(&missing, 1.0, 0.0)
         .unwrap_err()
         .to_string();
     assert!(e.contains("missing.exr"), "{e}");
     let garbage = dir.join("garbage.exr");
     std::fs::write(&garbage, b"not an exr").unwrap();
-    let e = EnvironmentMap::from_exr(&garbage, 1.0, 0.0)
+    let e = EnvironmentMap::from_file(&garbage, 1.0, 0.0)
         .unwrap_err()
         .to_string();
     assert!(e.contains("garbage.exr") && e.contains("OpenEXR"), "{e}");
     let ok = dir.join("ok.exr");
     write_map(&ok, 4, 2, None, |_, _| [1.0; 3]);
-    let e = EnvironmentMap::from_exr(&ok, -1.0, 0.0)
+    let e = EnvironmentMap::from_file(&ok, -1.0, 0.0)
         .unwrap_err()
         .to_string();
     assert!(e.contains("ok.exr") && e.contains("scale"), "{e}");
@@ -282,7 +282,7 @@ fn bad_environment_maps_are_clear_errors() {
         half: false,
     };
     write_exr(&rg, &image).unwrap();
-    let e = EnvironmentMap::from_exr(&rg, 1.0, 0.0)
+    let e = EnvironmentMap::from_file(&rg, 1.0, 0.0)
         .unwrap_err()
         .to_string();
     assert!(e.contains("rg.exr") && e.contains("R, G and B"), "{e}");
@@ -332,5 +332,48 @@ fn environment_map_options_on_the_command_line() {
         !missing.status.success() && err.contains("no-such-map.exr"),
         "{err}"
     );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// A Radiance .hdr map reads as the same radiance as the EXR it was made from (RGBE keeps 8 bits
+/// of mantissa per channel: within 1 %), scaled by --environment-scale.
+#[test]
+fn radiance_hdr_maps_read_like_exr() {
+    let dir = temp_dir("hdr");
+    let (w, h) = (8usize, 4usize);
+    let value = |i: usize, j: usize| [1.0 + i as f32 * 0.5, 2.0 + j as f32, 0.25 * (i + j) as f32];
+    let exr = dir.join("map.exr");
+    write_map(&exr, w, h, None, value);
+    let hdr = dir.join("map.hdr");
+    let pixels: Vec<image::Rgb<f32>> = (0..w * h)
+        .map(|k| image::Rgb(value(k % w, k / w)))
+        .collect();
+    let file = std::io::BufWriter::new(std::fs::File::create(&hdr).unwrap());
+    image::codecs::hdr::HdrEncoder::new(file)
+        .encode(&pixels, w, h)
+        .unwrap();
+    let from_exr = EnvironmentMap::from_file(&exr, 3.0, 0.0).unwrap();
+    let from_hdr = EnvironmentMap::from_file(&hdr, 3.0, 0.0).unwrap();
+    assert_eq!((from_hdr.width, from_hdr.height), (w, h));
+    for (a, b) in from_exr.texels_rec709.iter().zip(&from_hdr.texels_rec709) {
+        assert!(
+            (*a - *b).abs().max_element() <= 0.01 * a.max_element(),
+            "{a} vs {b}"
+        );
+    }
+    let (i, j) = (5, 2);
+    let expected = Vec3::from(value(i, j)) * 3.0;
+    assert!(
+        (from_exr.texels_rec709[j * w + i] - expected)
+            .abs()
+            .max_element()
+            < 1e-5
+    );
+    let garbage = dir.join("garbage.hdr");
+    std::fs::write(&garbage, b"#?RADIANCE\nnot really\n").unwrap();
+    let e = EnvironmentMap::from_file(&garbage, 1.0, 0.0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("garbage.hdr") && e.contains("Radiance"), "{e}");
     std::fs::remove_dir_all(dir).ok();
 }

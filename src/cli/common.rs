@@ -19,11 +19,13 @@ pub struct EnvironmentArgs {
     /// or a CSV `wavelength_nm,value` (default: the working space's white, D65 for sRGB).
     #[arg(long, value_name = "SPECTRUM", requires = "environment")]
     pub environment_spectrum: Option<String>,
-    /// Surround the scene with a latitude-longitude (equirectangular) OpenEXR environment map,
-    /// Y up: top row +Y, image centre +Z, left/right edges −Z (Mitsuba's `envmap` convention).
-    /// Its RGB (primaries from `chromaticities`, Rec.709 if absent) × `whiteLuminance` (1 if
-    /// absent) × --environment-scale is radiance, luminance in cd/m² — so an EXR written by
-    /// `unweave render` lights a scene at its true level. Importance-sampled by luminance.
+    /// Surround the scene with a latitude-longitude (equirectangular) environment map, OpenEXR
+    /// (.exr) or Radiance (.hdr), Y up: top row +Y, image centre +Z, left/right edges −Z
+    /// (Mitsuba's `envmap` convention). EXR RGB (primaries from `chromaticities`, Rec.709 if
+    /// absent) × `whiteLuminance` (1 if absent) × --environment-scale is radiance, luminance in
+    /// cd/m² — so an EXR written by `unweave render` lights a scene at its true level; .hdr
+    /// values are relative (Rec.709), set their level with --environment-scale.
+    /// Importance-sampled by luminance.
     #[arg(long, value_name = "EXR", conflicts_with = "environment")]
     pub environment_map: Option<PathBuf>,
     /// Factor on --environment-map's radiance (e.g. to bring a relative HDRI to cd/m²).
@@ -52,7 +54,7 @@ impl EnvironmentArgs {
     pub fn environment(&self) -> Result<Option<Environment>> {
         if let Some(path) = &self.environment_map {
             let map =
-                EnvironmentMap::from_exr(path, self.environment_scale, self.environment_rotation)
+                EnvironmentMap::from_file(path, self.environment_scale, self.environment_rotation)
                     .context("--environment-map")?;
             return Ok(Some(Environment::Map(std::sync::Arc::new(map))));
         }

@@ -1,8 +1,8 @@
 //! The environment around a scene: radiance arriving from every direction that leaves it.
 //!
 //! glTF 2.0 has no environment light, so it comes from the command line: a uniform radiance
-//! (`--environment CD_M2`) or a latitude-longitude (equirectangular) OpenEXR image
-//! (`--environment-map FILE.exr`).
+//! (`--environment CD_M2`) or a latitude-longitude (equirectangular) OpenEXR or Radiance image
+//! (`--environment-map FILE.exr|.hdr`).
 //!
 //! Map convention (the one Mitsuba 3's `envmap` and most HDRI tools use, Y up): a direction
 //! d = (x, y, z) in the map's frame has u = atan2(x, −z)/2π (wrapped to [0, 1)) and
@@ -51,14 +51,17 @@ pub struct EnvironmentMap {
 }
 
 impl EnvironmentMap {
-    /// Reads an OpenEXR latitude-longitude map: the main layer's R, G, B channels, converted to
-    /// Rec.709 from the file's primaries and scaled to cd/m² by its `whiteLuminance` and
-    /// `scale`. Negative components (colours outside Rec.709) are clipped to 0.
+    /// Reads a latitude-longitude map from an OpenEXR (`.exr`) or Radiance RGBE (`.hdr`) file.
+    /// OpenEXR: the main layer's R, G, B, converted to Rec.709 from the file's `chromaticities`
+    /// and multiplied by its `whiteLuminance`; Radiance: RGB as linear Rec.709 (its values are
+    /// relative, so `scale` sets the level). Both are then multiplied by `scale`; negative
+    /// components (colours outside Rec.709) are clipped to 0.
     ///
     /// # Errors
-    /// The file cannot be read or is not OpenEXR; it lacks R, G or B; it is smaller than 2×1
-    /// texels; a texel is NaN or infinite; `scale` is negative or not finite.
-    pub fn from_exr(path: &Path, scale: f32, rotation_y_deg: f32) -> Result<Self, IoError> {
+    /// The file cannot be read or is neither format; it lacks R, G or B; it is smaller than 2×1
+    /// texels; a texel is NaN, infinite or above [`super::MAX_PHOTOMETRIC`] cd/m² after
+    /// scaling; `scale` is negative or not finite; the rotation is not finite.
+    pub fn from_file(path: &Path, scale: f32, rotation_y_deg: f32) -> Result<Self, IoError> {
         let format = |message: String| IoError::Format {
             path: path.to_path_buf(),
             message,
@@ -73,55 +76,73 @@ impl EnvironmentMap {
                 "environment rotation must be a finite angle in degrees, found {rotation_y_deg}"
             )));
         }
-        let image = read_exr(path)?;
-        if image.width < 2 || image.height < 1 {
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let (width, height, rgb, to_rec709) = match extension.as_deref() {
+            Some("hdr" | "pic") => {
+                let (width, height, rgb) = read_radiance_hdr(path)?;
+                (width, height, rgb, glam::Mat3::IDENTITY)
+            }
+            _ => {
+                let image = read_exr(path)?;
+                let layer = image.layer("").ok_or_else(|| {
+                    format(
+                        "no main (unnamed) layer with R, G, B channels for the environment".into(),
+                    )
+                })?;
+                let channel = |name: &str| {
+                    layer.channel(name).ok_or_else(|| {
+                        let found: Vec<&str> =
+                            layer.channels.iter().map(|(n, _)| n.as_str()).collect();
+                        format(format!(
+                            "environment map needs R, G and B channels; found {}",
+                            found.join(", ")
+                        ))
+                    })
+                };
+                let (r, g, b) = (channel("R")?, channel("G")?, channel("B")?);
+                let rgb = r
+                    .iter()
+                    .zip(g)
+                    .zip(b)
+                    .map(|((&r, &g), &b)| Vec3::new(r, g, b))
+                    .collect();
+                let white_luminance = image.white_luminance.unwrap_or(1.0);
+                let to_rec709 = conversion_matrix(&image.rgb_space(), RgbSpace::srgb(), None)
+                    .as_mat3()
+                    * white_luminance;
+                (image.width, image.height, rgb, to_rec709)
+            }
+        };
+        if width < 2 || height < 1 {
             return Err(format(format!(
-                "an environment map needs at least 2×1 texels, found {}×{}",
-                image.width, image.height
+                "an environment map needs at least 2×1 texels, found {width}×{height}"
             )));
         }
-        let layer = image.layer("").ok_or_else(|| {
-            format("no main (unnamed) layer with R, G, B channels for the environment".into())
-        })?;
-        let channel = |name: &str| {
-            layer.channel(name).ok_or_else(|| {
-                let found: Vec<&str> = layer.channels.iter().map(|(n, _)| n.as_str()).collect();
-                format(format!(
-                    "environment map needs R, G and B channels; found {}",
-                    found.join(", ")
-                ))
-            })
-        };
-        let (r, g, b) = (channel("R")?, channel("G")?, channel("B")?);
-        let to_rec709 = conversion_matrix(&image.rgb_space(), RgbSpace::srgb(), None).as_mat3();
-        let white_luminance = image.white_luminance.unwrap_or(1.0);
-        let k = white_luminance * scale;
-        let mut texels_rec709 = Vec::with_capacity(image.width * image.height);
-        for (i, ((&r, &g), &b)) in r.iter().zip(g).zip(b).enumerate() {
-            let rgb = Vec3::new(r, g, b);
-            if !rgb.is_finite() {
+        let mut texels_rec709: Vec<Vec3> = rgb;
+        for (i, texel) in texels_rec709.iter_mut().enumerate() {
+            let (x, y) = (i % width, i / width);
+            if !texel.is_finite() {
                 return Err(format(format!(
-                    "texel ({}, {}) is not finite ({r}, {g}, {b}); radiance must be a number",
-                    i % image.width,
-                    i / image.width
+                    "texel ({x}, {y}) is not finite ({}, {}, {}); radiance must be a number",
+                    texel.x, texel.y, texel.z
                 )));
             }
-            let texel = (to_rec709 * rgb * k).max(Vec3::ZERO);
+            *texel = (to_rec709 * *texel * scale).max(Vec3::ZERO);
             if texel.max_element() > super::MAX_PHOTOMETRIC {
                 return Err(format(format!(
-                    "texel ({}, {}) is {:e} cd/m² after scaling; the limit is {:e}",
-                    i % image.width,
-                    i / image.width,
+                    "texel ({x}, {y}) is {:e} cd/m² after scaling; the limit is {:e}",
                     texel.max_element(),
                     super::MAX_PHOTOMETRIC
                 )));
             }
-            texels_rec709.push(texel);
         }
         Ok(Self {
             source: path.to_path_buf(),
-            width: image.width,
-            height: image.height,
+            width,
+            height,
             texels_rec709,
             rotation_y_deg,
         })
@@ -241,6 +262,27 @@ impl EnvironmentMap {
         let h = self.height as f32;
         ((PI * j as f32 / h).cos(), (PI * (j + 1) as f32 / h).cos())
     }
+}
+
+/// Decodes a Radiance RGBE file (the `image` crate's decoder) to linear RGB texels.
+fn read_radiance_hdr(path: &Path) -> Result<(usize, usize, Vec<Vec3>), IoError> {
+    let mut reader = image::ImageReader::open(path).map_err(|source| IoError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    reader.set_format(image::ImageFormat::Hdr);
+    let format = |message: String| IoError::Format {
+        path: path.to_path_buf(),
+        message,
+    };
+    // Third-party decoder fed untrusted bytes: contain any panic as an error.
+    let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| reader.decode()))
+        .map_err(|_| format("not a readable Radiance .hdr image (the decoder failed)".into()))?
+        .map_err(|e| format(format!("not a readable Radiance .hdr image: {e}")))?;
+    let rgb = decoded.into_rgb32f();
+    let (width, height) = (rgb.width() as usize, rgb.height() as usize);
+    let texels = rgb.pixels().map(|p| Vec3::from(p.0)).collect();
+    Ok((width, height, texels))
 }
 
 #[cfg(test)]
