@@ -88,7 +88,10 @@ fn sun_and_sky_irradiance_lux() -> f64 {
 }
 
 fn sun_and_sky_plane<C: Carrier>() {
-    let dir = temp_dir(&format!("sun-{}", std::any::type_name::<C>().replace("::", "-")));
+    let dir = temp_dir(&format!(
+        "sun-{}",
+        std::any::type_name::<C>().replace("::", "-")
+    ));
     let path = dir.join("sun.exr");
     // The file holds a quarter of the radiance; whiteLuminance 2 and scale 2 restore it.
     write_map(&path, 64, 32, Some(2.0), |i, j| {
@@ -376,4 +379,46 @@ fn radiance_hdr_maps_read_like_exr() {
         .to_string();
     assert!(e.contains("garbage.hdr") && e.contains("Radiance"), "{e}");
     std::fs::remove_dir_all(dir).ok();
+}
+
+/// Alpha cut-outs: a camera ray passes up to 63 fully cut-out layers and sees the sky behind;
+/// the 64th layer in a row is treated as opaque (documented limit), so the ray is shaded there
+/// (ρ L under the uniform sky in front of it) instead of escaping to the sky.
+#[test]
+fn the_64th_cut_out_layer_is_opaque_and_does_not_leak_the_sky() {
+    let (l_env, rho) = (100.0f32, 0.5f32);
+    let seen = |layers: usize| {
+        let mut g = GltfBuilder::default();
+        let m = g.lambertian([rho; 3], None, None);
+        g.materials[m]["alphaMode"] = serde_json::json!("MASK");
+        g.materials[m]["pbrMetallicRoughness"]["baseColorFactor"][3] = serde_json::json!(0.0);
+        for k in 0..layers {
+            g.square([0.0, 0.0, -1.0 - 0.01 * k as f32], 1.0, 2, false, m);
+        }
+        g.camera([0.0, 0.0, 0.0], IDENTITY, 0.01);
+        let mut scene = g.scene();
+        scene.environment = Some(Environment::Uniform(unweave::scene::ColorSpec::rgb(
+            Vec3::splat(l_env),
+        )));
+        mean_luminance(&render_scene::<Rgb>(
+            &scene,
+            &Options {
+                res: 2,
+                spp: 64,
+                ..Options::default()
+            },
+        ))
+    };
+    within(
+        seen(63),
+        f64::from(l_env),
+        1e-4,
+        "63 cut-out layers: the sky",
+    );
+    within(
+        seen(64),
+        f64::from(rho * l_env),
+        0.02,
+        "64 layers: the last one, shaded",
+    );
 }

@@ -33,7 +33,8 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use surface::{emitted, is_transparent, shade, SurfacePoint};
 
-/// Most alpha-transparent layers a ray passes through before it is stopped.
+/// Most alpha-transparent layers a ray passes through: the last is treated as opaque, so a
+/// ray stopped there neither escapes to the environment nor reaches what lies behind.
 const MAX_TRANSPARENT_LAYERS: usize = 64;
 
 /// Render settings.
@@ -146,18 +147,21 @@ impl<C: Carrier> Context<'_, C> {
         sampler: &mut Sampler,
     ) -> Option<(SurfacePoint, f32)> {
         let mut travelled = 0.0;
-        for _ in 0..MAX_TRANSPARENT_LAYERS {
+        let mut layers = 1;
+        loop {
             let hit = self.accel.closest_hit(origin, dir, f32::INFINITY)?;
             let m = &self.scene.materials
                 [self.scene.triangle_materials[hit.triangle as usize] as usize];
             let sp = SurfacePoint::new(self.scene, &hit, origin, dir, m.normal_texture.is_some());
             travelled += hit.t;
-            if !is_transparent(self.scene, m, &sp, sampler.next_1d()) {
+            if layers == MAX_TRANSPARENT_LAYERS
+                || !is_transparent(self.scene, m, &sp, sampler.next_1d())
+            {
                 return Some((sp, travelled));
             }
             origin = self.offset(sp.p, sp.ng, dir);
+            layers += 1;
         }
-        None
     }
 
     /// True when the segment p → p + dir·dist is free of opaque surfaces.
