@@ -409,3 +409,49 @@ fn perspective_camera_maps_yfov_and_aspect_ratio() {
         "32×32 / aspectRatio 2: centroid ({x:.3}, {y:.3}), predicted ({px:.3}, {py:.3})"
     );
 }
+
+/// Light selection weighs an emissive texture by its mean: two equal emissive squares, one
+/// modulated by a texture whose texels are 128/255 and 0 (mean in linear light ½ · 0.2158605,
+/// IEC 61966-2-1), are chosen in the ratio of their mean luminances.
+#[test]
+fn emissive_textures_weigh_light_selection_by_their_mean() {
+    use unweave::scene::{Texels, Texture, TextureRef, Wrap};
+    let mut g = GltfBuilder::default();
+    let plain = g.lambertian([0.5; 3], Some(([1.0, 1.0, 1.0], 10.0)), None);
+    let textured = g.lambertian([0.5; 3], Some(([1.0, 1.0, 1.0], 10.0)), None);
+    g.square([-2.0, 1.0, 0.0], 0.5, 1, true, plain);
+    g.square([2.0, 1.0, 0.0], 0.5, 1, true, textured);
+    g.camera([0.0, 0.0, 5.0], IDENTITY, 0.5);
+    let mut scene = g.scene();
+    scene.textures.push(Texture {
+        width: 2,
+        height: 1,
+        texels: Texels::U8(vec![[128, 128, 128, 255], [0, 0, 0, 255]]),
+        wrap_u: Wrap::Repeat,
+        wrap_v: Wrap::Repeat,
+        nearest: false,
+    });
+    scene.materials[textured].emissive_texture = Some(TextureRef {
+        texture: scene.textures.len() - 1,
+        tex_coord: 0,
+        transform: TextureRef::IDENTITY,
+    });
+    let ctx = unweave::spectrum::carrier::ColorContext::new(
+        unweave::color::RgbSpace::srgb(),
+        unweave::color::Observer::cie1931_2(),
+    );
+    let lights = unweave::light::Lights::<Rgb>::new(&scene, &ctx);
+    let pmf_of = |material: usize| -> f32 {
+        (0..scene.triangles.len())
+            .filter(|&t| scene.triangle_materials[t] as usize == material)
+            .filter_map(|t| lights.area_light_of(t as u32).map(|(_, pmf)| pmf))
+            .sum()
+    };
+    let ratio = f64::from(pmf_of(textured) / pmf_of(plain));
+    within(
+        ratio,
+        0.2158605 / 2.0,
+        1e-4,
+        "selection ratio textured / plain",
+    );
+}

@@ -25,7 +25,7 @@ use crate::film::{PixelFilter, PixelSum};
 use crate::light::{
     area_pdf_solid_angle, sample_triangle_barycentrics, spot_falloff, LightRef, Lights,
 };
-use crate::scene::{Camera, PunctualKind, Scene};
+use crate::scene::{Camera, ColorSpec, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext, RenderMode};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths, WavelengthPdf};
 use glam::{Vec2, Vec3, Vec4Swizzles};
@@ -695,9 +695,19 @@ fn emitter_guided_wavelengths<C: Carrier>(
             per_material[scene.triangle_materials[a.triangle as usize] as usize] += pmf;
         }
     }
-    for (m, &pmf) in materials.iter().zip(&per_material) {
+    // A textured emitter's spectrum is its texels' uplift (see `emitted`): guide by the mean.
+    let textured: Vec<Option<C::Color>> = scene
+        .materials
+        .iter()
+        .zip(&per_material)
+        .map(|(m, &pmf)| {
+            (pmf > 0.0 && m.emissive_texture.is_some())
+                .then(|| C::emission(ctx, &ColorSpec::rgb(scene.mean_emission_rgb(m))))
+        })
+        .collect();
+    for ((m, &pmf), mean) in materials.iter().zip(&per_material).zip(&textured) {
         if pmf > 0.0 {
-            emitters.push((&m.emission, pmf));
+            emitters.push((mean.as_ref().unwrap_or(&m.emission), pmf));
         }
     }
     if let Some(env) = &lights.environment {

@@ -121,17 +121,29 @@ impl<C: Carrier> Lights<C> {
         let mut area = Vec::new();
         let mut area_of_triangle = vec![u32::MAX; scene.triangles.len()];
         let mut area_power = Vec::new();
+        // Mean emitted luminance per material, emissive textures averaged in.
+        let luminance: Vec<f32> = scene
+            .materials
+            .iter()
+            .map(|m| {
+                if m.is_emissive() {
+                    ColorContext::rec709_luminance(scene.mean_emission_rgb(m))
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         for (i, tri) in scene.triangles.iter().enumerate() {
-            let m = &scene.materials[scene.triangle_materials[i] as usize];
+            let material = scene.triangle_materials[i] as usize;
+            let m = &scene.materials[material];
             if !m.is_emissive() {
                 continue;
             }
             let [a, b, c] = tri.map(|v| scene.positions[v as usize]);
             let tri_area = 0.5 * (b - a).cross(c - a).length();
-            let luminance = ColorContext::rec709_luminance(m.emission.rgb);
             let sides = if m.double_sided { 2.0 } else { 1.0 };
-            let p = std::f32::consts::PI * luminance * tri_area * sides;
-            if p <= 0.0 && m.emissive_texture.is_none() {
+            let p = std::f32::consts::PI * luminance[material] * tri_area * sides;
+            if p <= 0.0 {
                 continue;
             }
             area_of_triangle[i] = area.len() as u32;

@@ -149,6 +149,17 @@ impl Scene {
         gltf_loader::load_slice(bytes, name, base_dir)
     }
 
+    /// Mean emitted colour of material `m` (linear Rec.709, luminance in cd/m²): its emission
+    /// times its emissive texture's mean, for light power and wavelength guiding.
+    #[must_use]
+    pub fn mean_emission_rgb(&self, m: &Material) -> Vec3 {
+        let texture = m
+            .emissive_texture
+            .as_ref()
+            .map_or(Vec3::ONE, |t| self.textures[t.texture].mean_rgb(true));
+        m.emission.rgb * texture
+    }
+
     /// Axis-aligned bounds of all vertices.
     #[must_use]
     pub fn bounds(&self) -> (Vec3, Vec3) {

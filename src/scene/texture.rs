@@ -5,7 +5,7 @@
 //! curve), data textures (metallic-roughness, normal, transmission) are linear. Filtering is
 //! bilinear in linear light, so the decode happens per texel before the blend.
 
-use glam::{Vec2, Vec4};
+use glam::{Vec2, Vec3, Vec4, Vec4Swizzles};
 
 /// glTF sampler wrap mode (glTF 2.0 §5.26).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -182,6 +182,23 @@ impl Texture {
         top.lerp(bottom, fy)
     }
 
+    /// Mean RGB over all texels (linear light when `srgb`): what the texture multiplies into its
+    /// factor on average, e.g. for an emitter's power.
+    #[must_use]
+    pub fn mean_rgb(&self, srgb: bool) -> Vec3 {
+        let n = self.width * self.height;
+        if n == 0 {
+            return Vec3::ZERO;
+        }
+        let mut sum = glam::DVec3::ZERO;
+        for y in 0..self.height {
+            for x in 0..self.width {
+                sum += self.texel(x, y, srgb).xyz().as_dvec3();
+            }
+        }
+        (sum / n as f64).as_vec3()
+    }
+
     /// Filtered RGBA for a material's texture reference.
     #[inline]
     #[must_use]
@@ -193,6 +210,28 @@ impl Texture {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mean_rgb_averages_decoded_texels() {
+        // Texels 128 and 0: code-value mean 64/255; in linear light half the sRGB decode of
+        // 128/255, 0.2158605 (IEC 61966-2-1).
+        let t = Texture {
+            texels: Texels::U8(vec![[128, 128, 128, 255], [0, 0, 0, 255]]),
+            ..checker()
+        };
+        assert!(
+            (t.mean_rgb(false) - Vec3::splat(64.0 / 255.0))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+        assert!(
+            (t.mean_rgb(true) - Vec3::splat(0.2158605 / 2.0))
+                .abs()
+                .max_element()
+                < 1e-5
+        );
+    }
 
     fn checker() -> Texture {
         Texture {
