@@ -29,22 +29,12 @@ fn write_map(
     let texels: Vec<[f32; 3]> = (0..width * height)
         .map(|k| f(k % width, k / width))
         .collect();
-    let channel = |c: usize| texels.iter().map(|t| t[c]).collect::<Vec<f32>>();
     let image = ExrImage {
-        width,
-        height,
-        layers: vec![ExrLayer::new(
-            "",
-            vec![
-                ("R".into(), channel(0)),
-                ("G".into(), channel(1)),
-                ("B".into(), channel(2)),
-            ],
-        )],
         chromaticities: None,
         white_luminance,
-        attributes: Vec::new(),
-        half: false,
+        ..ExrImage::rgb(width, height, unweave::color::RgbSpace::srgb(), |k| {
+            texels[k]
+        })
     };
     write_exr(path, &image).unwrap();
 }

@@ -29,7 +29,7 @@ pub mod transfer;
 
 use std::path::Path;
 
-use glam::{DMat3, DVec2, DVec3};
+use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 
 pub use encode::DisplayEncoding;
@@ -40,7 +40,7 @@ pub use tonemap::{ToneContext, ToneCurve, ToneOn};
 
 use crate::color::space::conversion_matrix;
 use crate::color::{ChromaticAdaptation, RgbSpace};
-use crate::io::{write_exr, write_png, AttributeValue, ExrImage, ExrLayer, IoError, PngColour};
+use crate::io::{write_exr, write_png, AttributeValue, ExrImage, IoError, PngColour};
 
 /// Scene-referred linear RGB after exposure (0.18 = middle grey), in the display's primaries.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -420,26 +420,7 @@ pub fn render_to_display(
         .map(|i| prepared.signal(prepared.scene(pixel(i))).0)
         .collect();
     let pixels = if t.display.is_exr() {
-        let channel = |c: usize| signal.iter().map(|v| v[c] as f32).collect::<Vec<f32>>();
-        let srgb = RgbSpace::srgb();
-        let xy = |v: DVec2| [v.x as f32, v.y as f32];
         DisplayPixels::Exr(ExrImage {
-            width: image.width,
-            height: image.height,
-            layers: vec![ExrLayer::new(
-                "",
-                vec![
-                    ("R".into(), channel(0)),
-                    ("G".into(), channel(1)),
-                    ("B".into(), channel(2)),
-                ],
-            )],
-            chromaticities: Some([
-                xy(srgb.primaries_xy[0]),
-                xy(srgb.primaries_xy[1]),
-                xy(srgb.primaries_xy[2]),
-                xy(srgb.white_xy),
-            ]),
             white_luminance: Some(encode::SCRGB_UNIT_CD_M2 as f32),
             attributes: vec![
                 (
@@ -452,6 +433,9 @@ pub fn render_to_display(
                 ),
             ],
             half: true,
+            ..ExrImage::rgb(image.width, image.height, RgbSpace::srgb(), |i| {
+                signal[i].as_vec3().to_array()
+            })
         })
     } else {
         let mut bits = t.bits;
@@ -515,22 +499,10 @@ mod tests {
     use super::*;
 
     fn grey_image(values: &[f32], w: usize) -> ExrImage {
-        let h = values.len() / w;
         ExrImage {
-            width: w,
-            height: h,
-            layers: vec![ExrLayer::new(
-                "",
-                vec![
-                    ("R".into(), values.to_vec()),
-                    ("G".into(), values.to_vec()),
-                    ("B".into(), values.to_vec()),
-                ],
-            )],
             chromaticities: None,
             white_luminance: None,
-            attributes: vec![],
-            half: false,
+            ..ExrImage::rgb(w, values.len() / w, RgbSpace::srgb(), |i| [values[i]; 3])
         }
     }
 

@@ -30,7 +30,7 @@ use crate::display::{
 };
 use crate::film::PixelFilter;
 use crate::integrator::{render, RenderSettings};
-use crate::io::{read_exr, ExrImage, ExrLayer};
+use crate::io::{read_exr, ExrImage};
 use crate::scene::Scene;
 use crate::spectrum::carrier::{ColorContext, Spectral};
 
@@ -240,25 +240,7 @@ pub fn render_hdr(
         &|_| {},
         &AtomicBool::new(false),
     );
-    let channel = |k: usize| out.rgb.iter().map(|c| c[k]).collect::<Vec<f32>>();
-    let xy = |v: glam::DVec2| [v.x as f32, v.y as f32];
-    let p = space.primaries_xy;
-    let image = ExrImage {
-        width: size,
-        height: size,
-        layers: vec![ExrLayer::new(
-            "",
-            vec![
-                ("R".into(), channel(0)),
-                ("G".into(), channel(1)),
-                ("B".into(), channel(2)),
-            ],
-        )],
-        chromaticities: Some([xy(p[0]), xy(p[1]), xy(p[2]), xy(space.white_xy)]),
-        white_luminance: Some(1.0),
-        attributes: Vec::new(),
-        half: false,
-    };
+    let image = ExrImage::rgb(size, size, space, |i| out.rgb[i].to_array());
     Ok((
         image,
         format!("{source}, spectral, {size}×{size}, {spp} spp"),

@@ -110,6 +110,36 @@ impl ExrImage {
         self.layers.iter().find(|l| l.name == name)
     }
 
+    /// A float image with one main R, G, B layer in `space` (its `chromaticities` in the
+    /// header), `whiteLuminance` 1 and no other attributes; `rgb(i)` is pixel i, row-major from
+    /// the top.
+    #[must_use]
+    pub fn rgb(
+        width: usize,
+        height: usize,
+        space: &crate::color::RgbSpace,
+        rgb: impl Fn(usize) -> [f32; 3],
+    ) -> Self {
+        let pixels: Vec<[f32; 3]> = (0..width * height).map(rgb).collect();
+        let channel = |c: usize| pixels.iter().map(|p| p[c]).collect::<Vec<f32>>();
+        Self {
+            width,
+            height,
+            layers: vec![ExrLayer::new(
+                "",
+                vec![
+                    ("R".into(), channel(0)),
+                    ("G".into(), channel(1)),
+                    ("B".into(), channel(2)),
+                ],
+            )],
+            chromaticities: Some(chromaticities_of(space)),
+            white_luminance: Some(1.0),
+            attributes: Vec::new(),
+            half: false,
+        }
+    }
+
     /// The RGB space of the pixels: from `chromaticities`, or Rec.709/D65 when absent (the
     /// OpenEXR default).
     #[must_use]

@@ -34,7 +34,7 @@
 //! comparable.
 
 use super::atomic::write_atomically;
-use super::{ExrImage, ExrLayer, IoError};
+use super::{ExrImage, IoError};
 use crate::color::{Observer, RgbSpace};
 use crate::scene::{
     Camera, ColorSpec, Environment, EnvironmentMap, Ior, Material, MaterialModel, PunctualKind,
@@ -654,23 +654,9 @@ pub const ENVIRONMENT_MAP_FILE: &str = "environment.exr";
 
 /// The environment map as a float OpenEXR image for Mitsuba: linear Rec.709, cd/m².
 fn environment_map_image(map: &EnvironmentMap) -> ExrImage {
-    let channel = |c: usize| -> Vec<f32> { map.texels_rec709.iter().map(|t| t[c]).collect() };
-    ExrImage {
-        width: map.width,
-        height: map.height,
-        layers: vec![ExrLayer::new(
-            "",
-            vec![
-                ("R".into(), channel(0)),
-                ("G".into(), channel(1)),
-                ("B".into(), channel(2)),
-            ],
-        )],
-        chromaticities: Some(super::exr::chromaticities_of(RgbSpace::srgb())),
-        white_luminance: Some(1.0),
-        attributes: Vec::new(),
-        half: false,
-    }
+    ExrImage::rgb(map.width, map.height, RgbSpace::srgb(), |i| {
+        map.texels_rec709[i].to_array()
+    })
 }
 
 /// Writes `dir/scene.xml`, `dir/meshes/*.ply`, the environment map if any and `dir/export.json`
