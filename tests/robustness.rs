@@ -542,3 +542,61 @@ fn numeric_arguments_that_hung_or_wasted_a_render() {
         );
     }
 }
+
+// -- output locations --
+
+/// Runs `unweave ARGS` and expects success; returns standard error.
+#[track_caller]
+fn run_ok(args: &[&str]) -> String {
+    let out = bin().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?}: {stderr}");
+    stderr
+}
+
+/// An output in a directory that does not exist is refused before any work, with the path and
+/// the missing directory named (the commands used to do the work and then fail with only
+/// "No such file or directory (os error 2)").
+#[test]
+fn outputs_in_a_missing_directory_are_refused_up_front() {
+    let inputs = scratch("outdir-in");
+    let d = scratch("outdir");
+    let exr = inputs.join("r.exr");
+    let exr = exr.to_str().unwrap();
+    run_ok(&["render", "--res", "8x8", "--spp", "1", "-q", "-o", exr]);
+    let strip = inputs.join("strip.png");
+    let strip = strip.to_str().unwrap();
+    run_ok(&["lut", "identity", "--size", "2", "-o", strip]);
+    let cube = inputs.join("b.cube");
+    let cube = cube.to_str().unwrap();
+    run_ok(&["lut", "bake", "--size", "3", "-o", cube]);
+
+    let missing = d.join("missing");
+    let out = |name: &str| missing.join(name).to_str().unwrap().to_owned();
+    let expected = |name: &str| {
+        format!(
+            "{}: the output directory {} does not exist",
+            out(name),
+            missing.display()
+        )
+    };
+    let (png, merged, lut) = (out("a.png"), out("m.exr"), out("a.cube"));
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["display", exr, "-o", &png], "a.png"),
+        (vec!["merge", exr, "-o", &merged], "m.exr"),
+        (vec!["lut", "identity", "-o", &png], "a.png"),
+        (vec!["lut", "from-image", strip, "-o", &lut], "a.cube"),
+        (vec!["lut", "bake", "--size", "3", "-o", &lut], "a.cube"),
+        (
+            vec!["lut", "apply", strip, "--lut", cube, "-o", &png],
+            "a.png",
+        ),
+        (
+            vec!["lut", "apply", exr, "--lut", cube, "--baked", "-o", &png],
+            "a.png",
+        ),
+    ];
+    for (args, name) in cases {
+        assert_cli_refused(&d, &args, &expected(name));
+    }
+}

@@ -2,6 +2,7 @@
 //! strip → .cube, baking, applying). [`DisplayOptions`] is the reusable option set that
 //! `unweave render --png` flattens in.
 
+use crate::cli::common::check_writable;
 use crate::cli::output::note;
 use std::path::{Path, PathBuf};
 
@@ -224,6 +225,7 @@ pub fn display_file(
 ) -> anyhow::Result<DisplayImage> {
     let transform = options.to_transform()?;
     check_output(output, &transform.display)?;
+    check_writable(output)?;
     let image = read_exr(input)?;
     let out =
         render_to_display(&image, &transform).with_context(|| format!("{}", input.display()))?;
@@ -313,11 +315,13 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             if bits != 8 && bits != 16 {
                 bail!("--bits {bits}: expected 8 or 16");
             }
+            check_writable(&output)?;
             let (w, h, rgb) = identity_strip(size, bits);
             write_png(&output, w, h, &rgb, bits, PngColour::Srgb)?;
             note!("wrote {} ({w}×{h}, {size}³ identity)", output.display());
         }
         LutCommand::FromImage { input, output } => {
+            check_writable(&output)?;
             let png = read_png(&input)?;
             let lut = lut_from_strip(&input, png.width, png.height, &png.rgb, png.bits)?;
             let title = format!(
@@ -353,6 +357,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 bail!("--baked: the input of a bake must be an ordinary grade");
             }
             let transform = options.to_transform()?;
+            check_writable(&output)?;
             let lut = bake_lut(&transform, shaper, size, scene_max);
             let title = format!(
                 "unweave bake: {:?} on {}",
@@ -379,6 +384,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             let Some(lut_path) = options.lut.clone() else {
                 bail!("unweave lut apply needs --lut FILE.cube")
             };
+            check_writable(&output)?;
             let ext = input
                 .extension()
                 .and_then(|e| e.to_str())

@@ -31,6 +31,7 @@ pub fn run(args: MergeArgs) -> Result<()> {
             part.display()
         );
     }
+    crate::cli::common::check_writable(&args.output)?;
     let merged = unweave::io::merge::merge_files(&args.parts, &args.output)?;
     for w in &merged.warnings {
         note!("warning: {w}");
