@@ -600,3 +600,36 @@ fn outputs_in_a_missing_directory_are_refused_up_front() {
         assert_cli_refused(&d, &args, &expected(name));
     }
 }
+
+/// `merge` counts its parts in English: "1 part", "2 parts".
+#[test]
+fn merge_says_part_or_parts() {
+    let d = scratch("plural");
+    let part = |range: &str| {
+        let p = d.join(format!("p{}.exr", range.replace("..", "-")));
+        run_ok(&[
+            "render",
+            "--res",
+            "4x4",
+            "--seed",
+            "1",
+            "--sample-range",
+            range,
+            "-q",
+            "-o",
+            p.to_str().unwrap(),
+        ]);
+        p
+    };
+    let (a, b) = (part("0..1"), part("1..2"));
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let m = d.join("m.exr");
+    let m = m.to_str().unwrap();
+    let one = run_ok(&["merge", a, "-o", m]);
+    assert!(one.contains(", 1 part (samples 0..1), 1 spp"), "{one}");
+    let two = run_ok(&["merge", a, b, "-o", m]);
+    assert!(
+        two.contains(", 2 parts (samples 0..1, 1..2), 2 spp"),
+        "{two}"
+    );
+}

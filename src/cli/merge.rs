@@ -43,12 +43,13 @@ pub fn run(args: MergeArgs) -> Result<()> {
             .iter()
             .map(|(a, b)| format!("{a}..{b}"))
             .collect();
+        let n = merged.ranges.len();
         note!(
-            "{}: {}x{}, {} parts (samples {}), {spp} spp",
+            "{}: {}x{}, {n} {} (samples {}), {spp} spp",
             args.output.display(),
             merged.image.width,
             merged.image.height,
-            merged.ranges.len(),
+            if n == 1 { "part" } else { "parts" },
             ranges.join(", ")
         );
     }
