@@ -633,3 +633,36 @@ fn merge_says_part_or_parts() {
         "{two}"
     );
 }
+
+/// An exposure whose scale is unusable (2^1e30 overflows) is refused before any work, in the
+/// option syntax with its unit and the expected range — not as `Ev { stops: 1e30 }`.
+#[test]
+fn unusable_exposures_are_refused_in_words() {
+    let inputs = scratch("exposure-in");
+    let d = scratch("exposure");
+    let exr = inputs.join("r.exr");
+    let exr = exr.to_str().unwrap();
+    run_ok(&["render", "--res", "8x8", "--spp", "1", "-q", "-o", exr]);
+    let png = d.join("a.png");
+    let png = png.to_str().unwrap();
+    for (exposure, expected) in [
+        ("ev:1e30", "gives a scale of inf per cd/m²"),
+        ("ev100:-1e30", "EV100 -200.26 to 199.74"),
+        (
+            "camera:iso=1e300,shutter=1,aperture=1",
+            "expected a scale of 2^-200 to 2^200 per cd/m²",
+        ),
+    ] {
+        let option = format!("--exposure={exposure}");
+        assert_cli_refused(&d, &["display", exr, "-o", png, &option], expected);
+        let out = bin()
+            .args(["display", exr, "-o", png, &option])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !stderr.contains("Ev {") && !stderr.contains("Ev100("),
+            "{stderr}"
+        );
+    }
+}

@@ -317,7 +317,7 @@ fn compare_one(
             luminance_cd_m2: &luminance,
             albedo_luminance: None,
         })
-        .map_err(|e| anyhow::anyhow!("--exposure {}: {e}", args.exposure))?;
+        .map_err(anyhow::Error::new)?;
     let white = ReferenceWhite::from_exposure_scale(choice.scale)?;
 
     let spectral_exr = to_exr(&spectral, first_space, "spectral", args, None);

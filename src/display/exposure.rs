@@ -47,6 +47,31 @@ pub const MIN_ALBEDO: f64 = 0.02;
 /// Middle grey, the default key of the automatic methods.
 pub const MIDDLE_GREY: f64 = 0.18;
 
+/// The usable exposure scales are `2^-MAX_SCALE_STOPS ..= 2^MAX_SCALE_STOPS` per cd/m², so that
+/// `ev:<stops>` is limited to ±200 stops and EV100 to about −200.3 … 199.7. Beyond this range
+/// f64 scales overflow to infinity or underflow to zero (`ev:1e30`), and even an f32 image's
+/// whole range (about 2^±149 cd/m²) is mapped far off the tone curve.
+pub const MAX_SCALE_STOPS: f64 = 200.0;
+
+/// `Ok` when `scale` (per cd/m²) is within `2^±MAX_SCALE_STOPS`, else what it means and the range.
+fn check_scale(scale: f64) -> Result<(), String> {
+    let max = MAX_SCALE_STOPS.exp2();
+    if scale.is_finite() && (1.0 / max..=max).contains(&scale) {
+        return Ok(());
+    }
+    let ev100 = |scale: f64| (1.0 / (SATURATION_K_CD_M2 * scale)).log2();
+    Err(format!(
+        "gives a scale of {scale:.3e} per cd/m² (scene value 1.0 at {:.3e} cd/m²); expected a scale of \
+         2^-{MAX_SCALE_STOPS} to 2^{MAX_SCALE_STOPS} per cd/m² (ev:-{MAX_SCALE_STOPS} to \
+         ev:{MAX_SCALE_STOPS}, EV100 {:.2} to {:.2}, 1.0 at {:.3e} to {:.3e} cd/m²)",
+        1.0 / scale,
+        ev100(max),
+        ev100(1.0 / max),
+        1.0 / max,
+        max,
+    ))
+}
+
 /// How the exposure is chosen.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Exposure {
@@ -137,6 +162,38 @@ fn positive(name: &str, v: f64, what: &str) -> Result<f64, DisplayError> {
     }
 }
 
+/// The option syntax, which [`FromStr`] reads back (`ev:1.5`, `auto:histogram,p=50,key=0.18`).
+impl fmt::Display for Exposure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Exposure::Ev { stops } => write!(f, "ev:{stops}"),
+            Exposure::Ev100(ev) => write!(f, "ev100:{ev}"),
+            Exposure::Camera {
+                iso,
+                shutter_s,
+                aperture,
+            } => write!(
+                f,
+                "camera:iso={iso},shutter={shutter_s},aperture={aperture}"
+            ),
+            Exposure::Nits(l) => write!(f, "nits:{l}"),
+            Exposure::LogAverage { key } => write!(f, "auto:log-average,key={key}"),
+            Exposure::Histogram {
+                percentile,
+                band,
+                key,
+            } => {
+                write!(f, "auto:histogram,p={percentile}")?;
+                if let Some((low, high)) = band {
+                    write!(f, ",low={low},high={high}")?;
+                }
+                write!(f, ",key={key}")
+            }
+            Exposure::Lighting { key } => write!(f, "auto:lighting,key={key}"),
+        }
+    }
+}
+
 impl FromStr for Exposure {
     type Err = DisplayError;
 
@@ -154,7 +211,7 @@ impl FromStr for Exposure {
                     ))
                 })
         };
-        match kind.trim() {
+        let e = match kind.trim() {
             "ev" => Ok(Exposure::Ev {
                 stops: number("ev")?,
             }),
@@ -209,7 +266,12 @@ impl FromStr for Exposure {
             other => Err(bad(format!(
                 "unknown exposure kind {other:?}; valid: {EXPOSURE_SYNTAX}"
             ))),
+        }?;
+        // The fixed methods do not depend on the image: refuse an unusable one before any work.
+        if let Some(scale) = e.fixed_scale() {
+            check_scale(scale).map_err(bad)?;
         }
+        Ok(e)
     }
 }
 
@@ -241,6 +303,25 @@ impl Exposure {
         matches!(self, Exposure::Lighting { .. })
     }
 
+    /// The scale of the methods that do not look at the image (`ev`, `ev100`, `camera`,
+    /// `nits`), per cd/m²; `None` for the automatic ones.
+    #[must_use]
+    pub fn fixed_scale(&self) -> Option<f64> {
+        match *self {
+            Exposure::Ev { stops } => Some(stops.exp2()),
+            Exposure::Ev100(ev) => Some(1.0 / (SATURATION_K_CD_M2 * ev.exp2())),
+            Exposure::Camera {
+                iso,
+                shutter_s,
+                aperture,
+            } => Some(1.0 / (78.0 * aperture * aperture / (LENS_Q * iso * shutter_s))),
+            Exposure::Nits(l) => Some(1.0 / l),
+            Exposure::LogAverage { .. }
+            | Exposure::Histogram { .. }
+            | Exposure::Lighting { .. } => None,
+        }
+    }
+
     /// Resolves the exposure scale for an image.
     ///
     /// # Errors
@@ -248,17 +329,10 @@ impl Exposure {
     /// [`DisplayError::Exposure`] if an automatic method finds no usable pixel.
     pub fn resolve(&self, input: &ExposureInput<'_>) -> Result<ExposureChoice, DisplayError> {
         let scale = match *self {
-            Exposure::Ev { stops } => stops.exp2(),
-            Exposure::Ev100(ev) => 1.0 / (SATURATION_K_CD_M2 * ev.exp2()),
-            Exposure::Camera {
-                iso,
-                shutter_s,
-                aperture,
-            } => {
-                let l_sat = 78.0 * aperture * aperture / (LENS_Q * iso * shutter_s);
-                1.0 / l_sat
-            }
-            Exposure::Nits(l) => 1.0 / l,
+            Exposure::Ev { .. }
+            | Exposure::Ev100(_)
+            | Exposure::Camera { .. }
+            | Exposure::Nits(_) => self.fixed_scale().expect("a fixed method"),
             Exposure::LogAverage { key } => {
                 let v = positive_values(input.luminance_cd_m2.iter().copied());
                 if v.is_empty() {
@@ -318,11 +392,8 @@ impl Exposure {
                 key / (MIDDLE_GREY * dominant)
             }
         };
-        if !(scale.is_finite() && scale > 0.0) {
-            return Err(DisplayError::Exposure(format!(
-                "exposure {self:?} gives an unusable scale {scale}"
-            )));
-        }
+        check_scale(scale)
+            .map_err(|e| DisplayError::Exposure(format!("--exposure {self}: {e}")))?;
         Ok(ExposureChoice { scale })
     }
 }
@@ -446,5 +517,61 @@ mod tests {
                 "{s}: {err}"
             );
         }
+    }
+
+    #[test]
+    fn the_option_syntax_round_trips() {
+        for s in [
+            "ev:1.5",
+            "ev100:-3",
+            "camera:iso=400,shutter=0.02,aperture=2.8",
+            "nits:250",
+            "auto:log-average,key=0.18",
+            "auto:histogram,p=50,key=0.2",
+            "auto:histogram,p=50,low=10,high=90,key=0.18",
+            "auto:lighting,key=0.18",
+        ] {
+            let e: Exposure = s.parse().unwrap();
+            assert_eq!(e.to_string(), s);
+            assert_eq!(e.to_string().parse::<Exposure>().unwrap(), e);
+        }
+    }
+
+    /// 2^200 = 1.606938e60 and 2^-200 = 6.223015e-61 (exact powers of two); EV100 of a scale
+    /// s is log2(1 / (1.2 s)), so the EV100 limits are ∓200 − log2 1.2 = ∓200 − 0.263.
+    #[test]
+    fn scales_beyond_two_to_the_200_are_refused_in_words() {
+        assert_eq!(resolve("ev:200", &[], None), 1.606_938_044_258_990_3e60);
+        assert_eq!(resolve("ev:-200", &[], None), 6.223_015_277_861_142e-61);
+        for (s, needle) in [
+            ("ev:1e30", "gives a scale of inf per cd/m²"),
+            ("ev:200.5", "expected a scale of 2^-200 to 2^200 per cd/m²"),
+            ("ev100:-1e30", "EV100 -200.26 to 199.74"),
+            ("nits:1e-300", "scene value 1.0 at 1.000e-300 cd/m²"),
+            (
+                "camera:iso=1e300,shutter=1,aperture=1",
+                "1.0 at 6.223e-61 to 1.607e60 cd/m²",
+            ),
+        ] {
+            let err = s.parse::<Exposure>().unwrap_err().to_string();
+            assert!(err.contains(needle), "{s}: {err}");
+            assert!(!err.contains('{') && !err.contains('\n'), "{s}: {err}");
+        }
+        // An automatic method can only fail on the image: key 0.18 over 1e-80 cd/m².
+        let err = "auto:log-average"
+            .parse::<Exposure>()
+            .unwrap()
+            .resolve(&ExposureInput {
+                luminance_cd_m2: &[1e-80],
+                albedo_luminance: None,
+            })
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with(
+                "--exposure auto:log-average,key=0.18: gives a scale of 1.800e79 per cd/m²"
+            ),
+            "{err}"
+        );
     }
 }
