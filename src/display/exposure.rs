@@ -162,34 +162,51 @@ fn positive(name: &str, v: f64, what: &str) -> Result<f64, DisplayError> {
     }
 }
 
+/// `v` as it would be typed: `0.18`, `-3`, `1e300` (not 300 digits).
+struct Num(f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a != 0.0 && !(1e-4..1e16).contains(&a) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
 /// The option syntax, which [`FromStr`] reads back (`ev:1.5`, `auto:histogram,p=50,key=0.18`).
 impl fmt::Display for Exposure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Exposure::Ev { stops } => write!(f, "ev:{stops}"),
-            Exposure::Ev100(ev) => write!(f, "ev100:{ev}"),
+        match *self {
+            Exposure::Ev { stops } => write!(f, "ev:{}", Num(stops)),
+            Exposure::Ev100(ev) => write!(f, "ev100:{}", Num(ev)),
             Exposure::Camera {
                 iso,
                 shutter_s,
                 aperture,
             } => write!(
                 f,
-                "camera:iso={iso},shutter={shutter_s},aperture={aperture}"
+                "camera:iso={},shutter={},aperture={}",
+                Num(iso),
+                Num(shutter_s),
+                Num(aperture)
             ),
-            Exposure::Nits(l) => write!(f, "nits:{l}"),
-            Exposure::LogAverage { key } => write!(f, "auto:log-average,key={key}"),
+            Exposure::Nits(l) => write!(f, "nits:{}", Num(l)),
+            Exposure::LogAverage { key } => write!(f, "auto:log-average,key={}", Num(key)),
             Exposure::Histogram {
                 percentile,
                 band,
                 key,
             } => {
-                write!(f, "auto:histogram,p={percentile}")?;
+                write!(f, "auto:histogram,p={}", Num(percentile))?;
                 if let Some((low, high)) = band {
-                    write!(f, ",low={low},high={high}")?;
+                    write!(f, ",low={},high={}", Num(low), Num(high))?;
                 }
-                write!(f, ",key={key}")
+                write!(f, ",key={}", Num(key))
             }
-            Exposure::Lighting { key } => write!(f, "auto:lighting,key={key}"),
+            Exposure::Lighting { key } => write!(f, "auto:lighting,key={}", Num(key)),
         }
     }
 }
@@ -530,6 +547,8 @@ mod tests {
             "auto:histogram,p=50,key=0.2",
             "auto:histogram,p=50,low=10,high=90,key=0.18",
             "auto:lighting,key=0.18",
+            "auto:log-average,key=1e300",
+            "nits:1e-5",
         ] {
             let e: Exposure = s.parse().unwrap();
             assert_eq!(e.to_string(), s);
