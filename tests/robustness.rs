@@ -666,3 +666,42 @@ fn unusable_exposures_are_refused_in_words() {
         );
     }
 }
+
+/// A failed `compare` leaves no directory behind: an unknown --camera or a bad --res is refused
+/// before the output directory is created, and a failure after it (an exposure that the
+/// rendered image makes unusable) removes the directory the run made.
+#[test]
+fn failed_compare_leaves_no_empty_directory() {
+    let d = scratch("compare");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/punctual.gltf");
+    // Two levels that do not exist: both are created, and both removed on failure.
+    let out = d.join("new").join("cmp");
+    let out_s = out.to_str().unwrap();
+    let base = ["compare", scene, "-o", out_s, "--spp", "1", "-q"];
+    let with = |extra: &[&'static str]| {
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend_from_slice(extra);
+        a
+    };
+    assert_cli_refused(
+        &d,
+        &with(&["--res", "8x8", "--camera", "nope"]),
+        "/cameras: no camera `nope`",
+    );
+    assert_cli_refused(&d, &with(&["--res", "8x"]), "--res 8x: height");
+    // Key 1e300 over the render's log-average luminance is a scale beyond 2^200 per cd/m²,
+    // found only after the spectral render.
+    assert_cli_refused(
+        &d,
+        &with(&["--res", "8x8", "--exposure", "auto:log-average,key=1e300"]),
+        "expected a scale of 2^-200 to 2^200 per cd/m²",
+    );
+    // A directory that existed before the run is the user's: it stays.
+    std::fs::create_dir_all(&out).unwrap();
+    let e = bin()
+        .args(with(&["--res", "8x8", "--camera", "nope"]))
+        .output()
+        .unwrap();
+    assert!(!e.status.success());
+    assert!(out.is_dir());
+}

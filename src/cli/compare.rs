@@ -23,7 +23,7 @@ use unweave::film::PixelFilter;
 use unweave::integrator::{render, RenderOutput, RenderSettings};
 use unweave::io::exr::{write_exr, AttributeValue, ExrImage, ExrLayer};
 use unweave::io::png::{write_png, PngColour};
-use unweave::scene::{Environment, Scene};
+use unweave::scene::{Camera, Environment, Scene};
 use unweave::spectrum::carrier::{ColorContext, Rgb, Spectral};
 
 /// Arguments of `unweave compare`.
@@ -124,25 +124,70 @@ pub fn run(args: CompareArgs) -> Result<()> {
             .map_err(|e| anyhow::anyhow!("--lights {l}: {e}"))?;
         overrides.push((l.trim().to_string(), spd));
     }
-    std::fs::create_dir_all(&args.output).with_context(|| {
-        format!(
-            "{}: cannot create the output directory",
-            args.output.display()
-        )
-    })?;
+    // Everything that can be refused without rendering is checked before the directory exists.
+    let camera = scene.camera(args.camera.as_deref())?.clone();
+    let size = resolution(args.res.as_deref(), &camera, 384)?;
+    let view = View {
+        camera: &camera,
+        size,
+        spaces: &spaces,
+        exposure: &exposure,
+    };
+    let mut created = Vec::new();
+    let result = compare_all(&args, &scene, &overrides, &view, &mut created);
+    if result.is_err() {
+        // A failed run leaves no empty directory of its own behind (`remove_dir` only removes
+        // an empty one: files an earlier light's comparison completed stay).
+        for dir in created.iter().rev() {
+            let _ = std::fs::remove_dir(dir);
+        }
+    }
+    result
+}
+
+/// What every comparison of one run shares.
+struct View<'a> {
+    camera: &'a Camera,
+    size: (usize, usize),
+    spaces: &'a [(String, &'static RgbSpace)],
+    exposure: &'a Exposure,
+}
+
+/// Creates `dir` and its missing parents, appending each one this call made to `created`
+/// (outermost first).
+fn create_dir(dir: &Path, created: &mut Vec<PathBuf>) -> Result<()> {
+    let mut missing: Vec<PathBuf> = dir
+        .ancestors()
+        .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create the output directory", dir.display()))?;
+    missing.reverse();
+    created.extend(missing);
+    Ok(())
+}
+
+fn compare_all(
+    args: &CompareArgs,
+    scene: &Scene,
+    overrides: &[(String, unweave::spectrum::Spectrum)],
+    view: &View<'_>,
+    created: &mut Vec<PathBuf>,
+) -> Result<()> {
+    create_dir(&args.output, created)?;
     if overrides.is_empty() {
-        compare_one(&args, &scene, &spaces, &exposure, None, &args.output)?;
+        compare_one(args, scene, view, None, &args.output)?;
     } else if overrides.len() == 1 {
         let (name, spd) = &overrides[0];
-        let s = recoloured(&scene, spd);
-        compare_one(&args, &s, &spaces, &exposure, Some(name), &args.output)?;
+        let s = recoloured(scene, spd);
+        compare_one(args, &s, view, Some(name), &args.output)?;
     } else {
-        for (name, spd) in &overrides {
+        for (name, spd) in overrides {
             let dir = args.output.join(slug(name));
-            std::fs::create_dir_all(&dir)
-                .with_context(|| format!("{}: cannot create the directory", dir.display()))?;
-            let s = recoloured(&scene, spd);
-            compare_one(&args, &s, &spaces, &exposure, Some(name), &dir)?;
+            create_dir(&dir, created)?;
+            let s = recoloured(scene, spd);
+            compare_one(args, &s, view, Some(name), &dir)?;
         }
     }
     Ok(())
@@ -258,13 +303,12 @@ fn display_tile(image: &ExrImage, scale: f64) -> Result<Vec<u8>> {
 fn compare_one(
     args: &CompareArgs,
     scene: &Scene,
-    spaces: &[(String, &'static RgbSpace)],
-    exposure: &Exposure,
+    view: &View<'_>,
     lights_override: Option<&String>,
     dir: &Path,
 ) -> Result<()> {
-    let camera = scene.camera(args.camera.as_deref())?.clone();
-    let (width, height) = resolution(args.res.as_deref(), &camera, 384)?;
+    let (camera, spaces, exposure) = (view.camera, view.spaces, view.exposure);
+    let (width, height) = view.size;
     let accel = Accel::build(&scene.positions, &scene.triangles);
     let settings = RenderSettings {
         width,
@@ -302,7 +346,7 @@ fn compare_one(
         scene,
         &accel,
         &spectral_ctx,
-        &camera,
+        camera,
         &settings,
         &progress,
         &cancel,
@@ -333,7 +377,7 @@ fn compare_one(
         let ctx = ColorContext::new(space, observer);
         bar.set_message(format!("rgb {name}"));
         let t = Instant::now();
-        let out = render::<Rgb>(scene, &accel, &ctx, &camera, &settings, &progress, &cancel);
+        let out = render::<Rgb>(scene, &accel, &ctx, camera, &settings, &progress, &cancel);
         let seconds = t.elapsed().as_secs_f64();
         let xyz = xyz_image(&out, &ctx);
         let de = delta_e_map(&spectral_xyz, &xyz, &white)?;
