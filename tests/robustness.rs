@@ -705,3 +705,119 @@ fn failed_compare_leaves_no_empty_directory() {
     assert!(!e.status.success());
     assert!(out.is_dir());
 }
+
+// -- texture coordinate sets --
+
+const PNG_1X1: &str = "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAAAAAA6fptVAAAACklEQVR4nGNgAAAAAgABSK+kcQAAAABJRU5ErkJggg==";
+
+/// The triangle with a base colour texture whose info is `info`, optionally a TEXCOORD_0, and
+/// its mesh instanced by two nodes (so a once-per-texture warning is seen to be once).
+fn textured_doc(info: Value, with_texcoord_0: bool) -> Value {
+    let mut d = triangle_doc();
+    d["textures"] = json!([{"source": 0}]);
+    d["images"] = json!([{ "uri": PNG_1X1 }]);
+    d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = info;
+    d["nodes"].as_array_mut().unwrap().push(json!({"mesh": 0}));
+    if with_texcoord_0 {
+        let uv: Vec<u8> = [0.0f32, 0.0, 1.0, 0.0, 0.0, 1.0]
+            .iter()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        let uri = format!(
+            "data:application/octet-stream;base64,{}",
+            unweave::io::base64::encode(&uv)
+        );
+        d["buffers"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"byteLength": 24, "uri": uri}));
+        let views = d["bufferViews"].as_array_mut().unwrap();
+        views.push(json!({"buffer": 1, "byteLength": 24}));
+        let view = views.len() - 1;
+        let accessors = d["accessors"].as_array_mut().unwrap();
+        accessors
+            .push(json!({"bufferView": view, "componentType": 5126, "count": 3, "type": "VEC2"}));
+        let acc = accessors.len() - 1;
+        d["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(acc);
+    }
+    d
+}
+
+/// Loads `doc` and returns the warnings that contain `needle` (each must be one line).
+fn warnings_with(doc: &Value, needle: &str) -> (Scene, Vec<String>) {
+    let bytes = serde_json::to_vec(doc).unwrap();
+    let scene = Scene::load_from_slice(&bytes, Path::new("robust.gltf"), Path::new(".")).unwrap();
+    let found: Vec<String> = scene
+        .warnings
+        .iter()
+        .filter(|w| w.contains(needle))
+        .cloned()
+        .collect();
+    for w in &found {
+        assert!(!w.contains('\n'), "{w}");
+    }
+    (scene, found)
+}
+
+/// glTF 2.0 §3.9.2 (textureInfo.texCoord, "the set index of the TEXCOORD_<n> attribute") and
+/// KHR_texture_transform (its texCoord overrides): unweave reads sets 0 and 1; a higher set, or
+/// a set the primitive lacks, is read from another set with a warning naming the JSON path,
+/// once per texture however many primitives use it.
+#[test]
+fn texture_coordinate_sets_beyond_one_or_missing_are_reported() {
+    let bc = "/materials/0/pbrMetallicRoughness/baseColorTexture";
+    let (scene, w) = warnings_with(
+        &textured_doc(json!({"index": 0, "texCoord": 3}), true),
+        "is not supported",
+    );
+    assert_eq!(
+        w,
+        vec![format!(
+            "robust.gltf: {bc}/texCoord: set 3 is not supported (unweave reads TEXCOORD_0 and TEXCOORD_1); using TEXCOORD_1"
+        )]
+    );
+    assert_eq!(
+        scene.materials[0]
+            .base_color_texture
+            .as_ref()
+            .unwrap()
+            .tex_coord,
+        1
+    );
+    // ... and this primitive has no TEXCOORD_1 either.
+    let (_, w) = warnings_with(
+        &textured_doc(json!({"index": 0, "texCoord": 3}), true),
+        "does not have",
+    );
+    assert_eq!(
+        w,
+        vec![format!(
+            "robust.gltf: /meshes/0/primitives/0: {bc} reads TEXCOORD_1, which the primitive does not have; using TEXCOORD_0 (reported for the first such primitive only)"
+        )]
+    );
+    // The KHR_texture_transform override is the path named.
+    let (_, w) = warnings_with(
+        &textured_doc(
+            json!({"index": 0, "extensions": {"KHR_texture_transform": {"texCoord": 2}}}),
+            true,
+        ),
+        "is not supported",
+    );
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains(&format!(
+            "{bc}/extensions/KHR_texture_transform/texCoord: set 2 is not supported"
+        )),
+        "{w:?}"
+    );
+    // No TEXCOORD_0 at all: the texture is read at one point.
+    let (_, w) = warnings_with(&textured_doc(json!({"index": 0}), false), "does not have");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("reads TEXCOORD_0, which the primitive does not have; the texture is sampled at UV (0, 0) everywhere"),
+        "{w:?}"
+    );
+    // A texture on set 0 of a primitive that has it: no warning.
+    let (_, w) = warnings_with(&textured_doc(json!({"index": 0}), true), "TEXCOORD");
+    assert!(w.is_empty(), "{w:?}");
+}

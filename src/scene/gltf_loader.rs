@@ -373,6 +373,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         cameras: Vec::new(),
         stats: LoadStats::default(),
         warnings: Vec::new(),
+        missing_uv_reported: std::collections::HashSet::new(),
     };
     let scene = gltf
         .document
@@ -552,19 +553,74 @@ fn convert_texels(image: &gltf::image::Data) -> Option<Texels> {
     })
 }
 
+/// UV sets the renderer reads (`TEXCOORD_0`, `TEXCOORD_1`); a texture naming a higher set
+/// reads the last of them (the loader warns).
+const UV_SETS: u32 = 2;
+
 fn texture_ref(info: &gltf::texture::Info<'_>) -> TextureRef {
     let mut r = TextureRef {
         texture: info.texture().index(),
-        tex_coord: info.tex_coord(),
+        tex_coord: info.tex_coord().min(UV_SETS - 1),
         transform: TextureRef::IDENTITY,
     };
     if let Some(t) = info.texture_transform() {
         r.transform = TextureRef::transform_from(t.offset(), t.rotation(), t.scale());
         if let Some(tc) = t.tex_coord() {
-            r.tex_coord = tc;
+            r.tex_coord = tc.min(UV_SETS - 1);
         }
     }
     r
+}
+
+/// A texture a material uses: the JSON pointer of its texture info, of the `texCoord` that
+/// applies (KHR_texture_transform's overrides the info's), and the set it names.
+struct UvUse {
+    info: String,
+    tex_coord: String,
+    set: u32,
+}
+
+/// The textures of `m` that the renderer samples, with the UV set each names.
+fn uv_uses(m: &gltf::Material<'_>) -> Vec<UvUse> {
+    let p = format!("/materials/{}", m.index().unwrap_or(0));
+    let pbr = m.pbr_metallic_roughness();
+    let info_use = |info: Option<gltf::texture::Info<'_>>, path: String| {
+        info.map(
+            |info| match info.texture_transform().and_then(|t| t.tex_coord()) {
+                Some(set) => UvUse {
+                    tex_coord: format!("{path}/extensions/KHR_texture_transform/texCoord"),
+                    info: path,
+                    set,
+                },
+                None => UvUse {
+                    tex_coord: format!("{path}/texCoord"),
+                    info: path,
+                    set: info.tex_coord(),
+                },
+            },
+        )
+    };
+    let mut uses = vec![
+        info_use(
+            pbr.base_color_texture(),
+            format!("{p}/pbrMetallicRoughness/baseColorTexture"),
+        ),
+        info_use(
+            pbr.metallic_roughness_texture(),
+            format!("{p}/pbrMetallicRoughness/metallicRoughnessTexture"),
+        ),
+        info_use(m.emissive_texture(), format!("{p}/emissiveTexture")),
+        info_use(
+            m.transmission().and_then(|t| t.transmission_texture()),
+            format!("{p}/extensions/KHR_materials_transmission/transmissionTexture"),
+        ),
+    ];
+    uses.push(m.normal_texture().map(|n| UvUse {
+        info: format!("{p}/normalTexture"),
+        tex_coord: format!("{p}/normalTexture/texCoord"),
+        set: n.tex_coord(),
+    }));
+    uses.into_iter().flatten().collect()
 }
 
 fn unit_interval(ctx: &Context<'_>, pointer: &str, v: f32) -> Result<f32, SceneError> {
@@ -613,7 +669,7 @@ fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Materi
         (
             TextureRef {
                 texture: n.texture().index(),
-                tex_coord: n.tex_coord(),
+                tex_coord: n.tex_coord().min(UV_SETS - 1),
                 transform: TextureRef::IDENTITY,
             },
             n.scale(),
@@ -717,6 +773,17 @@ fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Materi
         mat.specular_factor = s.specular_factor();
         mat.specular_color = Vec3::from_array(s.specular_color_factor());
     }
+    for u in uv_uses(m) {
+        if u.set >= UV_SETS {
+            ctx.warnings.push(format!(
+                "{}: {}: set {} is not supported (unweave reads TEXCOORD_0 and TEXCOORD_1); using TEXCOORD_{}",
+                ctx.file.display(),
+                u.tex_coord,
+                u.set,
+                UV_SETS - 1
+            ));
+        }
+    }
     mat.double_sided = m.double_sided();
     mat.alpha = match m.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
@@ -770,6 +837,8 @@ struct Builder<'a> {
     cameras: Vec<Camera>,
     stats: LoadStats,
     warnings: Vec<String>,
+    /// Texture infos already reported as naming a UV set a primitive lacks.
+    missing_uv_reported: std::collections::HashSet<String>,
 }
 
 impl Builder<'_> {
@@ -1016,6 +1085,25 @@ impl Builder<'_> {
                         ));
                     }
                 }
+            }
+            // What the vertex arrays below hold in place of a missing set: TEXCOORD_0 for a
+            // missing TEXCOORD_1, (0, 0) for a missing TEXCOORD_0.
+            for u in uv_uses(&prim.material()) {
+                let set = u.set.min(UV_SETS - 1);
+                let has = |s: u32| prim.get(&gltf::Semantic::TexCoords(s)).is_some();
+                if has(set) || !self.missing_uv_reported.insert(u.info.clone()) {
+                    continue;
+                }
+                let fallback = if set == 1 && has(0) {
+                    "using TEXCOORD_0"
+                } else {
+                    "the texture is sampled at UV (0, 0) everywhere"
+                };
+                self.warnings.push(format!(
+                    "{}: {pointer}: {} reads TEXCOORD_{set}, which the primitive does not have; {fallback} (reported for the first such primitive only)",
+                    self.file.display(),
+                    u.info,
+                ));
             }
             let material = prim.material().index().unwrap_or(self.default_material) as u32;
             let world_pos: Vec<Vec3> = positions
