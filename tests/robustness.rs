@@ -821,3 +821,85 @@ fn texture_coordinate_sets_beyond_one_or_missing_are_reported() {
     let (_, w) = warnings_with(&textured_doc(json!({"index": 0}), true), "TEXCOORD");
     assert!(w.is_empty(), "{w:?}");
 }
+
+// -- GLB chunks --
+
+/// A GLB header for `body` (glTF 2.0 §4.4.2: magic, version 2, total length).
+fn glb(chunks: &[(&[u8; 4], &[u8])]) -> Vec<u8> {
+    let mut body = Vec::new();
+    for (ty, data) in chunks {
+        let mut data = data.to_vec();
+        // §4.4.3.1: chunks are 4-byte aligned; JSON is padded with spaces, others with zeros.
+        let pad = if **ty == *b"JSON" { b' ' } else { 0 };
+        while data.len() % 4 != 0 {
+            data.push(pad);
+        }
+        body.extend_from_slice(&(data.len() as u32).to_le_bytes());
+        body.extend_from_slice(*ty);
+        body.extend_from_slice(&data);
+    }
+    let mut out = b"glTF".to_vec();
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(12 + body.len() as u32).to_le_bytes());
+    out.extend_from_slice(&body);
+    out
+}
+
+/// The (type, data) chunks of a GLB.
+fn glb_chunks(bytes: &[u8]) -> Vec<([u8; 4], Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut o = 12;
+    while o + 8 <= bytes.len() {
+        let n = u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap()) as usize;
+        out.push((
+            bytes[o + 4..o + 8].try_into().unwrap(),
+            bytes[o + 8..o + 8 + n].to_vec(),
+        ));
+        o += 8 + n.div_ceil(4) * 4;
+    }
+    out
+}
+
+/// glTF 2.0 §4.4.3.1: "Client implementations MUST ignore chunks with unknown types to enable
+/// glTF extensions to reference additional chunks with new types following the first two
+/// chunks." The gltf crate ignored them after a BIN chunk but failed with "unknown chunk type"
+/// on one right after JSON (a GLB without BIN, or one that puts its extension chunk first).
+#[test]
+fn glb_chunks_of_unknown_type_are_ignored() {
+    let d = scratch("chunks");
+    let load_glb = |name: &str, bytes: &[u8]| {
+        let path = d.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        Scene::load(&path).map_err(|e| e.to_string())
+    };
+    let extra: (&[u8; 4], &[u8]) = (b"XTRA", b"twelve bytes");
+    // The triangle document (buffers as data: URIs) with no BIN chunk.
+    let json = serde_json::to_vec(&triangle_doc()).unwrap();
+    let plain = load_glb("plain.glb", &glb(&[(b"JSON", &json)])).unwrap();
+    let with_extra = load_glb("extra.glb", &glb(&[(b"JSON", &json), extra])).unwrap();
+    assert_eq!(with_extra.triangles.len(), plain.triangles.len());
+    assert_eq!(with_extra.triangles.len(), 1);
+    // Box.glb (12 triangles, its buffer in the BIN chunk) with the unknown chunk before BIN,
+    // after BIN, and both.
+    let boxed = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/gltf/Box/Box.glb"
+    ))
+    .unwrap();
+    let c = glb_chunks(&boxed);
+    assert_eq!((&c[0].0, &c[1].0), (b"JSON", b"BIN\0"));
+    let (j, b) = ((b"JSON", &c[0].1[..]), (b"BIN\0", &c[1].1[..]));
+    for (name, chunks) in [
+        ("before.glb", vec![j, extra, b]),
+        ("after.glb", vec![j, b, extra]),
+        ("both.glb", vec![j, extra, b, extra]),
+    ] {
+        let s = load_glb(name, &glb(&chunks)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(s.triangles.len(), 12, "{name}");
+        assert_eq!(
+            s.positions,
+            load_glb("box.glb", &boxed).unwrap().positions,
+            "{name}"
+        );
+    }
+}

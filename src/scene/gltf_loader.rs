@@ -142,12 +142,16 @@ pub fn load_slice(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, S
 
 fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, SceneError> {
     let err = |pointer: &str, message: String| SceneError::new(file, pointer, message);
-    let json = if bytes.starts_with(b"glTF") {
-        super::precheck::glb_json(bytes, file)?
+    let (json, bytes) = if bytes.starts_with(b"glTF") {
+        (
+            super::precheck::glb_json(bytes, file)?,
+            super::precheck::glb_known_chunks(bytes),
+        )
     } else {
         super::precheck::not_glb_binary(bytes, file)?;
-        bytes
+        (bytes, std::borrow::Cow::Borrowed(bytes))
     };
+    let bytes: &[u8] = &bytes;
     if let Ok(root) = serde_json::from_slice::<serde_json::Value>(json) {
         super::precheck::check(&root, file)?;
     }

@@ -64,6 +64,41 @@ pub fn glb_json<'a>(bytes: &'a [u8], file: &Path) -> Result<&'a [u8], SceneError
     Ok(&bytes[20..20 + chunk])
 }
 
+/// A GLB the `gltf` crate can read: when the chunk after JSON is of a type other than BIN
+/// (glTF 2.0 §4.4.3.1: "client implementations MUST ignore chunks with unknown types"; the crate
+/// fails with "unknown chunk type" on one there), the file rebuilt from its JSON chunk and its
+/// first BIN chunk, if any; otherwise the bytes as they are (the crate already ignores chunks
+/// after BIN). Call after [`glb_json`], which checks the header and the chunk lengths.
+#[must_use]
+pub fn glb_known_chunks(bytes: &[u8]) -> std::borrow::Cow<'_, [u8]> {
+    const BIN: &[u8] = b"BIN\0";
+    let u32_at = |o: usize| {
+        bytes
+            .get(o..o + 4)
+            .map_or(0, |b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    let length = u32_at(8).min(bytes.len());
+    // (offset, padded size incl. the 8-byte chunk header, type) of every chunk.
+    let mut chunks = Vec::new();
+    let mut offset = 12;
+    while offset + 8 <= length {
+        let size = (8 + ((u32_at(offset) + 3) & !3)).min(length - offset);
+        chunks.push((offset, size, &bytes[offset + 4..offset + 8]));
+        offset += size;
+    }
+    if chunks.len() < 2 || chunks[1].2 == BIN {
+        return std::borrow::Cow::Borrowed(bytes);
+    }
+    let mut out = bytes[..12].to_vec();
+    let keep = std::iter::once(chunks[0]).chain(chunks[1..].iter().copied().find(|c| c.2 == BIN));
+    for (offset, size, _) in keep {
+        out.extend_from_slice(&bytes[offset..offset + size]);
+    }
+    let total = u32::try_from(out.len()).expect("smaller than the input");
+    out[8..12].copy_from_slice(&total.to_le_bytes());
+    std::borrow::Cow::Owned(out)
+}
+
 /// Refuses a `.glb` file that does not start with the GLB magic, before it is parsed as JSON
 /// (which would report a meaningless "invalid JSON at line 1").
 ///
