@@ -542,3 +542,364 @@ fn numeric_arguments_that_hung_or_wasted_a_render() {
         );
     }
 }
+
+// -- output locations --
+
+/// Runs `unweave ARGS` and expects success; returns standard error.
+#[track_caller]
+fn run_ok(args: &[&str]) -> String {
+    let out = bin().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?}: {stderr}");
+    stderr
+}
+
+/// An output in a directory that does not exist is refused before any work, with the path and
+/// the missing directory named (the commands used to do the work and then fail with only
+/// "No such file or directory (os error 2)").
+#[test]
+fn outputs_in_a_missing_directory_are_refused_up_front() {
+    let inputs = scratch("outdir-in");
+    let d = scratch("outdir");
+    let exr = inputs.join("r.exr");
+    let exr = exr.to_str().unwrap();
+    run_ok(&["render", "--res", "8x8", "--spp", "1", "-q", "-o", exr]);
+    let strip = inputs.join("strip.png");
+    let strip = strip.to_str().unwrap();
+    run_ok(&["lut", "identity", "--size", "2", "-o", strip]);
+    let cube = inputs.join("b.cube");
+    let cube = cube.to_str().unwrap();
+    run_ok(&["lut", "bake", "--size", "3", "-o", cube]);
+
+    let missing = d.join("missing");
+    let out = |name: &str| missing.join(name).to_str().unwrap().to_owned();
+    let expected = |name: &str| {
+        format!(
+            "{}: the output directory {} does not exist",
+            out(name),
+            missing.display()
+        )
+    };
+    let (png, merged, lut) = (out("a.png"), out("m.exr"), out("a.cube"));
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["display", exr, "-o", &png], "a.png"),
+        (vec!["merge", exr, "-o", &merged], "m.exr"),
+        (vec!["lut", "identity", "-o", &png], "a.png"),
+        (vec!["lut", "from-image", strip, "-o", &lut], "a.cube"),
+        (vec!["lut", "bake", "--size", "3", "-o", &lut], "a.cube"),
+        (
+            vec!["lut", "apply", strip, "--lut", cube, "-o", &png],
+            "a.png",
+        ),
+        (
+            vec!["lut", "apply", exr, "--lut", cube, "--baked", "-o", &png],
+            "a.png",
+        ),
+    ];
+    for (args, name) in cases {
+        assert_cli_refused(&d, &args, &expected(name));
+    }
+}
+
+/// `merge` counts its parts in English: "1 part", "2 parts".
+#[test]
+fn merge_says_part_or_parts() {
+    let d = scratch("plural");
+    let part = |range: &str| {
+        let p = d.join(format!("p{}.exr", range.replace("..", "-")));
+        run_ok(&[
+            "render",
+            "--res",
+            "4x4",
+            "--seed",
+            "1",
+            "--sample-range",
+            range,
+            "-q",
+            "-o",
+            p.to_str().unwrap(),
+        ]);
+        p
+    };
+    let (a, b) = (part("0..1"), part("1..2"));
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let m = d.join("m.exr");
+    let m = m.to_str().unwrap();
+    let one = run_ok(&["merge", a, "-o", m]);
+    assert!(one.contains(", 1 part (samples 0..1), 1 spp"), "{one}");
+    let two = run_ok(&["merge", a, b, "-o", m]);
+    assert!(
+        two.contains(", 2 parts (samples 0..1, 1..2), 2 spp"),
+        "{two}"
+    );
+}
+
+/// An exposure whose scale is unusable (2^1e30 overflows) is refused before any work, in the
+/// option syntax with its unit and the expected range — not as `Ev { stops: 1e30 }`.
+#[test]
+fn unusable_exposures_are_refused_in_words() {
+    let inputs = scratch("exposure-in");
+    let d = scratch("exposure");
+    let exr = inputs.join("r.exr");
+    let exr = exr.to_str().unwrap();
+    run_ok(&["render", "--res", "8x8", "--spp", "1", "-q", "-o", exr]);
+    let png = d.join("a.png");
+    let png = png.to_str().unwrap();
+    for (exposure, expected) in [
+        ("ev:1e30", "gives a scale of inf per cd/m²"),
+        ("ev100:-1e30", "EV100 -200.26 to 199.74"),
+        (
+            "camera:iso=1e300,shutter=1,aperture=1",
+            "expected a scale of 2^-200 to 2^200 per cd/m²",
+        ),
+    ] {
+        let option = format!("--exposure={exposure}");
+        assert_cli_refused(&d, &["display", exr, "-o", png, &option], expected);
+        let out = bin()
+            .args(["display", exr, "-o", png, &option])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !stderr.contains("Ev {") && !stderr.contains("Ev100("),
+            "{stderr}"
+        );
+    }
+}
+
+/// A failed `compare` leaves no directory behind: an unknown --camera or a bad --res is refused
+/// before the output directory is created, and a failure after it (an exposure that the
+/// rendered image makes unusable) removes the directory the run made.
+#[test]
+fn failed_compare_leaves_no_empty_directory() {
+    let d = scratch("compare");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/punctual.gltf");
+    // Two levels that do not exist: both are created, and both removed on failure.
+    let out = d.join("new").join("cmp");
+    let out_s = out.to_str().unwrap();
+    let base = ["compare", scene, "-o", out_s, "--spp", "1", "-q"];
+    let with = |extra: &[&'static str]| {
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend_from_slice(extra);
+        a
+    };
+    assert_cli_refused(
+        &d,
+        &with(&["--res", "8x8", "--camera", "nope"]),
+        "/cameras: no camera `nope`",
+    );
+    assert_cli_refused(&d, &with(&["--res", "8x"]), "--res 8x: height");
+    // Key 1e300 over the render's log-average luminance is a scale beyond 2^200 per cd/m²,
+    // found only after the spectral render.
+    assert_cli_refused(
+        &d,
+        &with(&["--res", "8x8", "--exposure", "auto:log-average,key=1e300"]),
+        "expected a scale of 2^-200 to 2^200 per cd/m²",
+    );
+    // A directory that existed before the run is the user's: it stays.
+    std::fs::create_dir_all(&out).unwrap();
+    let e = bin()
+        .args(with(&["--res", "8x8", "--camera", "nope"]))
+        .output()
+        .unwrap();
+    assert!(!e.status.success());
+    assert!(out.is_dir());
+}
+
+// -- texture coordinate sets --
+
+const PNG_1X1: &str = "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAAAAAA6fptVAAAACklEQVR4nGNgAAAAAgABSK+kcQAAAABJRU5ErkJggg==";
+
+/// The triangle with a base colour texture whose info is `info`, optionally a TEXCOORD_0, and
+/// its mesh instanced by two nodes (so a once-per-texture warning is seen to be once).
+fn textured_doc(info: Value, with_texcoord_0: bool) -> Value {
+    let mut d = triangle_doc();
+    d["textures"] = json!([{"source": 0}]);
+    d["images"] = json!([{ "uri": PNG_1X1 }]);
+    d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = info;
+    d["nodes"].as_array_mut().unwrap().push(json!({"mesh": 0}));
+    if with_texcoord_0 {
+        let uv: Vec<u8> = [0.0f32, 0.0, 1.0, 0.0, 0.0, 1.0]
+            .iter()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        let uri = format!(
+            "data:application/octet-stream;base64,{}",
+            unweave::io::base64::encode(&uv)
+        );
+        d["buffers"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"byteLength": 24, "uri": uri}));
+        let views = d["bufferViews"].as_array_mut().unwrap();
+        views.push(json!({"buffer": 1, "byteLength": 24}));
+        let view = views.len() - 1;
+        let accessors = d["accessors"].as_array_mut().unwrap();
+        accessors
+            .push(json!({"bufferView": view, "componentType": 5126, "count": 3, "type": "VEC2"}));
+        let acc = accessors.len() - 1;
+        d["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(acc);
+    }
+    d
+}
+
+/// Loads `doc` and returns the warnings that contain `needle` (each must be one line).
+fn warnings_with(doc: &Value, needle: &str) -> (Scene, Vec<String>) {
+    let bytes = serde_json::to_vec(doc).unwrap();
+    let scene = Scene::load_from_slice(&bytes, Path::new("robust.gltf"), Path::new(".")).unwrap();
+    let found: Vec<String> = scene
+        .warnings
+        .iter()
+        .filter(|w| w.contains(needle))
+        .cloned()
+        .collect();
+    for w in &found {
+        assert!(!w.contains('\n'), "{w}");
+    }
+    (scene, found)
+}
+
+/// glTF 2.0 §3.9.2 (textureInfo.texCoord, "the set index of the TEXCOORD_<n> attribute") and
+/// KHR_texture_transform (its texCoord overrides): unweave reads sets 0 and 1; a higher set, or
+/// a set the primitive lacks, is read from another set with a warning naming the JSON path,
+/// once per texture however many primitives use it.
+#[test]
+fn texture_coordinate_sets_beyond_one_or_missing_are_reported() {
+    let bc = "/materials/0/pbrMetallicRoughness/baseColorTexture";
+    let (scene, w) = warnings_with(
+        &textured_doc(json!({"index": 0, "texCoord": 3}), true),
+        "is not supported",
+    );
+    assert_eq!(
+        w,
+        vec![format!(
+            "robust.gltf: {bc}/texCoord: set 3 is not supported (unweave reads TEXCOORD_0 and TEXCOORD_1); using TEXCOORD_1"
+        )]
+    );
+    assert_eq!(
+        scene.materials[0]
+            .base_color_texture
+            .as_ref()
+            .unwrap()
+            .tex_coord,
+        1
+    );
+    // ... and this primitive has no TEXCOORD_1 either.
+    let (_, w) = warnings_with(
+        &textured_doc(json!({"index": 0, "texCoord": 3}), true),
+        "does not have",
+    );
+    assert_eq!(
+        w,
+        vec![format!(
+            "robust.gltf: /meshes/0/primitives/0: {bc} reads TEXCOORD_1, which the primitive does not have; using TEXCOORD_0 (reported for the first such primitive only)"
+        )]
+    );
+    // The KHR_texture_transform override is the path named.
+    let (_, w) = warnings_with(
+        &textured_doc(
+            json!({"index": 0, "extensions": {"KHR_texture_transform": {"texCoord": 2}}}),
+            true,
+        ),
+        "is not supported",
+    );
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains(&format!(
+            "{bc}/extensions/KHR_texture_transform/texCoord: set 2 is not supported"
+        )),
+        "{w:?}"
+    );
+    // No TEXCOORD_0 at all: the texture is read at one point.
+    let (_, w) = warnings_with(&textured_doc(json!({"index": 0}), false), "does not have");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("reads TEXCOORD_0, which the primitive does not have; the texture is sampled at UV (0, 0) everywhere"),
+        "{w:?}"
+    );
+    // A texture on set 0 of a primitive that has it: no warning.
+    let (_, w) = warnings_with(&textured_doc(json!({"index": 0}), true), "TEXCOORD");
+    assert!(w.is_empty(), "{w:?}");
+}
+
+// -- GLB chunks --
+
+/// A GLB header for `body` (glTF 2.0 §4.4.2: magic, version 2, total length).
+fn glb(chunks: &[(&[u8; 4], &[u8])]) -> Vec<u8> {
+    let mut body = Vec::new();
+    for (ty, data) in chunks {
+        let mut data = data.to_vec();
+        // §4.4.3.1: chunks are 4-byte aligned; JSON is padded with spaces, others with zeros.
+        let pad = if **ty == *b"JSON" { b' ' } else { 0 };
+        while data.len() % 4 != 0 {
+            data.push(pad);
+        }
+        body.extend_from_slice(&(data.len() as u32).to_le_bytes());
+        body.extend_from_slice(*ty);
+        body.extend_from_slice(&data);
+    }
+    let mut out = b"glTF".to_vec();
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(12 + body.len() as u32).to_le_bytes());
+    out.extend_from_slice(&body);
+    out
+}
+
+/// The (type, data) chunks of a GLB.
+fn glb_chunks(bytes: &[u8]) -> Vec<([u8; 4], Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut o = 12;
+    while o + 8 <= bytes.len() {
+        let n = u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap()) as usize;
+        out.push((
+            bytes[o + 4..o + 8].try_into().unwrap(),
+            bytes[o + 8..o + 8 + n].to_vec(),
+        ));
+        o += 8 + n.div_ceil(4) * 4;
+    }
+    out
+}
+
+/// glTF 2.0 §4.4.3.1: "Client implementations MUST ignore chunks with unknown types to enable
+/// glTF extensions to reference additional chunks with new types following the first two
+/// chunks." The gltf crate ignored them after a BIN chunk but failed with "unknown chunk type"
+/// on one right after JSON (a GLB without BIN, or one that puts its extension chunk first).
+#[test]
+fn glb_chunks_of_unknown_type_are_ignored() {
+    let d = scratch("chunks");
+    let load_glb = |name: &str, bytes: &[u8]| {
+        let path = d.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        Scene::load(&path).map_err(|e| e.to_string())
+    };
+    let extra: (&[u8; 4], &[u8]) = (b"XTRA", b"twelve bytes");
+    // The triangle document (buffers as data: URIs) with no BIN chunk.
+    let json = serde_json::to_vec(&triangle_doc()).unwrap();
+    let plain = load_glb("plain.glb", &glb(&[(b"JSON", &json)])).unwrap();
+    let with_extra = load_glb("extra.glb", &glb(&[(b"JSON", &json), extra])).unwrap();
+    assert_eq!(with_extra.triangles.len(), plain.triangles.len());
+    assert_eq!(with_extra.triangles.len(), 1);
+    // Box.glb (12 triangles, its buffer in the BIN chunk) with the unknown chunk before BIN,
+    // after BIN, and both.
+    let boxed = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/gltf/Box/Box.glb"
+    ))
+    .unwrap();
+    let c = glb_chunks(&boxed);
+    assert_eq!((&c[0].0, &c[1].0), (b"JSON", b"BIN\0"));
+    let (j, b) = ((b"JSON", &c[0].1[..]), (b"BIN\0", &c[1].1[..]));
+    for (name, chunks) in [
+        ("before.glb", vec![j, extra, b]),
+        ("after.glb", vec![j, b, extra]),
+        ("both.glb", vec![j, extra, b, extra]),
+    ] {
+        let s = load_glb(name, &glb(&chunks)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(s.triangles.len(), 12, "{name}");
+        assert_eq!(
+            s.positions,
+            load_glb("box.glb", &boxed).unwrap().positions,
+            "{name}"
+        );
+    }
+}
