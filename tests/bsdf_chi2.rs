@@ -14,7 +14,7 @@
 
 use glam::{Vec2, Vec3};
 use std::f64::consts::PI;
-use unweave::bsdf::{Bsdf, MetalRoughParams};
+use unweave::bsdf::{Bsdf, Clearcoat, MetalRoughParams};
 use unweave::spectrum::SampledSpectrum;
 
 // ------------------------------------------------------------------------------------------
@@ -473,6 +473,29 @@ fn metal_rough(metallic: f32, alpha: f32, transmission: f32) -> Bsdf {
         transmission,
         specular_factor: 1.0,
         specular_color: SampledSpectrum::ONE,
+        clearcoat: None,
+    })
+}
+
+/// `metal_rough` under a `KHR_materials_clearcoat` coat of weight `cc`, perceptual roughness
+/// `cc_roughness` and normal `cc_normal` (local frame).
+fn coated(
+    metallic: f32,
+    alpha: f32,
+    transmission: f32,
+    cc: f32,
+    cc_roughness: f32,
+    cc_normal: Vec3,
+) -> Bsdf {
+    Bsdf::metal_rough(&MetalRoughParams {
+        base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
+        metallic,
+        roughness: alpha.sqrt(),
+        ior: 1.5,
+        transmission,
+        specular_factor: 1.0,
+        specular_color: SampledSpectrum::ONE,
+        clearcoat: Some(Clearcoat::new(cc, cc_roughness, cc_normal)),
     })
 }
 
@@ -561,6 +584,7 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             transmission: 0.0,
             specular_factor: 0.5,
             specular_color: SampledSpectrum::new(1.0, 0.5, 0.2, 0.0),
+            clearcoat: None,
         }),
         wo_at(0.6),
     ));
@@ -582,6 +606,47 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             format!("glTF transmission=1 metallic=0.3 α={a} inside θo=2.6"),
             metal_rough(0.3, a, 1.0),
             wo_at(2.6),
+        ));
+    }
+    // KHR_materials_clearcoat: coat weight × coat roughness over a rough dielectric and a metal
+    // base, at two view angles (the coat's sampling probability follows its Fresnel weight).
+    for cc in [0.5, 1.0] {
+        for cc_r in [0.2, 0.5, 0.8] {
+            for (m, a) in [(0.0, 0.5), (1.0, 0.2)] {
+                for theta in [0.3, 1.2] {
+                    v.push((
+                        "metal_rough_clearcoat",
+                        format!("glTF clearcoat={cc} coat roughness={cc_r} metallic={m} α={a} θo={theta}"),
+                        coated(m, a, 0.0, cc, cc_r, Vec3::Z),
+                        wo_at(theta),
+                    ));
+                }
+            }
+        }
+    }
+    // A tilted coat normal (clearcoatNormalTexture), a back face (mirrored), a coated
+    // transmissive material from outside and from inside (the coat scales what leaves).
+    let tilted = Vec3::new(0.35, -0.2, 1.0).normalize();
+    for theta in [0.4, 1.3] {
+        v.push((
+            "metal_rough_clearcoat",
+            format!("glTF clearcoat=1 tilted coat normal coat roughness=0.3 θo={theta}"),
+            coated(0.0, 0.5, 0.0, 1.0, 0.3, tilted),
+            wo_at(theta),
+        ));
+    }
+    v.push((
+        "metal_rough_clearcoat",
+        "glTF clearcoat=1 tilted coat normal back face θo=2.2".to_string(),
+        coated(0.5, 0.2, 0.0, 1.0, 0.3, tilted),
+        wo_at(2.2),
+    ));
+    for theta in [0.5, 2.6] {
+        v.push((
+            "metal_rough_clearcoat",
+            format!("glTF clearcoat=1 transmission=1 coat roughness=0.3 α=0.2 θo={theta}"),
+            coated(0.0, 0.2, 1.0, 1.0, 0.3, Vec3::Z),
+            wo_at(theta),
         ));
     }
     v
@@ -642,6 +707,11 @@ fn chi2_rough_dielectric() {
 #[test]
 fn chi2_gltf_metal_rough() {
     run_family("metal_rough");
+}
+
+#[test]
+fn chi2_gltf_clearcoat() {
+    run_family("metal_rough_clearcoat");
 }
 
 #[test]

@@ -31,12 +31,21 @@
 //!   dielectric part acts, scaled by (1 − metallic)·transmission. Without transmission it is
 //!   two-sided (mirrored to ωo's side), as most glTF viewers render back faces.
 //!
+//! `KHR_materials_clearcoat` ([`Clearcoat`], `clearcoat.rs`) layers a GGX coat over all of this:
+//! `f_coated = (1 − w) f + w · clearcoat_brdf` with `w = clearcoat · clearcoat_fresnel(ωo)`.
+//! Here the coat lobe counts only where ωi is above both the coat normal and the shading normal
+//! (a tilted coat normal cannot reflect below the surface). Light leaving a coated transmissive
+//! material from inside is scaled by `1 − w` evaluated at ωi, the same layer crossed the other
+//! way. Without a coat (`clearcoat` = 0) nothing of this is evaluated.
+//!
 //! Sampling (from outside): one of three strategies is picked with probabilities proportional
 //! to estimated albedos at cos θo — diffuse (cosine-weighted), specular reflection (GGX
 //! visible normals, shared by the metal, dielectric and transmission-interface reflections), and
-//! refraction (visible normal + Snell). `pdf` is the full mixture density (one-sample MIS),
+//! refraction (visible normal + Snell); with a coat, a fourth strategy samples the coat's
+//! visible normals with probability `w / (w + (1 − w) · base estimate)`. `pdf` is the full mixture density (one-sample MIS),
 //! and the sample weight is `eval / pdf`, so it is exactly what the integrator's MIS needs.
 
+use super::clearcoat::Clearcoat;
 use super::dielectric::Dielectric;
 use super::microfacet::{half_vector_reflection, TrowbridgeReitz};
 use super::{fresnel, reflect, refract, sample_cosine_hemisphere, BsdfSample};
@@ -64,6 +73,8 @@ pub struct MetalRoughParams {
     pub specular_factor: f32,
     /// `KHR_materials_specular` specularColorFactor (linear), per lane (default 1).
     pub specular_color: SampledSpectrum,
+    /// `KHR_materials_clearcoat` layer (default none; a weight of 0 is the same as none).
+    pub clearcoat: Option<Clearcoat>,
 }
 
 impl Default for MetalRoughParams {
@@ -76,6 +87,7 @@ impl Default for MetalRoughParams {
             transmission: 0.0,
             specular_factor: 1.0,
             specular_color: SampledSpectrum::ONE,
+            clearcoat: None,
         }
     }
 }
@@ -92,11 +104,14 @@ pub struct MetalRough {
     distribution: TrowbridgeReitz,
     /// The transmission interface (tint = baseColor).
     interface: Dielectric,
+    /// The clear coat, `None` when absent or of weight 0.
+    coat: Option<Clearcoat>,
 }
 
 /// Selection probabilities of the three sampling strategies (sum 1).
 #[derive(Clone, Copy)]
 struct LobeProbabilities {
+    coat: f32,
     diffuse: f32,
     specular: f32,
     transmission: f32,
@@ -125,6 +140,7 @@ impl MetalRough {
                 tint: p.base_color.clamp(0.0, 1.0),
                 dispersive: false,
             },
+            coat: p.clearcoat.filter(|c| c.layer_weight(Vec3::Z) > 0.0),
         }
     }
 
@@ -155,6 +171,33 @@ impl MetalRough {
     #[inline]
     #[must_use]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
+        let base = self.eval_base(wo, wi);
+        let Some(coat) = &self.coat else {
+            return base;
+        };
+        // In ωo's (flipped) orientation the coat sees (s ωo, s ωi): the lobe is isotropic about
+        // its normal, and negating both directions is the same as negating the normal.
+        let s = self.flip(wo);
+        let (wo_s, wi_s) = (wo * s, wi * s);
+        if wo_s.z <= 0.0 {
+            // Inside a transmissive material: light leaving crosses the coat.
+            return if wi_s.z > 0.0 {
+                base * (1.0 - coat.layer_weight(wi_s))
+            } else {
+                base
+            };
+        }
+        let w = coat.layer_weight(wo_s);
+        let mut f = base * (1.0 - w);
+        if wi_s.z > 0.0 {
+            f += SampledSpectrum::splat(w * coat.eval(wo_s, wi_s));
+        }
+        f
+    }
+
+    /// The uncoated material's `f · |cos θi|`.
+    #[inline(always)]
+    fn eval_base(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
         let s = self.flip(wo);
         let (wo, wi) = (
             Vec3::new(wo.x, wo.y, wo.z * s),
@@ -192,9 +235,10 @@ impl MetalRough {
         f
     }
 
-    /// Strategy probabilities for ωo above the surface (estimated albedos at cos θo).
+    /// Strategy probabilities for ωo above the surface (estimated albedos at cos θo); `coat` is
+    /// the coat's layer weight at ωo (0 without a coat).
     #[inline]
-    fn lobe_probabilities(&self, wo: Vec3) -> LobeProbabilities {
+    fn lobe_probabilities(&self, wo: Vec3, coat: f32) -> LobeProbabilities {
         let c = wo.z.abs();
         let m = self.metallic;
         let w_opaque = (1.0 - m) * (1.0 - self.transmission);
@@ -212,18 +256,32 @@ impl MetalRough {
         } else {
             0.0
         };
-        let sum = diffuse + specular + transmission;
-        if sum.is_nan() || sum <= 0.0 {
+        let base_sum = diffuse + specular + transmission;
+        if base_sum.is_nan() || base_sum <= 0.0 {
             return LobeProbabilities {
+                coat: if coat > 0.0 { 1.0 } else { 0.0 },
                 diffuse: 0.0,
-                specular: 1.0,
+                specular: if coat > 0.0 { 0.0 } else { 1.0 },
                 transmission: 0.0,
             };
         }
+        // Without a coat: scale 1 and coat 0, so the quotients are bit for bit the uncoated ones.
+        let scale = 1.0 - coat;
+        let sum = base_sum * scale + coat;
         LobeProbabilities {
-            diffuse: diffuse / sum,
-            specular: specular / sum,
-            transmission: transmission / sum,
+            coat: coat / sum,
+            diffuse: diffuse * scale / sum,
+            specular: specular * scale / sum,
+            transmission: transmission * scale / sum,
+        }
+    }
+
+    /// The coat's layer weight at ωo in ωo's orientation `s` (0 without a coat).
+    #[inline]
+    fn coat_weight(&self, wo_s: Vec3) -> f32 {
+        match &self.coat {
+            None => 0.0,
+            Some(c) => c.layer_weight(wo_s),
         }
     }
 
@@ -232,6 +290,7 @@ impl MetalRough {
     #[must_use]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
         let s = self.flip(wo);
+        let (wo_s, wi_s) = (wo * s, wi * s);
         let (wo, wi) = (
             Vec3::new(wo.x, wo.y, wo.z * s),
             Vec3::new(wi.x, wi.y, wi.z * s),
@@ -243,9 +302,14 @@ impl MetalRough {
             // Inside a transmissive material: the interface alone.
             return self.interface.pdf(wo, wi);
         }
-        let p = self.lobe_probabilities(wo);
+        let p = self.lobe_probabilities(wo, self.coat_weight(wo_s));
         if wi.z > 0.0 {
-            p.diffuse * wi.z * FRAC_1_PI + p.specular * self.distribution.pdf_reflection(wo, wi)
+            let base = p.diffuse * wi.z * FRAC_1_PI
+                + p.specular * self.distribution.pdf_reflection(wo, wi);
+            match &self.coat {
+                None => base,
+                Some(c) => base + p.coat * c.pdf(wo_s, wi_s),
+            }
         } else if p.transmission > 0.0 {
             p.transmission * self.distribution.pdf_refraction(wo, wi, self.interface.eta)
         } else {
@@ -265,12 +329,25 @@ impl MetalRough {
         if wo_f.z < 0.0 {
             let mut bs = self.interface.sample(wo_f, u_lobe, u)?;
             bs.weight *= self.interface_weight();
+            if let (Some(c), true) = (&self.coat, bs.wi_local.z > 0.0) {
+                bs.weight *= 1.0 - c.layer_weight(bs.wi_local);
+            }
             return Some(bs);
         }
-        let p = self.lobe_probabilities(wo_f);
-        let wi_f = if u_lobe < p.diffuse {
+        let wo_s = wo * s;
+        let p = self.lobe_probabilities(wo_f, self.coat_weight(wo_s));
+        let wi_f = if u_lobe < p.coat {
+            // The coat samples in ωo's orientation (s ωo); back to the flipped frame, where
+            // z keeps its sign (z_f = s · (s z_s)).
+            let wi_s = self.coat.as_ref()?.sample(wo_s, u)?;
+            if wi_s.z <= 0.0 {
+                return None;
+            }
+            let wi = wi_s * s;
+            Vec3::new(wi.x, wi.y, wi.z * s)
+        } else if u_lobe < p.coat + p.diffuse {
             sample_cosine_hemisphere(u)
-        } else if u_lobe < p.diffuse + p.specular {
+        } else if u_lobe < p.coat + p.diffuse + p.specular {
             let wm = self.distribution.sample_wm(wo_f, u);
             let wi = reflect(wo_f, wm);
             if wi.z <= 0.0 {

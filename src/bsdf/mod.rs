@@ -33,9 +33,10 @@
 //!
 //! [`Diffuse`] (Lambert), [`Conductor`] (smooth / rough, complex IOR), [`Dielectric`] (smooth /
 //! rough, Walter et al. 2007), [`MetalRough`] (glTF 2.0 Appendix B with `KHR_materials_ior`,
-//! `_specular`, `_transmission`), on top of [`microfacet`] (Trowbridge–Reitz/GGX, height-correlated
+//! `_specular`, `_transmission`, with a [`Clearcoat`] layer for `KHR_materials_clearcoat`), on top of [`microfacet`] (Trowbridge–Reitz/GGX, height-correlated
 //! Smith, visible-normal sampling after Heitz 2018 / Dupuy & Benyoub 2023) and [`fresnel`].
 
+mod clearcoat;
 mod conductor;
 mod dielectric;
 mod diffuse;
@@ -44,6 +45,7 @@ pub mod fresnel;
 mod metal_rough;
 pub mod microfacet;
 
+pub use clearcoat::{Clearcoat, CLEARCOAT_F0};
 pub use conductor::Conductor;
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;

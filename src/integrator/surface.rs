@@ -2,7 +2,7 @@
 //! maps), UVs, and the material's BSDF and emission evaluated for a carrier.
 
 use crate::accel::Hit;
-use crate::bsdf::{Bsdf, Frame, MetalRoughParams};
+use crate::bsdf::{Bsdf, Clearcoat, Frame, MetalRoughParams};
 use crate::scene::{AlphaMode, Material, MaterialModel, Scene, TextureRef};
 use crate::spectrum::carrier::{Carrier, ColorContext};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
@@ -85,6 +85,13 @@ impl SurfacePoint {
         }
         let lerp2 = |a: &[Vec2]| b0 * a[i0] + b1 * a[i1] + b2 * a[i2];
         let uv = [lerp2(&scene.uvs), lerp2(&scene.uvs1)];
+        let material = scene.triangle_materials[hit.triangle as usize];
+        // A clear-coat normal map needs the tangent frame even without a base normal map.
+        let need_tangent = need_tangent
+            || scene.materials[material as usize]
+                .clearcoat
+                .as_ref()
+                .is_some_and(|c| c.normal_texture.is_some());
         let t4 = if need_tangent {
             b0 * scene.tangents[i0] + b1 * scene.tangents[i1] + b2 * scene.tangents[i2]
         } else {
@@ -134,7 +141,7 @@ impl SurfacePoint {
             ns,
             uv,
             tangent,
-            material: scene.triangle_materials[hit.triangle as usize],
+            material,
             triangle: hit.triangle,
         }
     }
@@ -201,30 +208,38 @@ pub fn shade<C: Carrier>(
     if let Some(t) = &m.transmission_texture {
         transmission *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).x;
     }
-    let mut ns = sp.ns;
-    if let (Some((t, scale)), Some((tangent, sign))) = (&m.normal_texture, sp.tangent) {
-        let v = scene.textures[t.texture].lookup(t, sp.uv_for(t), false);
-        let local = Vec3::new(
-            (2.0 * v.x - 1.0) * scale,
-            (2.0 * v.y - 1.0) * scale,
-            2.0 * v.z - 1.0,
-        );
-        let tt = (tangent - ns * ns.dot(tangent)).normalize_or_zero();
-        if tt != Vec3::ZERO {
-            let bt = ns.cross(tt) * sign;
-            let mapped = (tt * local.x + bt * local.y + ns * local.z).normalize_or_zero();
-            if mapped != Vec3::ZERO {
-                ns = mapped;
-            }
-        }
-    }
+    let mut ns = normal_mapped(scene, sp, m.normal_texture.as_ref());
     let is_interface = matches!(m.model, MaterialModel::Dielectric) || transmission > 0.0;
+    // KHR_materials_clearcoat: the coat has its own normal map, and none when it has no
+    // clearcoatNormalTexture (the base's normal map does not apply to it).
+    let coat = match (&m.model, &m.clearcoat) {
+        (MaterialModel::MetalRough, Some(cc)) => {
+            let mut weight = cc.factor;
+            if let Some(t) = &cc.texture {
+                weight *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).x;
+            }
+            let mut roughness = cc.roughness;
+            if let Some(t) = &cc.roughness_texture {
+                roughness *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).y;
+            }
+            let nc = normal_mapped(scene, sp, cc.normal_texture.as_ref());
+            (weight > 0.0).then_some((weight, roughness, nc))
+        }
+        _ => None,
+    };
+    let viewer_behind = !is_interface && sp.ng.dot(wo) < 0.0;
     // Opaque surfaces shade on the viewer's side (two-sided); interfaces keep their outside.
-    if !is_interface && ns.dot(wo) < 0.0 && sp.ng.dot(wo) < 0.0 {
+    if viewer_behind && ns.dot(wo) < 0.0 {
         ns = -ns;
-    } else if !is_interface && sp.ng.dot(wo) < 0.0 {
+    } else if viewer_behind {
         ns = -sp.ng;
     }
+    let frame = match sp.tangent {
+        Some((t, _)) if (t - ns * ns.dot(t)).length_squared() > 1e-8 => {
+            Frame::from_normal_tangent(ns, t)
+        }
+        _ => Frame::from_normal(ns),
+    };
     let alpha = roughness * roughness;
     let bsdf = match &m.model {
         MaterialModel::Lambertian => Bsdf::diffuse(base),
@@ -258,16 +273,42 @@ pub fn shade<C: Carrier>(
                 transmission,
                 specular_factor: m.specular_factor,
                 specular_color,
+                clearcoat: coat.map(|(weight, roughness, nc)| {
+                    let nc = if viewer_behind { -nc } else { nc };
+                    let nc_local = frame.to_local(nc);
+                    // A coat normal on the far side of the shading normal: use the latter.
+                    let nc_local = if nc_local.z > 1e-4 { nc_local } else { Vec3::Z };
+                    Clearcoat::new(weight, roughness, nc_local)
+                }),
             })
         }
     };
-    let frame = match sp.tangent {
-        Some((t, _)) if (t - ns * ns.dot(t)).length_squared() > 1e-8 => {
-            Frame::from_normal_tangent(ns, t)
-        }
-        _ => Frame::from_normal(ns),
-    };
     Shading { bsdf, frame }
+}
+
+/// The interpolated shading normal of `sp`, perturbed by the tangent-space normal map `normal`
+/// (glTF 2.0 §3.9.3: `(2 texel − 1) · (scale, scale, 1)`, in the tangent frame) when it is given
+/// and the point has a tangent.
+#[inline]
+fn normal_mapped(scene: &Scene, sp: &SurfacePoint, normal: Option<&(TextureRef, f32)>) -> Vec3 {
+    let ns = sp.ns;
+    if let (Some((t, scale)), Some((tangent, sign))) = (normal, sp.tangent) {
+        let v = scene.textures[t.texture].lookup(t, sp.uv_for(t), false);
+        let local = Vec3::new(
+            (2.0 * v.x - 1.0) * scale,
+            (2.0 * v.y - 1.0) * scale,
+            2.0 * v.z - 1.0,
+        );
+        let tt = (tangent - ns * ns.dot(tangent)).normalize_or_zero();
+        if tt != Vec3::ZERO {
+            let bt = ns.cross(tt) * sign;
+            let mapped = (tt * local.x + bt * local.y + ns * local.z).normalize_or_zero();
+            if mapped != Vec3::ZERO {
+                return mapped;
+            }
+        }
+    }
+    ns
 }
 
 /// Emitted radiance at a point toward `wo` (luminance-normalised carrier units).

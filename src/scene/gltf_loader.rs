@@ -18,6 +18,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_ior",
     "KHR_materials_volume",
     "KHR_materials_specular",
+    super::clearcoat_ext::NAME,
     "KHR_texture_transform",
     spectral_ext::NAME,
 ];
@@ -243,8 +244,9 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         warnings: &mut warnings,
     };
     let mut materials = Vec::new();
+    let texture_count = gltf.document.textures().count();
     for m in gltf.document.materials() {
-        materials.push(load_material(&m, &mut ctx)?);
+        materials.push(load_material(&m, texture_count, &mut ctx)?);
     }
     let default_material = materials.len();
     materials.push(Material::gltf_default());
@@ -579,7 +581,11 @@ fn unit_interval(ctx: &Context<'_>, pointer: &str, v: f32) -> Result<f32, SceneE
     }
 }
 
-fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Material, SceneError> {
+fn load_material(
+    m: &gltf::Material<'_>,
+    texture_count: usize,
+    ctx: &mut Context<'_>,
+) -> Result<Material, SceneError> {
     let index = m.index().unwrap_or(0);
     let p = format!("/materials/{index}");
     let pbr = m.pbr_metallic_roughness();
@@ -717,6 +723,14 @@ fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Materi
         mat.specular_factor = s.specular_factor();
         mat.specular_color = Vec3::from_array(s.specular_color_factor());
     }
+    if let Some(ext) = m.extension_value(super::clearcoat_ext::NAME) {
+        mat.clearcoat = super::clearcoat_ext::parse(
+            ext,
+            &format!("{p}/extensions/{}", super::clearcoat_ext::NAME),
+            ctx.file,
+            texture_count,
+        )?;
+    }
     mat.double_sided = m.double_sided();
     mat.alpha = match m.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
@@ -750,6 +764,13 @@ fn load_material(m: &gltf::Material<'_>, ctx: &mut Context<'_>) -> Result<Materi
         }
         if let Some(ior) = s.ior {
             mat.ior = ior;
+        }
+        if mat.clearcoat.is_some() && mat.model != super::MaterialModel::MetalRough {
+            ctx.warnings.push(format!(
+                "{}: {p}: KHR_materials_clearcoat applies to the glTF metallic-roughness model only; ignored with the UNWEAVE_spectral model",
+                ctx.file.display()
+            ));
+            mat.clearcoat = None;
         }
     }
     Ok(mat)

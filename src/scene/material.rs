@@ -126,6 +126,25 @@ pub struct Attenuation {
     pub distance: f32,
 }
 
+/// The clear-coat layer of `KHR_materials_clearcoat`: a GGX specular layer of IOR 1.5 over the
+/// whole metallic-roughness material. Present only when `clearcoatFactor` > 0 (the extension
+/// disables the layer at 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clearcoat {
+    /// `clearcoatFactor`, in (0, 1]; multiplied by the R channel of `texture`.
+    pub factor: f32,
+    /// `clearcoatTexture` (linear, R channel).
+    pub texture: Option<TextureRef>,
+    /// `clearcoatRoughnessFactor` (perceptual, α = roughness²), in [0, 1]; multiplied by the G
+    /// channel of `roughness_texture`.
+    pub roughness: f32,
+    /// `clearcoatRoughnessTexture` (linear, G channel).
+    pub roughness_texture: Option<TextureRef>,
+    /// `clearcoatNormalTexture` and its scale: the coat's own tangent-space normal map (the base
+    /// material's normal map does not apply to the coat).
+    pub normal_texture: Option<(TextureRef, f32)>,
+}
+
 /// Alpha handling (glTF 2.0 §3.9.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AlphaMode {
@@ -174,6 +193,8 @@ pub struct Material {
     pub specular_factor: f32,
     /// `KHR_materials_specular` colour (linear).
     pub specular_color: Vec3,
+    /// `KHR_materials_clearcoat` layer (metallic-roughness model only), if enabled.
+    pub clearcoat: Option<Clearcoat>,
     /// glTF `doubleSided`.
     pub double_sided: bool,
     /// Alpha mode.
@@ -202,6 +223,7 @@ impl Material {
             attenuation: None,
             specular_factor: 1.0,
             specular_color: Vec3::ONE,
+            clearcoat: None,
             double_sided: false,
             alpha: AlphaMode::Opaque,
         }

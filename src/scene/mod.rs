@@ -7,6 +7,7 @@
 //! the JSON path of the offending object (`scene.gltf: /materials/3/...: ...`).
 
 mod camera;
+mod clearcoat_ext;
 mod environment;
 mod gltf_loader;
 mod material;
@@ -17,7 +18,7 @@ mod texture;
 pub use camera::Camera;
 pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::SUPPORTED_EXTENSIONS;
-pub use material::{AlphaMode, Attenuation, ColorSpec, Ior, Material, MaterialModel};
+pub use material::{AlphaMode, Attenuation, Clearcoat, ColorSpec, Ior, Material, MaterialModel};
 pub use texture::{srgb_decode, Texels, Texture, TextureRef, Wrap};
 
 use glam::{Vec2, Vec3, Vec4};
