@@ -17,6 +17,11 @@
 //! - The glTF BRDF with metallic 0 (Appendix B.3.5 `fresnel_mix`): `f = (1 − F) ρ/π + F D V`
 //!   with `F = f0 + (1 − f0)(1 − |v·h|)⁵`, f0 = 0.04, `V = G2/(4 μo μi)`; its directional albedo is
 //!   integrated the same way (the diffuse part over cosine-weighted directions).
+//! - `KHR_materials_clearcoat` (the extension's README, "Implementation"): the coated material is
+//!   `(1 − c F_c) f_base + c F_c D V` with `F_c = 0.04 + 0.96 (1 − μo)⁵` at the view angle, so its
+//!   albedo is `(1 − c F_c(μo)) E_base(μo) + c F_c(μo) E(μo)` with E the GGX albedo above at the
+//!   coat's α. Over a black base without specular (`KHR_materials_specular` factor 0) only the
+//!   coat's term remains.
 //!
 //! Tolerances: each assertion states the relative error measured at these seeds and sample
 //! counts and the per-image standard error σ estimated from the pixel spread; the tolerance is a
@@ -181,6 +186,8 @@ fn material(g: &mut GltfBuilder, m: Value) -> usize {
                 "UNWEAVE_spectral" => "UNWEAVE_spectral",
                 "KHR_materials_emissive_strength" => "KHR_materials_emissive_strength",
                 "KHR_materials_transmission" => "KHR_materials_transmission",
+                "KHR_materials_specular" => "KHR_materials_specular",
+                "KHR_materials_clearcoat" => "KHR_materials_clearcoat",
                 other => panic!("add {other} to the test's extension list"),
             };
             g.use_ext(name);
@@ -548,4 +555,110 @@ fn gltf_dielectric_mix_matches_appendix_b_rgb() {
 fn gltf_dielectric_mix_matches_appendix_b_spectral() {
     // |error| ≤ 0.098 %, σ 0.03–0.17 %.
     gltf_dielectric::<Spectral>(1.0, 0.006);
+}
+
+// ---------------------------------------------------------------------------------------------
+// KHR_materials_clearcoat
+// ---------------------------------------------------------------------------------------------
+
+/// A glTF material of grey base ρ (metallic 0, roughness `r`) under a coat of weight `cc` and
+/// roughness `cc_r`; `base_specular` 0 removes the base's specular lobe.
+fn coated(rho: f32, r: f32, base_specular: f32, cc: f32, cc_r: f32) -> Value {
+    json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [rho, rho, rho, 1.0], "metallicFactor": 0.0, "roughnessFactor": r},
+        "extensions": {
+            "KHR_materials_specular": {"specularFactor": base_specular},
+            "KHR_materials_clearcoat": {"clearcoatFactor": cc, "clearcoatRoughnessFactor": cc_r}
+        }
+    })
+}
+
+/// The extension's layer weight `c (0.04 + 0.96 (1 − μo)⁵)` (IOR 1.5).
+fn coat_weight(cc: f64, mu_o: f64) -> f64 {
+    cc * schlick(0.04, mu_o)
+}
+
+fn coat_over_black<C: Carrier>(tol: f64) {
+    for cc_r in ROUGHNESSES {
+        for deg in VIEW_DEG {
+            let theta = deg.to_radians();
+            let out = render_scene::<C>(
+                &tilted_view_scene(coated(0.0, 0.5, 0.0, 1.0, cc_r), theta),
+                &Options {
+                    spp: 256,
+                    max_depth: 2,
+                    ..Options::default()
+                },
+            );
+            let mu_o = theta.cos() as f64;
+            let e =
+                coat_weight(1.0, mu_o) * ggx_specular_albedo((cc_r * cc_r) as f64, mu_o, |_| 1.0);
+            let expected = L_ENV as f64 * e;
+            check_mean(
+                &stats(&out, expected),
+                expected,
+                tol,
+                &format!("clearcoat 1 over black, coat roughness {cc_r}, θo {deg}° (E = {e:.5})"),
+            );
+        }
+    }
+}
+
+#[test]
+fn clearcoat_over_black_base_reflects_the_coat_albedo_rgb() {
+    // Over the 9 cases: |error| ≤ 0.029 %, σ 0.011–0.051 %.
+    coat_over_black::<Rgb>(0.002);
+}
+
+#[test]
+fn clearcoat_over_black_base_reflects_the_coat_albedo_spectral() {
+    // |error| ≤ 0.029 %, σ 0.018–0.052 %.
+    coat_over_black::<Spectral>(0.002);
+}
+
+#[test]
+fn half_clearcoat_over_dielectric_mixes_by_the_coat_fresnel_rgb() {
+    // |error| ≤ 0.089 % (at 75°), σ 0.08–0.14 %.
+    let (rho, r, cc, cc_r) = (0.5f32, 0.6f32, 0.5f64, 0.3f32);
+    for deg in VIEW_DEG {
+        let theta = deg.to_radians();
+        let out = render_scene::<Rgb>(
+            &tilted_view_scene(coated(rho, r, 1.0, cc as f32, cc_r), theta),
+            &Options {
+                spp: 256,
+                max_depth: 2,
+                ..Options::default()
+            },
+        );
+        let mu_o = theta.cos() as f64;
+        let w = coat_weight(cc, mu_o);
+        let e = (1.0 - w) * gltf_dielectric_albedo(rho as f64, (r * r) as f64, mu_o)
+            + w * ggx_specular_albedo((cc_r * cc_r) as f64, mu_o, |_| 1.0);
+        let expected = L_ENV as f64 * e;
+        check_mean(
+            &stats(&out, expected),
+            expected,
+            0.006,
+            &format!("clearcoat 0.5 over glTF dielectric ρ 0.5, θo {deg}° (E = {e:.5})"),
+        );
+    }
+}
+
+#[test]
+fn clearcoat_factor_zero_renders_bit_identically_to_no_coat() {
+    let o = Options {
+        res: 16,
+        spp: 16,
+        ..Options::default()
+    };
+    let plain = gltf_metal_rough(0.5, 0.0, 0.5);
+    let mut zero = plain.clone();
+    zero["extensions"] = json!({"KHR_materials_clearcoat": {"clearcoatFactor": 0.0, "clearcoatRoughnessFactor": 0.4}});
+    let mut one = plain.clone();
+    one["extensions"] = json!({"KHR_materials_clearcoat": {"clearcoatFactor": 1.0}});
+    let render = |m: &Value| render_scene::<Spectral>(&sphere_scene(m.clone()), &o).rgb;
+    let reference = render(&plain);
+    assert_eq!(render(&zero), reference);
+    // The comparison can tell: a coat of weight 1 changes the image.
+    assert_ne!(render(&one), reference);
 }

@@ -235,11 +235,95 @@ fn unsupported_required_extension_is_named() {
 
 #[test]
 fn optional_unsupported_extension_is_a_warning() {
-    let clearcoat = Scene::load(&shared("gltf/ClearCoatTest/ClearCoatTest.glb")).unwrap();
-    assert!(clearcoat
-        .warnings
-        .iter()
-        .any(|w| w.contains("KHR_materials_clearcoat")));
+    let mut doc = triangle_doc();
+    doc["extensionsUsed"] = json!(["KHR_materials_sheen", "KHR_materials_clearcoat"]);
+    let d = temp_dir("optional");
+    let s = Scene::load(&write_temp(&d, "optional.gltf", &doc.to_string())).unwrap();
+    assert!(s.warnings.iter().any(|w| w.contains("KHR_materials_sheen")));
+    assert!(
+        !s.warnings
+            .iter()
+            .any(|w| w.contains("KHR_materials_clearcoat")),
+        "{:?}",
+        s.warnings
+    );
+}
+
+#[test]
+fn clearcoat_test_model_materials_are_read() {
+    // Values from the model's own JSON (KhronosGroup glTF-Sample-Assets ClearCoatTest).
+    let s = Scene::load(&shared("gltf/ClearCoatTest/ClearCoatTest.glb")).unwrap();
+    assert!(
+        !s.warnings.iter().any(|w| w.contains("clearcoat")),
+        "{:?}",
+        s.warnings
+    );
+    let m = |name: &str| {
+        s.materials
+            .iter()
+            .find(|m| m.name == name)
+            .unwrap_or_else(|| panic!("no material {name}"))
+    };
+    let simple = m("Simple_Coated").clearcoat.as_ref().unwrap();
+    assert_eq!((simple.factor, simple.roughness), (1.0, 0.03));
+    assert!(simple.texture.is_none() && simple.normal_texture.is_none());
+    assert_eq!(
+        m("Partial_Coated")
+            .clearcoat
+            .as_ref()
+            .unwrap()
+            .texture
+            .as_ref()
+            .unwrap()
+            .texture,
+        0
+    );
+    let rough = m("RoughVariations_Coated").clearcoat.as_ref().unwrap();
+    assert_eq!(
+        (
+            rough.roughness,
+            rough.roughness_texture.as_ref().unwrap().texture
+        ),
+        (1.0, 2)
+    );
+    let (n, scale) = m("CoatNorm_Coated")
+        .clearcoat
+        .as_ref()
+        .unwrap()
+        .normal_texture
+        .as_ref()
+        .unwrap();
+    assert_eq!((n.texture, *scale), (5, 1.0));
+    assert!(m("Simple_Base").clearcoat.is_none());
+}
+
+#[test]
+fn bad_clearcoat_values_name_the_property() {
+    let p = "/materials/0/extensions/KHR_materials_clearcoat";
+    for (ext, want) in [
+        (
+            json!({"clearcoatFactor": 1.5}),
+            format!("{p}/clearcoatFactor: 1.5 is outside [0, 1]"),
+        ),
+        (
+            json!({"clearcoatFactor": 1, "clearcoatRoughnessFactor": -1}),
+            format!("{p}/clearcoatRoughnessFactor: -1 is outside [0, 1]"),
+        ),
+        (
+            json!({"clearcoatFactor": 1, "clearcoatTexture": {"index": 3}}),
+            format!(
+                "{p}/clearcoatTexture/index: 3 is not a texture index (the file has 0 textures)"
+            ),
+        ),
+    ] {
+        let mut doc = triangle_doc();
+        doc["extensionsUsed"] = json!(["KHR_materials_clearcoat"]);
+        doc["materials"][0]["extensions"] = json!({ "KHR_materials_clearcoat": ext });
+        let d = temp_dir("clearcoat");
+        let path = write_temp(&d, "clearcoat.gltf", &doc.to_string());
+        let e = render_fails(&path);
+        assert!(e.contains("clearcoat.gltf: ") && e.contains(&want), "{e}");
+    }
 }
 
 #[test]
