@@ -319,6 +319,20 @@ fn approximations_and_unsupported_features_are_reported() {
     assert!(!e.approximations.is_empty());
     assert!(e.xml.contains("<!-- approximation: material `"));
     assert!(e.xml.contains("<bsdf type=\"principled\">"));
+    // KHR_materials_clearcoat (ClearCoatTest: Simple_Coated has clearcoatFactor 1, roughness
+    // 0.03) → principled clearcoat 1, clearcoat_gloss 0.97, still an approximation.
+    let cc =
+        Scene::load(&PathBuf::from(DATA).join("gltf/ClearCoatTest/ClearCoatTest.glb")).unwrap();
+    let e = build(&cc, &cc.cameras[0], &opts(SpectraMode::Explicit));
+    assert!(!e.comparable);
+    assert!(e.xml.contains("<float name=\"clearcoat\" value=\"1\"/>"));
+    assert!(e
+        .xml
+        .contains("<float name=\"clearcoat_gloss\" value=\"0.97\"/>"));
+    assert!(e
+        .warnings
+        .iter()
+        .any(|w| w.contains("Simple_Coated") && w.contains("clearcoat_gloss")));
     // A spot light whose cone does not cover the scene: falloff differs, warned by name.
     let gltf = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/punctual.gltf")).unwrap();
     let mut doc: serde_json::Value = serde_json::from_str(&gltf).unwrap();

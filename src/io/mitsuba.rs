@@ -348,14 +348,29 @@ impl Writer<'_> {
                 );
             }
             MaterialModel::MetalRough => {
+                // KHR_materials_clearcoat → principled `clearcoat` / `clearcoat_gloss` (Disney's
+                // GTR1 coat, α from mix(0.1, 0.001, gloss); gloss = 1 − clearcoatRoughness is a
+                // rough correspondence, not the extension's GGX layer).
+                let coat = m.clearcoat.as_ref().map_or_else(String::new, |c| {
+                    format!(
+                        "\n        <float name=\"clearcoat\" value=\"{}\"/>\n        <float name=\"clearcoat_gloss\" value=\"{}\"/>",
+                        c.factor,
+                        1.0 - c.roughness
+                    )
+                });
                 let note = format!(
-                    "material `{}`: glTF metallic-roughness (Appendix B) approximated by Mitsuba `principled` (Disney diffuse with retro-reflection instead of Lambertian, Disney specular instead of the glTF Fresnel mix; KHR_materials_specular ignored)",
-                    m.name
+                    "material `{}`: glTF metallic-roughness (Appendix B) approximated by Mitsuba `principled` (Disney diffuse with retro-reflection instead of Lambertian, Disney specular instead of the glTF Fresnel mix; KHR_materials_specular ignored{})",
+                    m.name,
+                    if m.clearcoat.is_some() {
+                        "; KHR_materials_clearcoat as principled's GTR1 clearcoat with clearcoat_gloss = 1 − clearcoatRoughness, its textures and normal map ignored"
+                    } else {
+                        ""
+                    }
                 );
                 self.approximations.push(m.name.clone());
                 self.not_comparable(note.clone());
                 let body = format!(
-                    "<!-- approximation: {} -->\n      <bsdf type=\"principled\">\n        {}\n        <float name=\"metallic\" value=\"{}\"/>\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>\n      </bsdf>",
+                    "<!-- approximation: {} -->\n      <bsdf type=\"principled\">\n        {}\n        <float name=\"metallic\" value=\"{}\"/>\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>{coat}\n      </bsdf>",
                     comment(&note),
                     self.reflectance("base_color", &m.base_color),
                     m.metallic,
