@@ -35,9 +35,12 @@ pub const CLEARCOAT_F0: f32 = 0.04;
 pub struct Clearcoat {
     /// `clearcoat` = clearcoatFactor × clearcoatTexture.r, in (0, 1].
     weight: f32,
-    distribution: TrowbridgeReitz,
-    /// The coat's frame inside the base's local frame (+Z = `Nc`); `None` when `Nc` is +Z.
-    frame: Option<Frame>,
+    /// GGX α of the coat.
+    alpha: f32,
+    /// The coat normal `Nc` in the base's local frame (+Z when untilted). Kept as a vector, its
+    /// frame built when needed: the coat is part of every `Bsdf` value, whose size the path loop
+    /// copies (a stored frame made uncoated metallic-roughness shading 4 % slower).
+    normal: Vec3,
 }
 
 impl Clearcoat {
@@ -50,8 +53,8 @@ impl Clearcoat {
         let n = normal_local.normalize_or(Vec3::Z);
         Self {
             weight: clearcoat.clamp(0.0, 1.0),
-            distribution: TrowbridgeReitz::isotropic((r * r).max(MIN_ALPHA)),
-            frame: (n != Vec3::Z).then(|| Frame::from_normal(n)),
+            alpha: (r * r).max(MIN_ALPHA),
+            normal: n,
         }
     }
 
@@ -66,8 +69,18 @@ impl Clearcoat {
     }
 
     #[inline]
+    fn frame(&self) -> Option<Frame> {
+        (self.normal != Vec3::Z).then(|| Frame::from_normal(self.normal))
+    }
+
+    #[inline]
+    fn distribution(&self) -> TrowbridgeReitz {
+        TrowbridgeReitz::isotropic(self.alpha)
+    }
+
+    #[inline]
     fn in_coat_frame(&self, w: Vec3) -> Vec3 {
-        match &self.frame {
+        match self.frame() {
             None => w,
             Some(f) => f.to_local(w),
         }
@@ -84,7 +97,7 @@ impl Clearcoat {
         let Some(h) = half_vector_reflection(wo, wi) else {
             return 0.0;
         };
-        let d = &self.distribution;
+        let d = self.distribution();
         d.d(h) * d.g(wo, wi) / (4.0 * wo.z)
     }
 
@@ -96,7 +109,7 @@ impl Clearcoat {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
-        self.distribution.pdf_reflection(wo, wi)
+        self.distribution().pdf_reflection(wo, wi)
     }
 
     /// A reflected direction (in the base's local frame) from a visible normal; `None` when ωo
@@ -108,12 +121,12 @@ impl Clearcoat {
         if wo_c.z <= 0.0 {
             return None;
         }
-        let wm = self.distribution.sample_wm(wo_c, u);
+        let wm = self.distribution().sample_wm(wo_c, u);
         let wi_c = reflect(wo_c, wm);
         if wi_c.z <= 0.0 {
             return None;
         }
-        Some(match &self.frame {
+        Some(match self.frame() {
             None => wi_c,
             Some(f) => f.to_world(wi_c),
         })
