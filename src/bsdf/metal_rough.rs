@@ -38,6 +38,11 @@
 //! material from inside is scaled by `1 − w` evaluated at ωi, the same layer crossed the other
 //! way. Without a coat (`clearcoat` = 0) nothing of this is evaluated.
 //!
+//! `KHR_materials_iridescence` ([`ThinFilm`], `thin_film.rs`) replaces both Schlick terms above
+//! (the metal's and the dielectric's `Fr`) by `mix(Schlick, thin-film Airy reflectance,
+//! iridescence)`, the film's base IOR taken from the respective F0; the sampling estimates keep
+//! Schlick.
+//!
 //! Sampling (from outside): one of three strategies is picked with probabilities proportional
 //! to estimated albedos at cos θo — diffuse (cosine-weighted), specular reflection (GGX
 //! visible normals, shared by the metal, dielectric and transmission-interface reflections), and
@@ -46,6 +51,7 @@
 //! and the sample weight is `eval / pdf`, so it is exactly what the integrator's MIS needs.
 
 use super::clearcoat::Clearcoat;
+use super::thin_film::ThinFilm;
 use super::dielectric::Dielectric;
 use super::microfacet::{half_vector_reflection, TrowbridgeReitz};
 use super::{fresnel, reflect, refract, sample_cosine_hemisphere, BsdfSample};
@@ -75,6 +81,8 @@ pub struct MetalRoughParams {
     pub specular_color: SampledSpectrum,
     /// `KHR_materials_clearcoat` layer (default none; a weight of 0 is the same as none).
     pub clearcoat: Option<Clearcoat>,
+    /// `KHR_materials_iridescence` film (default none; a factor of 0 is the same as none).
+    pub thin_film: Option<ThinFilm>,
 }
 
 impl Default for MetalRoughParams {
@@ -88,6 +96,7 @@ impl Default for MetalRoughParams {
             specular_factor: 1.0,
             specular_color: SampledSpectrum::ONE,
             clearcoat: None,
+            thin_film: None,
         }
     }
 }
@@ -106,6 +115,8 @@ pub struct MetalRough {
     interface: Dielectric,
     /// The clear coat, `None` when absent or of weight 0.
     coat: Option<Clearcoat>,
+    /// The iridescent film, `None` when absent or of factor 0.
+    thin_film: Option<ThinFilm>,
 }
 
 /// Selection probabilities of the three sampling strategies (sum 1).
@@ -141,6 +152,7 @@ impl MetalRough {
                 dispersive: false,
             },
             coat: p.clearcoat.filter(|c| c.layer_weight(Vec3::Z) > 0.0),
+            thin_film: p.thin_film.filter(|t| t.factor > 0.0),
         }
     }
 
@@ -224,15 +236,25 @@ impl MetalRough {
         let spec = d.d(h) * d.g(wo, wi) / (4.0 * wo.z);
         let m = self.metallic;
         if m > 0.0 {
-            f += fresnel::schlick(self.base_color, v_dot_h) * (m * spec);
+            f += self.fresnel(self.base_color, v_dot_h) * (m * spec);
         }
         let w_opaque = (1.0 - m) * (1.0 - self.transmission);
         if w_opaque > 0.0 {
-            let fr = fresnel::schlick(self.f0_dielectric, v_dot_h) * self.specular_factor;
+            let fr = self.fresnel(self.f0_dielectric, v_dot_h) * self.specular_factor;
             let diffuse = (SampledSpectrum::ONE - fr) * self.base_color * (FRAC_1_PI * wi.z);
             f += (diffuse + fr * spec) * w_opaque;
         }
         f
+    }
+
+    /// The specular layers' Fresnel term: Schlick, or under an iridescent film its mix with the
+    /// film's reflectance.
+    #[inline]
+    fn fresnel(&self, f0: SampledSpectrum, v_dot_h: f32) -> SampledSpectrum {
+        match &self.thin_film {
+            None => fresnel::schlick(f0, v_dot_h),
+            Some(film) => film.fresnel(f0, v_dot_h),
+        }
     }
 
     /// Strategy probabilities for ωo above the surface (estimated albedos at cos θo); `coat` is

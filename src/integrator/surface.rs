@@ -2,8 +2,8 @@
 //! maps), UVs, and the material's BSDF and emission evaluated for a carrier.
 
 use crate::accel::Hit;
-use crate::bsdf::{Bsdf, Clearcoat, Frame, MetalRoughParams};
-use crate::scene::{AlphaMode, Material, MaterialModel, Scene, TextureRef};
+use crate::bsdf::{Bsdf, Clearcoat, Frame, MetalRoughParams, ThinFilm};
+use crate::scene::{AlphaMode, Iridescence, Material, MaterialModel, Scene, TextureRef};
 use crate::spectrum::carrier::{Carrier, ColorContext};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 use glam::{Vec2, Vec3, Vec4Swizzles};
@@ -280,10 +280,46 @@ pub fn shade<C: Carrier>(
                     let nc_local = if nc_local.z > 1e-4 { nc_local } else { Vec3::Z };
                     Clearcoat::new(weight, roughness, nc_local)
                 }),
+                thin_film: m
+                    .iridescence
+                    .as_ref()
+                    .map(|ir| thin_film::<C>(scene, ctx, ir, sp, wl)),
             })
         }
     };
     Shading { bsdf, frame }
+}
+
+/// `KHR_materials_iridescence` at `sp`: factor × texture R, thickness from minimum to maximum
+/// by the thickness texture's G (the maximum without one), and the wavelength of each lane — the
+/// path's four wavelengths, or in RGB mode the dominant wavelengths of the working primaries.
+#[inline(never)]
+fn thin_film<C: Carrier>(
+    scene: &Scene,
+    ctx: &ColorContext,
+    ir: &Iridescence,
+    sp: &SurfacePoint,
+    wl: &SampledWavelengths,
+) -> ThinFilm {
+    let channel = |t: &TextureRef, c: usize| scene.textures[t.texture].lookup(t, sp.uv_for(t), false)[c];
+    let factor = ir.factor * ir.texture.as_ref().map_or(1.0, |t| channel(t, 0));
+    let thickness_nm = match &ir.thickness_texture {
+        Some(t) => {
+            let g = channel(t, 1);
+            ir.thickness_min_nm + (ir.thickness_max_nm - ir.thickness_min_nm) * g
+        }
+        None => ir.thickness_max_nm,
+    };
+    ThinFilm {
+        factor,
+        ior: ir.ior,
+        thickness_nm,
+        lambda_nm: if C::MODE == crate::spectrum::carrier::RenderMode::Spectral {
+            wl.lambda_nm
+        } else {
+            ctx.rgb_lane_nm
+        },
+    }
 }
 
 /// The interpolated shading normal of `sp`, perturbed by the tangent-space normal map `normal`

@@ -66,7 +66,7 @@ pub fn parse(
 }
 
 /// A glTF `textureInfo` (or `normalTextureInfo` when `normal`, with its `scale`, default 1).
-fn texture_info(
+pub(super) fn texture_info(
     v: &Value,
     pointer: &str,
     file: &Path,

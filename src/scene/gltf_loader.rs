@@ -19,6 +19,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_volume",
     "KHR_materials_specular",
     super::clearcoat_ext::NAME,
+    super::iridescence_ext::NAME,
     "KHR_texture_transform",
     spectral_ext::NAME,
 ];
@@ -802,6 +803,14 @@ fn load_material(
             texture_count,
         )?;
     }
+    if let Some(ext) = m.extension_value(super::iridescence_ext::NAME) {
+        mat.iridescence = super::iridescence_ext::parse(
+            ext,
+            &format!("{p}/extensions/{}", super::iridescence_ext::NAME),
+            ctx.file,
+            texture_count,
+        )?;
+    }
     mat.double_sided = m.double_sided();
     mat.alpha = match m.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
@@ -836,12 +845,17 @@ fn load_material(
         if let Some(ior) = s.ior {
             mat.ior = ior;
         }
-        if mat.clearcoat.is_some() && mat.model != super::MaterialModel::MetalRough {
-            ctx.warnings.push(format!(
-                "{}: {p}: KHR_materials_clearcoat applies to the glTF metallic-roughness model only; ignored with the UNWEAVE_spectral model",
-                ctx.file.display()
-            ));
-            mat.clearcoat = None;
+        if mat.model != super::MaterialModel::MetalRough {
+            let layers = [
+                (mat.clearcoat.take().is_some(), super::clearcoat_ext::NAME),
+                (mat.iridescence.take().is_some(), super::iridescence_ext::NAME),
+            ];
+            for (_, name) in layers.iter().filter(|(present, _)| *present) {
+                ctx.warnings.push(format!(
+                    "{}: {p}: {name} applies to the glTF metallic-roughness model only; ignored with the UNWEAVE_spectral model",
+                    ctx.file.display()
+                ));
+            }
         }
     }
     Ok(mat)

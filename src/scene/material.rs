@@ -145,6 +145,23 @@ pub struct Clearcoat {
     pub normal_texture: Option<(TextureRef, f32)>,
 }
 
+/// `KHR_materials_iridescence`: a thin dielectric film over the specular layers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Iridescence {
+    /// `iridescenceFactor`, in (0, 1]; multiplied by the R channel of `texture`.
+    pub factor: f32,
+    /// `iridescenceTexture` (linear, R channel).
+    pub texture: Option<TextureRef>,
+    /// `iridescenceIor` of the film (default 1.3, ≥ 1).
+    pub ior: f32,
+    /// `iridescenceThicknessMinimum`, nm (default 100).
+    pub thickness_min_nm: f32,
+    /// `iridescenceThicknessMaximum`, nm (default 400): the thickness without a texture.
+    pub thickness_max_nm: f32,
+    /// `iridescenceThicknessTexture` (linear, G channel: 0 → minimum, 1 → maximum).
+    pub thickness_texture: Option<TextureRef>,
+}
+
 /// Alpha handling (glTF 2.0 §3.9.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AlphaMode {
@@ -195,6 +212,8 @@ pub struct Material {
     pub specular_color: Vec3,
     /// `KHR_materials_clearcoat` layer (metallic-roughness model only), if enabled.
     pub clearcoat: Option<Clearcoat>,
+    /// `KHR_materials_iridescence` thin film (metallic-roughness model only), if enabled.
+    pub iridescence: Option<Iridescence>,
     /// glTF `doubleSided`.
     pub double_sided: bool,
     /// Alpha mode.
@@ -224,6 +243,7 @@ impl Material {
             specular_factor: 1.0,
             specular_color: Vec3::ONE,
             clearcoat: None,
+            iridescence: None,
             double_sided: false,
             alpha: AlphaMode::Opaque,
         }

@@ -8,6 +8,7 @@
 
 mod camera;
 mod clearcoat_ext;
+mod iridescence_ext;
 mod environment;
 mod gltf_loader;
 mod material;
@@ -18,7 +19,9 @@ mod texture;
 pub use camera::Camera;
 pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::SUPPORTED_EXTENSIONS;
-pub use material::{AlphaMode, Attenuation, Clearcoat, ColorSpec, Ior, Material, MaterialModel};
+pub use material::{
+    AlphaMode, Attenuation, Clearcoat, ColorSpec, Ior, Iridescence, Material, MaterialModel,
+};
 pub use texture::{srgb_decode, Texels, Texture, TextureRef, Wrap};
 
 use glam::{Vec2, Vec3, Vec4};

@@ -66,12 +66,29 @@ pub struct ColorContext {
     white_spd: WhiteSpd,
     /// ∫ ȳ dλ of the observer, nm.
     y_integral: f32,
+    /// The wavelength each RGB-mode lane stands for where a scattering law needs one (thin-film
+    /// interference): the dominant wavelengths of the working space's R, G, B primaries against
+    /// its white under `observer` (CIE 015:2018 §9.1), nm; the fourth lane 550 nm.
+    pub rgb_lane_nm: Vec4,
 }
 
 #[derive(Clone, Debug)]
 enum WhiteSpd {
     Table(&'static UpliftTable),
     D65,
+}
+
+/// Dominant wavelengths of `space`'s primaries (see [`ColorContext::rgb_lane_nm`]); a primary
+/// whose dominant wavelength does not exist (a purple) keeps the sRGB primary's.
+fn primary_wavelengths_nm(space: &RgbSpace, observer: &Observer) -> Vec4 {
+    const SRGB_NM: [f32; 3] = [611.3, 549.1, 464.3];
+    let lane = |i: usize| {
+        crate::color::dominant::dominant_wavelength(observer, space.primaries_xy[i], space.white_xy)
+            .ok()
+            .filter(|d| !d.is_purple)
+            .map_or(SRGB_NM[i], |d| d.wavelength_nm as f32)
+    };
+    Vec4::new(lane(0), lane(1), lane(2), 550.0)
 }
 
 impl ColorContext {
@@ -105,6 +122,7 @@ impl ColorContext {
             working_to_xyz: xyz_to_working.inverse(),
             white_spd,
             y_integral: observer.y_integral() as f32,
+            rgb_lane_nm: primary_wavelengths_nm(working, observer),
         }
     }
 
