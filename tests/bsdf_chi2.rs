@@ -474,6 +474,7 @@ fn metal_rough(metallic: f32, alpha: f32, transmission: f32) -> Bsdf {
         specular_factor: 1.0,
         specular_color: SampledSpectrum::ONE,
         clearcoat: None,
+        thin_film: None,
     })
 }
 
@@ -496,6 +497,7 @@ fn coated(
         specular_factor: 1.0,
         specular_color: SampledSpectrum::ONE,
         clearcoat: Some(Clearcoat::new(cc, cc_roughness, cc_normal)),
+        thin_film: None,
     })
 }
 
@@ -585,9 +587,35 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             specular_factor: 0.5,
             specular_color: SampledSpectrum::new(1.0, 0.5, 0.2, 0.0),
             clearcoat: None,
+            thin_film: None,
         }),
         wo_at(0.6),
     ));
+    // KHR_materials_iridescence changes only the Fresnel terms: the sampled weight must still be
+    // eval / pdf with the film's reflectance in eval.
+    for metallic in [0.0, 1.0] {
+        v.push((
+            "metal_rough",
+            format!("glTF iridescence 350 nm IOR 1.3 metallic={metallic} α=0.2 θo=0.9"),
+            Bsdf::metal_rough(&MetalRoughParams {
+                base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
+                metallic,
+                roughness: 0.2f32.sqrt(),
+                ior: 1.5,
+                transmission: 0.0,
+                specular_factor: 1.0,
+                specular_color: SampledSpectrum::ONE,
+                clearcoat: None,
+                thin_film: Some(unweave::bsdf::ThinFilm {
+                    factor: 1.0,
+                    ior: 1.3,
+                    thickness_nm: 350.0,
+                    lambda_nm: glam::Vec4::new(450.0, 530.0, 610.0, 680.0),
+                }),
+            }),
+            wo_at(0.9),
+        ));
+    }
     for t in [0.5, 1.0] {
         for a in ALPHAS {
             for theta in [0.3, 1.2] {

@@ -406,3 +406,31 @@ fn impossible_camera_angles_are_errors() {
         assert!(e.contains(pointer), "{e}");
     }
 }
+
+#[test]
+fn iridescence_lamp_materials_are_read() {
+    // Values from the model's own JSON (KhronosGroup glTF-Sample-Assets IridescenceLamp).
+    let s = Scene::load(&shared("gltf/IridescenceLamp/IridescenceLamp.gltf")).unwrap();
+    assert!(
+        !s.warnings.iter().any(|w| w.contains("iridescence")),
+        "{:?}",
+        s.warnings
+    );
+    let m = |name: &str| {
+        s.materials
+            .iter()
+            .find(|m| m.name == name)
+            .unwrap_or_else(|| panic!("no material {name}"))
+            .iridescence
+            .clone()
+            .unwrap_or_else(|| panic!("{name} has no iridescence"))
+    };
+    let ir = m("IridescenceLampIridescence");
+    assert_eq!(
+        (ir.factor, ir.ior, ir.thickness_min_nm, ir.thickness_max_nm),
+        (1.0, 1.8, 485.0, 515.0)
+    );
+    assert_eq!(ir.thickness_texture.map(|t| t.texture), Some(2));
+    let glass = m("IridescenceLampTransmissionIridescence");
+    assert_eq!((glass.ior, glass.thickness_min_nm), (1.67, 395.0));
+}

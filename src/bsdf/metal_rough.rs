@@ -41,7 +41,7 @@
 //! `KHR_materials_iridescence` ([`ThinFilm`], `thin_film.rs`) replaces both Schlick terms above
 //! (the metal's and the dielectric's `Fr`) by `mix(Schlick, thin-film Airy reflectance,
 //! iridescence)`, the film's base IOR taken from the respective F0; the sampling estimates keep
-//! Schlick.
+//! Schlick, and the transmission interface keeps its exact Fresnel without the film.
 //!
 //! Sampling (from outside): one of three strategies is picked with probabilities proportional
 //! to estimated albedos at cos θo — diffuse (cosine-weighted), specular reflection (GGX
@@ -51,9 +51,9 @@
 //! and the sample weight is `eval / pdf`, so it is exactly what the integrator's MIS needs.
 
 use super::clearcoat::Clearcoat;
-use super::thin_film::ThinFilm;
 use super::dielectric::Dielectric;
 use super::microfacet::{half_vector_reflection, TrowbridgeReitz};
+use super::thin_film::ThinFilm;
 use super::{fresnel, reflect, refract, sample_cosine_hemisphere, BsdfSample};
 use crate::spectrum::SampledSpectrum;
 use glam::{Vec2, Vec3};

@@ -147,7 +147,10 @@ mod tests {
             min = min.min(r);
             max = max.max(r);
         }
-        assert!((min - lo).abs() < 1e-4 && (max - hi).abs() < 1e-4, "{min} {max}");
+        assert!(
+            (min - lo).abs() < 1e-4 && (max - hi).abs() < 1e-4,
+            "{min} {max}"
+        );
     }
 
     #[test]
@@ -179,7 +182,10 @@ mod tests {
         };
         let f0 = SampledSpectrum::splat(0.04);
         assert_eq!(film.fresnel(f0, 0.7), fresnel::schlick(f0, 0.7));
-        let full = ThinFilm { factor: 1.0, ..film };
+        let full = ThinFilm {
+            factor: 1.0,
+            ..film
+        };
         let r = airy_reflectance(0.7, 1.3, 400.0, base_ior_from_f0(0.04), 550.0);
         assert!((full.fresnel(f0, 0.7)[0] - r).abs() < 1e-6);
     }

@@ -301,7 +301,8 @@ fn thin_film<C: Carrier>(
     sp: &SurfacePoint,
     wl: &SampledWavelengths,
 ) -> ThinFilm {
-    let channel = |t: &TextureRef, c: usize| scene.textures[t.texture].lookup(t, sp.uv_for(t), false)[c];
+    let channel =
+        |t: &TextureRef, c: usize| scene.textures[t.texture].lookup(t, sp.uv_for(t), false)[c];
     let factor = ir.factor * ir.texture.as_ref().map_or(1.0, |t| channel(t, 0));
     let thickness_nm = match &ir.thickness_texture {
         Some(t) => {

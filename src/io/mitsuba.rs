@@ -366,7 +366,11 @@ impl Writer<'_> {
                     } else {
                         ""
                     }
-                );
+                ) + if m.iridescence.is_some() {
+                    "; KHR_materials_iridescence left out (Mitsuba has no thin film)"
+                } else {
+                    ""
+                };
                 self.approximations.push(m.name.clone());
                 self.not_comparable(note.clone());
                 let body = format!(

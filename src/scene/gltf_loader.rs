@@ -848,7 +848,10 @@ fn load_material(
         if mat.model != super::MaterialModel::MetalRough {
             let layers = [
                 (mat.clearcoat.take().is_some(), super::clearcoat_ext::NAME),
-                (mat.iridescence.take().is_some(), super::iridescence_ext::NAME),
+                (
+                    mat.iridescence.take().is_some(),
+                    super::iridescence_ext::NAME,
+                ),
             ];
             for (_, name) in layers.iter().filter(|(present, _)| *present) {
                 ctx.warnings.push(format!(

@@ -33,19 +33,17 @@ pub fn parse(
     let Some(obj) = ext.as_object() else {
         return Err(err(pointer, format!("expected an object, found {ext}")));
     };
-    let number = |key: &str, default: f32, lo: f32, hi: f32, what: &str| {
-        match obj.get(key) {
-            None => Ok(default),
-            Some(v) => {
-                let at = format!("{pointer}/{key}");
-                let x = v
-                    .as_f64()
-                    .ok_or_else(|| err(&at, format!("expected a number, found {v}")))?;
-                if x.is_finite() && (f64::from(lo)..=f64::from(hi)).contains(&x) {
-                    Ok(x as f32)
-                } else {
-                    Err(err(&at, format!("{x} is outside {what}")))
-                }
+    let number = |key: &str, default: f32, lo: f32, hi: f32, what: &str| match obj.get(key) {
+        None => Ok(default),
+        Some(v) => {
+            let at = format!("{pointer}/{key}");
+            let x = v
+                .as_f64()
+                .ok_or_else(|| err(&at, format!("expected a number, found {v}")))?;
+            if x.is_finite() && (f64::from(lo)..=f64::from(hi)).contains(&x) {
+                Ok(x as f32)
+            } else {
+                Err(err(&at, format!("{x} is outside {what}")))
             }
         }
     };
@@ -86,17 +84,26 @@ mod tests {
     use serde_json::json;
 
     fn parse_json(v: Value) -> Result<Option<Iridescence>, SceneError> {
-        parse(&v, "/materials/0/extensions/KHR_materials_iridescence", Path::new("s.gltf"), 2)
+        parse(
+            &v,
+            "/materials/0/extensions/KHR_materials_iridescence",
+            Path::new("s.gltf"),
+            2,
+        )
     }
 
     #[test]
     fn defaults_follow_the_extension() {
-        let ir = parse_json(json!({"iridescenceFactor": 1.0})).unwrap().unwrap();
+        let ir = parse_json(json!({"iridescenceFactor": 1.0}))
+            .unwrap()
+            .unwrap();
         assert_eq!(ir.ior, 1.3);
         assert_eq!((ir.thickness_min_nm, ir.thickness_max_nm), (100.0, 400.0));
         assert!(ir.texture.is_none() && ir.thickness_texture.is_none());
         // No factor (default 0): no film.
-        assert!(parse_json(json!({"iridescenceIor": 1.8})).unwrap().is_none());
+        assert!(parse_json(json!({"iridescenceIor": 1.8}))
+            .unwrap()
+            .is_none());
         let t = parse_json(json!({"iridescenceFactor": 0.5, "iridescenceThicknessTexture": {"index": 1, "texCoord": 1}}))
             .unwrap()
             .unwrap();
@@ -107,16 +114,34 @@ mod tests {
     #[test]
     fn bad_values_name_their_json_path() {
         let cases = [
-            (json!({"iridescenceFactor": 1.5}), "/iridescenceFactor: 1.5 is outside [0, 1]"),
-            (json!({"iridescenceFactor": 1, "iridescenceIor": 0.5}), "/iridescenceIor: 0.5 is outside [1, 10]"),
-            (json!({"iridescenceFactor": 1, "iridescenceThicknessMaximum": -3}), "/iridescenceThicknessMaximum: -3 is outside [0, 100000] nm"),
-            (json!({"iridescenceFactor": "x"}), "/iridescenceFactor: expected a number"),
-            (json!({"iridescenceFactor": 1, "iridescenceTexture": {"index": 7}}), "/iridescenceTexture/index: 7 is not a texture index"),
+            (
+                json!({"iridescenceFactor": 1.5}),
+                "/iridescenceFactor: 1.5 is outside [0, 1]",
+            ),
+            (
+                json!({"iridescenceFactor": 1, "iridescenceIor": 0.5}),
+                "/iridescenceIor: 0.5 is outside [1, 10]",
+            ),
+            (
+                json!({"iridescenceFactor": 1, "iridescenceThicknessMaximum": -3}),
+                "/iridescenceThicknessMaximum: -3 is outside [0, 100000] nm",
+            ),
+            (
+                json!({"iridescenceFactor": "x"}),
+                "/iridescenceFactor: expected a number",
+            ),
+            (
+                json!({"iridescenceFactor": 1, "iridescenceTexture": {"index": 7}}),
+                "/iridescenceTexture/index: 7 is not a texture index",
+            ),
             (json!([1]), "KHR_materials_iridescence: expected an object"),
         ];
         for (v, expected) in cases {
             let e = parse_json(v).unwrap_err().to_string();
-            assert!(e.starts_with("s.gltf: /materials/0/extensions/KHR_materials_iridescence"), "{e}");
+            assert!(
+                e.starts_with("s.gltf: /materials/0/extensions/KHR_materials_iridescence"),
+                "{e}"
+            );
             assert!(e.contains(expected), "{e} lacks {expected}");
         }
     }

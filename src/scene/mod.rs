@@ -8,9 +8,9 @@
 
 mod camera;
 mod clearcoat_ext;
-mod iridescence_ext;
 mod environment;
 mod gltf_loader;
+mod iridescence_ext;
 mod material;
 mod precheck;
 mod spectral_ext;

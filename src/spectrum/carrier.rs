@@ -137,15 +137,30 @@ impl ColorContext {
         }
     }
 
-    /// ∫ f(λ) (x̄, ȳ, z̄)(λ) dλ at 1 nm over 360–830 nm.
-    fn integrate_xyz(&self, f: impl Fn(f32) -> f32) -> Vec3 {
-        let mut sum = Vec3::ZERO;
+    /// ∫ f(λ) (x̄, ȳ, z̄)(λ) dλ over 360–830 nm, by Simpson's rule between consecutive
+    /// breakpoints — every integer nm (where the CMF tables, linearly interpolated, have their
+    /// knots) and `knots_nm`. Exact when f is a product of up to two functions linear between
+    /// those breakpoints (a tabulated spectrum, times a tabulated white), which is how the
+    /// renderer evaluates them at sampled wavelengths; a sum over whole nm would misjudge
+    /// lines narrower than a nanometre or with knots between whole nm.
+    fn integrate_xyz(&self, f: impl Fn(f32) -> f32, knots_nm: &[f32]) -> Vec3 {
         let n = (LAMBDA_MAX_NM - LAMBDA_MIN_NM) as usize;
-        for i in 0..=n {
-            let l = LAMBDA_MIN_NM + i as f32;
-            sum += self.observer.xyz_bar_f32(l) * f(l);
+        let mut breaks: Vec<f32> = (0..=n).map(|i| LAMBDA_MIN_NM + i as f32).collect();
+        breaks.extend(
+            knots_nm
+                .iter()
+                .copied()
+                .filter(|l| *l > LAMBDA_MIN_NM && *l < LAMBDA_MAX_NM),
+        );
+        breaks.sort_by(f32::total_cmp);
+        breaks.dedup();
+        let g = |l: f32| (self.observer.xyz_bar_f32(l) * f(l)).as_dvec3();
+        let mut sum = glam::DVec3::ZERO;
+        for w in breaks.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            sum += (g(a) + 4.0 * g(0.5 * (a + b)) + g(b)) * f64::from(b - a) / 6.0;
         }
-        sum
+        sum.as_vec3()
     }
 
     /// Luminance (Y) of a linear Rec.709 RGB.
@@ -157,15 +172,16 @@ impl ColorContext {
     /// Working RGB of a reflectance spectrum seen under the working white (white → 1, 1, 1).
     #[must_use]
     pub fn project_reflectance(&self, s: &Spectrum) -> Vec3 {
-        let xyz = self.integrate_xyz(|l| s.eval(l) * self.white(l));
-        let white = self.integrate_xyz(|l| self.white(l));
+        let knots = s.knots_nm();
+        let xyz = self.integrate_xyz(|l| s.eval(l) * self.white(l), &knots);
+        let white = self.integrate_xyz(|l| self.white(l), &[]);
         self.working.xyz_to_rgb_f32() * (xyz / white.y)
     }
 
     /// Working RGB of an emission spectrum scaled so that its luminance is `luminance_cd_m2`.
     #[must_use]
     pub fn project_emission(&self, s: &Spectrum, luminance_cd_m2: f32) -> Vec3 {
-        let xyz = self.integrate_xyz(|l| s.eval(l));
+        let xyz = self.integrate_xyz(|l| s.eval(l), &s.knots_nm());
         if xyz.y <= 0.0 {
             return Vec3::ZERO;
         }
@@ -175,7 +191,7 @@ impl ColorContext {
     /// `s` scaled so that ∫ ȳ s dλ = `luminance` (luminance-normalised carrier units).
     #[must_use]
     pub fn normalise_emission(&self, s: &Spectrum, luminance: f32) -> Spectrum {
-        let y = self.integrate_xyz(|l| s.eval(l)).y;
+        let y = self.integrate_xyz(|l| s.eval(l), &s.knots_nm()).y;
         if y <= 0.0 {
             return Spectrum::Constant(0.0);
         }
@@ -456,6 +472,38 @@ mod tests {
             clipped.x == 0.0 && clipped.y > 0.0 && clipped.z > 0.0,
             "{clipped}"
         );
+    }
+
+    #[test]
+    fn a_line_narrower_than_a_nanometre_gets_its_luminance() {
+        // A 0.15 nm-wide line with knots between whole nm: its normalised spectrum, integrated
+        // against ȳ by a 0.0005 nm Riemann sum (independent of the Simpson breakpoints), has
+        // exactly the requested luminance. (A whole-nm sum saw 1 nm of line: 6.7× too bright.)
+        let ctx = ctx();
+        let line = Spectrum::tabulated(
+            vec![360.0, 549.9, 549.95, 550.05, 550.1, 830.0],
+            vec![0.0, 0.0, 1.0, 1.0, 0.0, 0.0],
+        )
+        .unwrap();
+        let s = ctx.normalise_emission(&line, 100.0);
+        let step = 0.0005f64;
+        let y: f64 = (0..(2.0 / step) as usize)
+            .map(|i| {
+                let l = 549.0 + (i as f64 + 0.5) * step;
+                f64::from(s.eval(l as f32)) * ctx.observer.xyz_bar(l).y * step
+            })
+            .sum();
+        assert!((y - 100.0).abs() < 1e-3 * 100.0, "{y}");
+    }
+
+    #[test]
+    fn srgb_lanes_are_the_primaries_dominant_wavelengths() {
+        // ../shared/data/reference_values.json, dominant_wavelength_d65 (colour-science, locus
+        // sampled at whole nm): sRGB red 611, green 549, blue 464 nm.
+        let lanes = ctx().rgb_lane_nm;
+        for (got, want) in [(lanes.x, 611.0), (lanes.y, 549.0), (lanes.z, 464.0)] {
+            assert!((got - want).abs() <= 1.0, "{got} vs {want}");
+        }
     }
 
     #[test]

@@ -180,6 +180,22 @@ impl Spectrum {
         }
     }
 
+    /// Wavelengths (nm) where the spectrum's tabulated parts have knots, unsorted (empty for
+    /// analytic spectra): with the integer nm, the breakpoints between which it is linear.
+    #[must_use]
+    pub fn knots_nm(&self) -> Vec<f32> {
+        match self {
+            Self::Tabulated(t) => t.wavelengths_nm().to_vec(),
+            Self::Product(a, b) => {
+                let mut k = a.knots_nm();
+                k.extend(b.knots_nm());
+                k
+            }
+            Self::Scaled(_, a) => a.knots_nm(),
+            Self::Constant(_) | Self::Blackbody { .. } => Vec::new(),
+        }
+    }
+
     /// Smallest and largest value over 360–830 nm (sampled at 1 nm and at table knots).
     #[must_use]
     pub fn range_on_domain(&self) -> (f32, f32) {
