@@ -601,17 +601,13 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
                 base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
                 metallic,
                 roughness: 0.2f32.sqrt(),
-                ior: 1.5,
-                transmission: 0.0,
-                specular_factor: 1.0,
-                specular_color: SampledSpectrum::ONE,
-                clearcoat: None,
                 thin_film: Some(unweave::bsdf::ThinFilm {
                     factor: 1.0,
                     ior: 1.3,
                     thickness_nm: 350.0,
                     lambda_nm: glam::Vec4::new(450.0, 530.0, 610.0, 680.0),
                 }),
+                ..MetalRoughParams::default()
             }),
             wo_at(0.9),
         ));
