@@ -14,7 +14,7 @@
 
 use glam::{Vec2, Vec3};
 use std::f64::consts::PI;
-use unweave::bsdf::{Bsdf, Clearcoat, MetalRoughParams};
+use unweave::bsdf::{Bsdf, Clearcoat, MetalRoughParams, Sheen};
 use unweave::spectrum::SampledSpectrum;
 
 // ------------------------------------------------------------------------------------------
@@ -475,6 +475,7 @@ fn metal_rough(metallic: f32, alpha: f32, transmission: f32) -> Bsdf {
         specular_color: SampledSpectrum::ONE,
         clearcoat: None,
         thin_film: None,
+        sheen: None,
     })
 }
 
@@ -498,6 +499,7 @@ fn coated(
         specular_color: SampledSpectrum::ONE,
         clearcoat: Some(Clearcoat::new(cc, cc_roughness, cc_normal)),
         thin_film: None,
+        sheen: None,
     })
 }
 
@@ -588,6 +590,7 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             specular_color: SampledSpectrum::new(1.0, 0.5, 0.2, 0.0),
             clearcoat: None,
             thin_film: None,
+            sheen: None,
         }),
         wo_at(0.6),
     ));
@@ -673,6 +676,53 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             wo_at(theta),
         ));
     }
+    // KHR_materials_sheen: a coloured sheen at two roughnesses over a rough dielectric and a
+    // metal base, at two view angles; then under a coat, on a back face, and on a transmissive
+    // material from outside and from inside (the albedo scaling applies at ωi).
+    let sheen_color = SampledSpectrum::new(1.0, 0.7, 0.4, 0.9);
+    let sheened = |m: f32, a: f32, t: f32, r: f32, coat: Option<Clearcoat>| {
+        Bsdf::metal_rough(&MetalRoughParams {
+            base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
+            metallic: m,
+            roughness: a.sqrt(),
+            transmission: t,
+            clearcoat: coat,
+            sheen: Some(Sheen::new(sheen_color, r)),
+            ..MetalRoughParams::default()
+        })
+    };
+    for r in [0.3, 0.8] {
+        for (m, a) in [(0.0, 0.5), (1.0, 0.2)] {
+            for theta in [0.3, 1.2] {
+                v.push((
+                    "metal_rough_sheen",
+                    format!("glTF sheen roughness={r} metallic={m} α={a} θo={theta}"),
+                    sheened(m, a, 0.0, r, None),
+                    wo_at(theta),
+                ));
+            }
+        }
+    }
+    v.push((
+        "metal_rough_sheen",
+        "glTF sheen roughness=0.5 under clearcoat=1 roughness=0.3 α=0.5 θo=1.0".to_string(),
+        sheened(0.0, 0.5, 0.0, 0.5, Some(Clearcoat::new(1.0, 0.3, Vec3::Z))),
+        wo_at(1.0),
+    ));
+    v.push((
+        "metal_rough_sheen",
+        "glTF sheen roughness=0.5 back face α=0.5 θo=2.2".to_string(),
+        sheened(0.0, 0.5, 0.0, 0.5, None),
+        wo_at(2.2),
+    ));
+    for theta in [0.5, 2.6] {
+        v.push((
+            "metal_rough_sheen",
+            format!("glTF sheen roughness=0.5 transmission=1 α=0.2 θo={theta}"),
+            sheened(0.0, 0.2, 1.0, 0.5, None),
+            wo_at(theta),
+        ));
+    }
     v
 }
 
@@ -736,6 +786,11 @@ fn chi2_gltf_metal_rough() {
 #[test]
 fn chi2_gltf_clearcoat() {
     run_family("metal_rough_clearcoat");
+}
+
+#[test]
+fn chi2_gltf_sheen() {
+    run_family("metal_rough_sheen");
 }
 
 #[test]

@@ -333,6 +333,17 @@ fn approximations_and_unsupported_features_are_reported() {
         .warnings
         .iter()
         .any(|w| w.contains("Simple_Coated") && w.contains("clearcoat_gloss")));
+    // KHR_materials_sheen (ToyCar: Fabric has sheenColorFactor [1, 0, 0], roughness 0.5) →
+    // principled sheen = max(sheenColorFactor) = 1, untinted, noted as an approximation.
+    let car = Scene::load(&PathBuf::from(DATA).join("gltf/ToyCar/ToyCar.gltf")).unwrap();
+    let e = build(&car, &car.cameras[0], &opts(SpectraMode::Explicit));
+    assert!(!e.comparable);
+    assert!(e.xml.contains("<float name=\"sheen\" value=\"1\"/>"));
+    assert!(e.xml.contains("<float name=\"sheen_tint\" value=\"0\"/>"));
+    assert!(e
+        .warnings
+        .iter()
+        .any(|w| w.contains("Fabric") && w.contains("KHR_materials_sheen as principled")));
     // A spot light whose cone does not cover the scene: falloff differs, warned by name.
     let gltf = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/punctual.gltf")).unwrap();
     let mut doc: serde_json::Value = serde_json::from_str(&gltf).unwrap();

@@ -22,6 +22,13 @@
 //!   albedo is `(1 − c F_c(μo)) E_base(μo) + c F_c(μo) E(μo)` with E the GGX albedo above at the
 //!   coat's α. Over a black base without specular (`KHR_materials_specular` factor 0) only the
 //!   coat's term remains.
+//! - `KHR_materials_sheen` (the extension's README, "Implementation"): the Charlie sheen
+//!   `D = (2 + 1/α) sin^(1/α)θh / 2π` (Estevez & Kulla 2017) with the README's visibility
+//!   `V = 1/((1 + Λ(μo) + Λ(μi)) 4 μo μi)`, α = sheenRoughness², Λ from the README's fitted
+//!   l(x); its directional albedo E(μo) = ∫ D V μi dωi is integrated here by the midpoint rule in
+//!   (μi = 1 − t², φ). Over a black base (base colour 0, metallic 0, specular 0) a white sheen
+//!   reflects E(μo); over a white Lambertian-like base (specular 0) the layering
+//!   `sheen + base (1 − E(μo))` reflects everything, so the object vanishes.
 //!
 //! Tolerances: each assertion states the relative error measured at these seeds and sample
 //! counts and the per-image standard error σ estimated from the pixel spread; the tolerance is a
@@ -188,6 +195,7 @@ fn material(g: &mut GltfBuilder, m: Value) -> usize {
                 "KHR_materials_transmission" => "KHR_materials_transmission",
                 "KHR_materials_specular" => "KHR_materials_specular",
                 "KHR_materials_clearcoat" => "KHR_materials_clearcoat",
+                "KHR_materials_sheen" => "KHR_materials_sheen",
                 other => panic!("add {other} to the test's extension list"),
             };
             g.use_ext(name);
@@ -661,4 +669,150 @@ fn clearcoat_factor_zero_renders_bit_identically_to_no_coat() {
     assert_eq!(render(&zero), reference);
     // The comparison can tell: a coat of weight 1 changes the image.
     assert_ne!(render(&one), reference);
+}
+
+// ---------------------------------------------------------------------------------------------
+// KHR_materials_sheen
+// ---------------------------------------------------------------------------------------------
+
+/// The README's fitted exponent of the Charlie Λ: `a/(1 + b x^c) + d x + e`, its five
+/// coefficients interpolated between the two published sets by (1 − α)².
+fn charlie_l(x: f64, alpha: f64) -> f64 {
+    let t = (1.0 - alpha).powi(2);
+    let lerp = |a: f64, b: f64| (1.0 - t) * a + t * b;
+    lerp(21.5473, 25.3245) / (1.0 + lerp(3.82987, 3.32435) * x.powf(lerp(0.19823, 0.16801)))
+        + lerp(-1.97760, -1.27393) * x
+        + lerp(-4.32054, -4.85967)
+}
+
+fn charlie_lambda(mu: f64, alpha: f64) -> f64 {
+    if mu < 0.5 {
+        charlie_l(mu, alpha).exp()
+    } else {
+        (2.0 * charlie_l(0.5, alpha) - charlie_l(1.0 - mu, alpha)).exp()
+    }
+}
+
+/// E(μo) of the Charlie sheen at perceptual roughness `r` (α = r²): midpoint rule over
+/// μi = 1 − t² (t in (0, 1), dμi = 2t dt, dense near the horizon) × φ in (0, 2π), 600 × 600.
+fn charlie_albedo(r: f64, mu_o: f64) -> f64 {
+    let alpha = r * r;
+    let (n_t, n_phi) = (600, 600);
+    let so = (1.0 - mu_o * mu_o).max(0.0).sqrt();
+    let lo = charlie_lambda(mu_o, alpha);
+    let mut sum = 0.0;
+    for a in 0..n_t {
+        let t = (a as f64 + 0.5) / n_t as f64;
+        let mu_i = 1.0 - t * t;
+        let si = (1.0 - mu_i * mu_i).max(0.0).sqrt();
+        let li = charlie_lambda(mu_i, alpha);
+        for b in 0..n_phi {
+            let phi = 2.0 * PI * (b as f64 + 0.5) / n_phi as f64;
+            // h ∝ ωo + ωi, ωo at φ = 0.
+            let (hx, hy, hz) = (so + si * phi.cos(), si * phi.sin(), mu_o + mu_i);
+            let cos_h2 = hz * hz / (hx * hx + hy * hy + hz * hz);
+            let d = (2.0 + 1.0 / alpha) * (1.0 - cos_h2).powf(0.5 / alpha) / (2.0 * PI);
+            let v = 1.0 / ((1.0 + lo + li) * 4.0 * mu_o * mu_i);
+            sum += d * v * mu_i * 2.0 * t;
+        }
+    }
+    sum * 2.0 * PI / (n_t * n_phi) as f64
+}
+
+/// A glTF material of grey base ρ (metallic 0, roughness 0.5, no specular lobe) under a sheen of
+/// colour `c` (grey) and roughness `r`.
+fn sheened(rho: f32, c: f32, r: f32) -> Value {
+    json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [rho, rho, rho, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.5},
+        "extensions": {
+            "KHR_materials_specular": {"specularFactor": 0.0},
+            "KHR_materials_sheen": {"sheenColorFactor": [c, c, c], "sheenRoughnessFactor": r}
+        }
+    })
+}
+
+fn sheen_over_black<C: Carrier>(tol: f64) {
+    for r in ROUGHNESSES {
+        for deg in VIEW_DEG {
+            let theta = deg.to_radians();
+            let out = render_scene::<C>(
+                &tilted_view_scene(sheened(0.0, 1.0, r), theta),
+                &Options {
+                    spp: 256,
+                    max_depth: 2,
+                    ..Options::default()
+                },
+            );
+            let e = charlie_albedo(r as f64, theta.cos() as f64);
+            let expected = L_ENV as f64 * e;
+            check_mean(
+                &stats(&out, expected),
+                expected,
+                tol,
+                &format!("sheen 1 over black, sheen roughness {r}, θo {deg}° (E = {e:.5})"),
+            );
+        }
+    }
+}
+
+#[test]
+fn sheen_over_black_base_reflects_the_charlie_albedo_rgb() {
+    // Over the 9 cases: |error| ≤ 0.095 %, σ 0.011–0.054 %.
+    sheen_over_black::<Rgb>(0.003);
+}
+
+#[test]
+fn sheen_over_black_base_reflects_the_charlie_albedo_spectral() {
+    // |error| ≤ 0.085 %, σ 0.016–0.065 %.
+    sheen_over_black::<Spectral>(0.003);
+}
+
+#[test]
+fn white_sheen_over_white_diffuse_base_vanishes() {
+    // sheen E(μo) + Lambert 1 × (1 − E(μo)) = 1 at every view angle, up to the renderer's
+    // tabulated E; one bounce (max_depth 2) so the base's own energy loss does not enter.
+    // Over the 9 cases: |error| ≤ 0.10 %, σ 0.02–0.11 %.
+    for r in ROUGHNESSES {
+        for deg in VIEW_DEG {
+            let theta = deg.to_radians();
+            let out = render_scene::<Rgb>(
+                &tilted_view_scene(sheened(1.0, 1.0, r), theta),
+                &Options {
+                    spp: 256,
+                    max_depth: 2,
+                    ..Options::default()
+                },
+            );
+            let expected = L_ENV as f64;
+            check_mean(
+                &stats(&out, expected),
+                expected,
+                0.004,
+                &format!("sheen 1 over white diffuse, sheen roughness {r}, θo {deg}°"),
+            );
+        }
+    }
+}
+
+#[test]
+fn sheen_colour_zero_renders_bit_identically_to_no_sheen() {
+    let o = Options {
+        res: 16,
+        spp: 16,
+        ..Options::default()
+    };
+    let plain = gltf_metal_rough(0.5, 0.0, 0.5);
+    let mut zero = plain.clone();
+    zero["extensions"] = json!({"KHR_materials_sheen": {"sheenColorFactor": [0.0, 0.0, 0.0], "sheenRoughnessFactor": 0.4}});
+    let mut one = plain.clone();
+    one["extensions"] = json!({"KHR_materials_sheen": {"sheenColorFactor": [1.0, 1.0, 1.0]}});
+    for render in [
+        |m: &Value, o: &Options| render_scene::<Spectral>(&sphere_scene(m.clone()), o).rgb,
+        |m: &Value, o: &Options| render_scene::<Rgb>(&sphere_scene(m.clone()), o).rgb,
+    ] {
+        let reference = render(&plain, &o);
+        assert_eq!(render(&zero, &o), reference);
+        // The comparison can tell: a white sheen changes the image.
+        assert_ne!(render(&one, &o), reference);
+    }
 }

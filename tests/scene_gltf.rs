@@ -236,17 +236,82 @@ fn unsupported_required_extension_is_named() {
 #[test]
 fn optional_unsupported_extension_is_a_warning() {
     let mut doc = triangle_doc();
-    doc["extensionsUsed"] = json!(["KHR_materials_sheen", "KHR_materials_clearcoat"]);
+    doc["extensionsUsed"] = json!([
+        "KHR_materials_anisotropy",
+        "KHR_materials_clearcoat",
+        "KHR_materials_sheen"
+    ]);
+    doc["materials"][0]["extensions"] =
+        json!({ "KHR_materials_anisotropy": { "anisotropyStrength": 0.5 } });
     let d = temp_dir("optional");
     let s = Scene::load(&write_temp(&d, "optional.gltf", &doc.to_string())).unwrap();
-    assert!(s.warnings.iter().any(|w| w.contains("KHR_materials_sheen")));
     assert!(
-        !s.warnings
+        s.warnings
             .iter()
-            .any(|w| w.contains("KHR_materials_clearcoat")),
+            .any(|w| w.contains("`KHR_materials_anisotropy`") && w.contains("not supported")),
         "{:?}",
         s.warnings
     );
+    assert!(
+        !s.warnings
+            .iter()
+            .any(|w| w.contains("KHR_materials_clearcoat") || w.contains("KHR_materials_sheen")),
+        "{:?}",
+        s.warnings
+    );
+}
+
+#[test]
+fn toy_car_sheen_material_is_read() {
+    // ToyCar.gltf (KhronosGroup glTF-Sample-Assets), material 1 "Fabric":
+    // "KHR_materials_sheen": {"sheenRoughnessFactor": 0.5, "sheenColorFactor": [1, 0, 0]}.
+    let s = Scene::load(&shared("gltf/ToyCar/ToyCar.gltf")).unwrap();
+    assert!(
+        !s.warnings.iter().any(|w| w.contains("sheen")),
+        "{:?}",
+        s.warnings
+    );
+    let fabric = s.materials.iter().find(|m| m.name == "Fabric").unwrap();
+    let sheen = fabric.sheen.as_ref().unwrap();
+    assert_eq!(sheen.color, glam::Vec3::new(1.0, 0.0, 0.0));
+    assert_eq!(sheen.roughness, 0.5);
+    assert!(sheen.color_texture.is_none() && sheen.roughness_texture.is_none());
+    // No other material of the file has the extension.
+    let with_sheen = s.materials.iter().filter(|m| m.sheen.is_some()).count();
+    assert_eq!(with_sheen, 1);
+}
+
+#[test]
+fn bad_sheen_values_name_the_property() {
+    let p = "/materials/0/extensions/KHR_materials_sheen";
+    for (ext, want) in [
+        (
+            json!({"sheenColorFactor": [1, 2, 0]}),
+            format!("{p}/sheenColorFactor/1: 2 is outside [0, 1]"),
+        ),
+        (
+            json!({"sheenColorFactor": 0.5}),
+            format!("{p}/sheenColorFactor: expected three numbers, found 0.5"),
+        ),
+        (
+            json!({"sheenColorFactor": [1, 1, 1], "sheenRoughnessFactor": 1.25}),
+            format!("{p}/sheenRoughnessFactor: 1.25 is outside [0, 1]"),
+        ),
+        (
+            json!({"sheenColorFactor": [1, 1, 1], "sheenColorTexture": {"index": 3}}),
+            format!(
+                "{p}/sheenColorTexture/index: 3 is not a texture index (the file has 0 textures)"
+            ),
+        ),
+    ] {
+        let mut doc = triangle_doc();
+        doc["extensionsUsed"] = json!(["KHR_materials_sheen"]);
+        doc["materials"][0]["extensions"] = json!({ "KHR_materials_sheen": ext });
+        let d = temp_dir("sheen");
+        let path = write_temp(&d, "sheen.gltf", &doc.to_string());
+        let e = render_fails(&path);
+        assert!(e.contains("sheen.gltf: ") && e.contains(&want), "{e}");
+    }
 }
 
 #[test]

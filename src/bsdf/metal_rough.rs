@@ -43,16 +43,24 @@
 //! iridescence)`, the film's base IOR taken from the respective F0; the sampling estimates keep
 //! Schlick, and the transmission interface keeps its exact Fresnel without the film.
 //!
+//! `KHR_materials_sheen` ([`Sheen`], `sheen.rs`) sits between the two: `f_sheened = sheen_brdf +
+//! f · (1 − max(sheenColor) E(ωo))`, and the coat goes over that (the extension's order). Light
+//! leaving a transmissive material from inside is scaled by the albedo scaling at ωi. Without a
+//! sheen nothing of it is evaluated.
+//!
 //! Sampling (from outside): one of three strategies is picked with probabilities proportional
 //! to estimated albedos at cos θo — diffuse (cosine-weighted), specular reflection (GGX
 //! visible normals, shared by the metal, dielectric and transmission-interface reflections), and
 //! refraction (visible normal + Snell); with a coat, a fourth strategy samples the coat's
-//! visible normals with probability `w / (w + (1 − w) · base estimate)`. `pdf` is the full mixture density (one-sample MIS),
+//! visible normals with probability `w / (w + (1 − w) · base estimate)`, and with a sheen a fifth
+//! samples the hemisphere uniformly, with the sheen's share `max(sheenColor) E(ωo)` of what the
+//! coat leaves. `pdf` is the full mixture density (one-sample MIS),
 //! and the sample weight is `eval / pdf`, so it is exactly what the integrator's MIS needs.
 
 use super::clearcoat::Clearcoat;
 use super::dielectric::Dielectric;
 use super::microfacet::{half_vector_reflection, TrowbridgeReitz};
+use super::sheen::{Sheen, UNIFORM_HEMISPHERE_PDF};
 use super::thin_film::ThinFilm;
 use super::{fresnel, reflect, refract, sample_cosine_hemisphere, BsdfSample};
 use crate::spectrum::SampledSpectrum;
@@ -83,6 +91,8 @@ pub struct MetalRoughParams {
     pub clearcoat: Option<Clearcoat>,
     /// `KHR_materials_iridescence` film (default none; a factor of 0 is the same as none).
     pub thin_film: Option<ThinFilm>,
+    /// `KHR_materials_sheen` layer (default none; a colour of 0 is the same as none).
+    pub sheen: Option<Sheen>,
 }
 
 impl Default for MetalRoughParams {
@@ -97,6 +107,7 @@ impl Default for MetalRoughParams {
             specular_color: SampledSpectrum::ONE,
             clearcoat: None,
             thin_film: None,
+            sheen: None,
         }
     }
 }
@@ -117,12 +128,15 @@ pub struct MetalRough {
     coat: Option<Clearcoat>,
     /// The iridescent film, `None` when absent or of factor 0.
     thin_film: Option<ThinFilm>,
+    /// The sheen, `None` when absent or black.
+    sheen: Option<Sheen>,
 }
 
 /// Selection probabilities of the three sampling strategies (sum 1).
 #[derive(Clone, Copy)]
 struct LobeProbabilities {
     coat: f32,
+    sheen: f32,
     diffuse: f32,
     specular: f32,
     transmission: f32,
@@ -153,6 +167,7 @@ impl MetalRough {
             },
             coat: p.clearcoat.filter(|c| c.layer_weight(Vec3::Z) > 0.0),
             thin_film: p.thin_film.filter(|t| t.factor > 0.0),
+            sheen: p.sheen.filter(Sheen::is_active),
         }
     }
 
@@ -183,14 +198,31 @@ impl MetalRough {
     #[inline]
     #[must_use]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
-        let base = self.eval_base(wo, wi);
+        let mut base = self.eval_base(wo, wi);
+        if self.coat.is_none() && self.sheen.is_none() {
+            return base;
+        }
+        // In ωo's (flipped) orientation the layers see (s ωo, s ωi): their lobes are isotropic
+        // about their normals, and negating both directions is the same as negating the normal.
+        let s = self.flip(wo);
+        let (wo_s, wi_s) = (wo * s, wi * s);
+        if let Some(sheen) = &self.sheen {
+            base = if wo_s.z > 0.0 {
+                let mut f = base * sheen.albedo_scaling(wo_s.z);
+                if wi_s.z > 0.0 {
+                    f += sheen.eval(wo_s, wi_s);
+                }
+                f
+            } else if wi_s.z > 0.0 {
+                // Inside a transmissive material: light leaving crosses the sheen.
+                base * sheen.albedo_scaling(wi_s.z)
+            } else {
+                base
+            };
+        }
         let Some(coat) = &self.coat else {
             return base;
         };
-        // In ωo's (flipped) orientation the coat sees (s ωo, s ωi): the lobe is isotropic about
-        // its normal, and negating both directions is the same as negating the normal.
-        let s = self.flip(wo);
-        let (wo_s, wi_s) = (wo * s, wi * s);
         if wo_s.z <= 0.0 {
             // Inside a transmissive material: light leaving crosses the coat.
             return if wi_s.z > 0.0 {
@@ -261,6 +293,7 @@ impl MetalRough {
     /// the coat's layer weight at ωo (0 without a coat).
     #[inline]
     fn lobe_probabilities(&self, wo: Vec3, coat: f32) -> LobeProbabilities {
+        let sheen = self.sheen.as_ref().map_or(0.0, |s| s.weight(wo.z).min(1.0));
         let c = wo.z.abs();
         let m = self.metallic;
         let w_opaque = (1.0 - m) * (1.0 - self.transmission);
@@ -279,19 +312,25 @@ impl MetalRough {
             0.0
         };
         let base_sum = diffuse + specular + transmission;
+        // The coat takes `coat`, the sheen its share of the rest, the base what is left.
+        let sheen = sheen * (1.0 - coat);
         if base_sum.is_nan() || base_sum <= 0.0 {
+            let layers = coat + sheen;
             return LobeProbabilities {
-                coat: if coat > 0.0 { 1.0 } else { 0.0 },
+                coat: if layers > 0.0 { coat / layers } else { 0.0 },
+                sheen: if layers > 0.0 { sheen / layers } else { 0.0 },
                 diffuse: 0.0,
-                specular: if coat > 0.0 { 0.0 } else { 1.0 },
+                specular: if layers > 0.0 { 0.0 } else { 1.0 },
                 transmission: 0.0,
             };
         }
-        // Without a coat: scale 1 and coat 0, so the quotients are bit for bit the uncoated ones.
-        let scale = 1.0 - coat;
-        let sum = base_sum * scale + coat;
+        // Without layers: scale 1, coat and sheen 0, so the quotients are bit for bit the
+        // unlayered ones.
+        let scale = 1.0 - coat - sheen;
+        let sum = base_sum * scale + coat + sheen;
         LobeProbabilities {
             coat: coat / sum,
+            sheen: sheen / sum,
             diffuse: diffuse * scale / sum,
             specular: specular * scale / sum,
             transmission: transmission * scale / sum,
@@ -326,8 +365,11 @@ impl MetalRough {
         }
         let p = self.lobe_probabilities(wo, self.coat_weight(wo_s));
         if wi.z > 0.0 {
-            let base = p.diffuse * wi.z * FRAC_1_PI
+            let mut base = p.diffuse * wi.z * FRAC_1_PI
                 + p.specular * self.distribution.pdf_reflection(wo, wi);
+            if self.sheen.is_some() {
+                base += p.sheen * UNIFORM_HEMISPHERE_PDF;
+            }
             match &self.coat {
                 None => base,
                 Some(c) => base + p.coat * c.pdf(wo_s, wi_s),
@@ -354,6 +396,9 @@ impl MetalRough {
             if let (Some(c), true) = (&self.coat, bs.wi_local.z > 0.0) {
                 bs.weight *= 1.0 - c.layer_weight(bs.wi_local);
             }
+            if let (Some(sh), true) = (&self.sheen, bs.wi_local.z > 0.0) {
+                bs.weight *= sh.albedo_scaling(bs.wi_local.z);
+            }
             return Some(bs);
         }
         let wo_s = wo * s;
@@ -367,9 +412,11 @@ impl MetalRough {
             }
             let wi = wi_s * s;
             Vec3::new(wi.x, wi.y, wi.z * s)
-        } else if u_lobe < p.coat + p.diffuse {
+        } else if u_lobe < p.coat + p.sheen {
+            Sheen::sample(u)
+        } else if u_lobe < p.coat + p.sheen + p.diffuse {
             sample_cosine_hemisphere(u)
-        } else if u_lobe < p.coat + p.diffuse + p.specular {
+        } else if u_lobe < p.coat + p.sheen + p.diffuse + p.specular {
             let wm = self.distribution.sample_wm(wo_f, u);
             let wi = reflect(wo_f, wm);
             if wi.z <= 0.0 {

@@ -33,7 +33,7 @@
 //!
 //! [`Diffuse`] (Lambert), [`Conductor`] (smooth / rough, complex IOR), [`Dielectric`] (smooth /
 //! rough, Walter et al. 2007), [`MetalRough`] (glTF 2.0 Appendix B with `KHR_materials_ior`,
-//! `_specular`, `_transmission`, with a [`Clearcoat`] layer for `KHR_materials_clearcoat` and a [`ThinFilm`] for `KHR_materials_iridescence`), on top of [`microfacet`] (Trowbridge–Reitz/GGX, height-correlated
+//! `_specular`, `_transmission`, with a [`Clearcoat`] layer for `KHR_materials_clearcoat` and a [`ThinFilm`] for `KHR_materials_iridescence`, a [`Sheen`] for `KHR_materials_sheen`), on top of [`microfacet`] (Trowbridge–Reitz/GGX, height-correlated
 //! Smith, visible-normal sampling after Heitz 2018 / Dupuy & Benyoub 2023) and [`fresnel`].
 
 mod clearcoat;
@@ -44,6 +44,7 @@ mod frame;
 pub mod fresnel;
 mod metal_rough;
 pub mod microfacet;
+pub mod sheen;
 mod thin_film;
 
 pub use clearcoat::{Clearcoat, CLEARCOAT_F0};
@@ -53,6 +54,7 @@ pub use diffuse::Diffuse;
 pub use frame::Frame;
 pub use metal_rough::{MetalRough, MetalRoughParams, MIN_ALPHA};
 pub use microfacet::TrowbridgeReitz;
+pub use sheen::Sheen;
 pub use thin_film::ThinFilm;
 
 use crate::spectrum::SampledSpectrum;

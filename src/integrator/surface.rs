@@ -2,7 +2,7 @@
 //! maps), UVs, and the material's BSDF and emission evaluated for a carrier.
 
 use crate::accel::Hit;
-use crate::bsdf::{Bsdf, Clearcoat, Frame, MetalRoughParams, ThinFilm};
+use crate::bsdf::{Bsdf, Clearcoat, Frame, MetalRoughParams, Sheen, ThinFilm};
 use crate::scene::{AlphaMode, Iridescence, Material, MaterialModel, Scene, TextureRef};
 use crate::spectrum::carrier::{Carrier, ColorContext};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
@@ -17,6 +17,8 @@ pub struct PreparedMaterial<C: Carrier> {
     /// Absorption coefficient σ_a per scene unit, from `KHR_materials_volume`.
     pub sigma_a: Option<C::Color>,
     pub specular_color: C::Color,
+    /// `KHR_materials_sheen` sheenColorFactor (metallic-roughness only).
+    pub sheen_color: Option<C::Color>,
 }
 
 impl<C: Carrier> PreparedMaterial<C> {
@@ -40,6 +42,10 @@ impl<C: Carrier> PreparedMaterial<C> {
             conductor,
             sigma_a: sigma_a.map(|(c, _)| c),
             specular_color: C::reflectance(ctx, &crate::scene::ColorSpec::rgb(m.specular_color)),
+            sheen_color: m
+                .sheen
+                .as_ref()
+                .map(|s| C::reflectance(ctx, &crate::scene::ColorSpec::rgb(s.color))),
         }
     }
 }
@@ -284,6 +290,10 @@ pub fn shade<C: Carrier>(
                     .iridescence
                     .as_ref()
                     .map(|ir| thin_film::<C>(scene, ctx, ir, sp, wl)),
+                sheen: match (&m.sheen, &pm.sheen_color) {
+                    (Some(sh), Some(color)) => Some(sheen::<C>(scene, ctx, sh, color, sp, wl)),
+                    _ => None,
+                },
             })
         }
     };
@@ -321,6 +331,32 @@ fn thin_film<C: Carrier>(
             ctx.rgb_lane_nm
         },
     }
+}
+
+/// `KHR_materials_sheen` at `sp`: sheenColorFactor × sheenColorTexture.rgb (sRGB-encoded, a
+/// colour: uplifted per lane like the base colour) and sheenRoughnessFactor ×
+/// sheenRoughnessTexture.a.
+#[inline(never)]
+fn sheen<C: Carrier>(
+    scene: &Scene,
+    ctx: &ColorContext,
+    sh: &crate::scene::Sheen,
+    color: &C::Color,
+    sp: &SurfacePoint,
+    wl: &SampledWavelengths,
+) -> Sheen {
+    let mut c = C::eval(color, wl);
+    if let Some(t) = &sh.color_texture {
+        let rgb = scene.textures[t.texture]
+            .lookup(t, sp.uv_for(t), true)
+            .xyz();
+        c *= C::reflectance_texel(ctx, rgb, wl);
+    }
+    let mut roughness = sh.roughness;
+    if let Some(t) = &sh.roughness_texture {
+        roughness *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).w;
+    }
+    Sheen::new(c, roughness)
 }
 
 /// The interpolated shading normal of `sp`, perturbed by the tangent-space normal map `normal`

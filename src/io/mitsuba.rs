@@ -358,6 +358,16 @@ impl Writer<'_> {
                         1.0 - c.roughness
                     )
                 });
+                // KHR_materials_sheen → principled `sheen` = max(sheenColorFactor), `sheen_tint` 0
+                // (Disney's untinted grazing lobe on the diffuse, not the Charlie microfibre
+                // layer; a rough correspondence in strength only).
+                let sheen = m.sheen.as_ref().map_or_else(String::new, |s| {
+                    format!(
+                        "\n        <float name=\"sheen\" value=\"{}\"/>\n        <float name=\"sheen_tint\" value=\"0\"/>",
+                        s.color.max_element()
+                    )
+                });
+                let coat = coat + &sheen;
                 let note = format!(
                     "material `{}`: glTF metallic-roughness (Appendix B) approximated by Mitsuba `principled` (Disney diffuse with retro-reflection instead of Lambertian, Disney specular instead of the glTF Fresnel mix; KHR_materials_specular ignored{})",
                     m.name,
@@ -368,6 +378,10 @@ impl Writer<'_> {
                     }
                 ) + if m.iridescence.is_some() {
                     "; KHR_materials_iridescence left out (Mitsuba has no thin film)"
+                } else {
+                    ""
+                } + if m.sheen.is_some() {
+                    "; KHR_materials_sheen as principled's untinted Disney sheen of strength max(sheenColorFactor), its hue, roughness and textures ignored"
                 } else {
                     ""
                 };

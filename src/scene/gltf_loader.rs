@@ -20,6 +20,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_specular",
     super::clearcoat_ext::NAME,
     super::iridescence_ext::NAME,
+    super::sheen_ext::NAME,
     "KHR_texture_transform",
     spectral_ext::NAME,
 ];
@@ -811,6 +812,14 @@ fn load_material(
             texture_count,
         )?;
     }
+    if let Some(ext) = m.extension_value(super::sheen_ext::NAME) {
+        mat.sheen = super::sheen_ext::parse(
+            ext,
+            &format!("{p}/extensions/{}", super::sheen_ext::NAME),
+            ctx.file,
+            texture_count,
+        )?;
+    }
     mat.double_sided = m.double_sided();
     mat.alpha = match m.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
@@ -852,6 +861,7 @@ fn load_material(
                     mat.iridescence.take().is_some(),
                     super::iridescence_ext::NAME,
                 ),
+                (mat.sheen.take().is_some(), super::sheen_ext::NAME),
             ];
             for (_, name) in layers.iter().filter(|(present, _)| *present) {
                 ctx.warnings.push(format!(

@@ -162,6 +162,22 @@ pub struct Iridescence {
     pub thickness_texture: Option<TextureRef>,
 }
 
+/// `KHR_materials_sheen`: a Charlie-distribution sheen layered over the metallic-roughness
+/// material. Present only when some component of `sheenColorFactor` is above 0 (the extension
+/// disables the layer at 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sheen {
+    /// `sheenColorFactor` (linear Rec.709), components in [0, 1]; multiplied by `color_texture`.
+    pub color: Vec3,
+    /// `sheenColorTexture` (sRGB-encoded, RGB channels).
+    pub color_texture: Option<TextureRef>,
+    /// `sheenRoughnessFactor` (perceptual, α = roughness²), in [0, 1]; multiplied by the A
+    /// channel of `roughness_texture`.
+    pub roughness: f32,
+    /// `sheenRoughnessTexture` (linear, A channel).
+    pub roughness_texture: Option<TextureRef>,
+}
+
 /// Alpha handling (glTF 2.0 §3.9.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AlphaMode {
@@ -214,6 +230,8 @@ pub struct Material {
     pub clearcoat: Option<Clearcoat>,
     /// `KHR_materials_iridescence` thin film (metallic-roughness model only), if enabled.
     pub iridescence: Option<Iridescence>,
+    /// `KHR_materials_sheen` layer (metallic-roughness model only), if enabled.
+    pub sheen: Option<Sheen>,
     /// glTF `doubleSided`.
     pub double_sided: bool,
     /// Alpha mode.
@@ -244,6 +262,7 @@ impl Material {
             specular_color: Vec3::ONE,
             clearcoat: None,
             iridescence: None,
+            sheen: None,
             double_sided: false,
             alpha: AlphaMode::Opaque,
         }

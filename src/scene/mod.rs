@@ -13,6 +13,7 @@ mod gltf_loader;
 mod iridescence_ext;
 mod material;
 mod precheck;
+mod sheen_ext;
 mod spectral_ext;
 mod texture;
 
@@ -20,7 +21,7 @@ pub use camera::Camera;
 pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::SUPPORTED_EXTENSIONS;
 pub use material::{
-    AlphaMode, Attenuation, Clearcoat, ColorSpec, Ior, Iridescence, Material, MaterialModel,
+    AlphaMode, Attenuation, Clearcoat, ColorSpec, Ior, Iridescence, Material, MaterialModel, Sheen,
 };
 pub use texture::{srgb_decode, Texels, Texture, TextureRef, Wrap};
 
