@@ -198,27 +198,23 @@ impl MetalRough {
     #[inline]
     #[must_use]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
-        let mut base = self.eval_base(wo, wi);
+        let base = self.eval_base(wo, wi);
         if self.coat.is_none() && self.sheen.is_none() {
             return base;
         }
+        self.eval_layers(base, wo, wi)
+    }
+
+    /// The sheen and the coat over the base's `f · |cos θi|`, `base`. Out of line: inlined
+    /// into [`Self::eval`], the layers' code made the material without them 5 % slower.
+    #[inline(never)]
+    fn eval_layers(&self, mut base: SampledSpectrum, wo: Vec3, wi: Vec3) -> SampledSpectrum {
         // In ωo's (flipped) orientation the layers see (s ωo, s ωi): their lobes are isotropic
         // about their normals, and negating both directions is the same as negating the normal.
         let s = self.flip(wo);
         let (wo_s, wi_s) = (wo * s, wi * s);
         if let Some(sheen) = &self.sheen {
-            base = if wo_s.z > 0.0 {
-                let mut f = base * sheen.albedo_scaling(wo_s.z);
-                if wi_s.z > 0.0 {
-                    f += sheen.eval(wo_s, wi_s);
-                }
-                f
-            } else if wi_s.z > 0.0 {
-                // Inside a transmissive material: light leaving crosses the sheen.
-                base * sheen.albedo_scaling(wi_s.z)
-            } else {
-                base
-            };
+            base = sheen.layer(base, wo_s, wi_s);
         }
         let Some(coat) = &self.coat else {
             return base;
@@ -293,7 +289,6 @@ impl MetalRough {
     /// the coat's layer weight at ωo (0 without a coat).
     #[inline]
     fn lobe_probabilities(&self, wo: Vec3, coat: f32) -> LobeProbabilities {
-        let sheen = self.sheen.as_ref().map_or(0.0, |s| s.weight(wo.z).min(1.0));
         let c = wo.z.abs();
         let m = self.metallic;
         let w_opaque = (1.0 - m) * (1.0 - self.transmission);
@@ -312,25 +307,25 @@ impl MetalRough {
             0.0
         };
         let base_sum = diffuse + specular + transmission;
-        // The coat takes `coat`, the sheen its share of the rest, the base what is left.
-        let sheen = sheen * (1.0 - coat);
+        if let Some(sh) = &self.sheen {
+            let base = [diffuse, specular, transmission, base_sum];
+            return sheened_probabilities(sh.weight(c), coat, base);
+        }
         if base_sum.is_nan() || base_sum <= 0.0 {
-            let layers = coat + sheen;
             return LobeProbabilities {
-                coat: if layers > 0.0 { coat / layers } else { 0.0 },
-                sheen: if layers > 0.0 { sheen / layers } else { 0.0 },
+                coat: if coat > 0.0 { 1.0 } else { 0.0 },
+                sheen: 0.0,
                 diffuse: 0.0,
-                specular: if layers > 0.0 { 0.0 } else { 1.0 },
+                specular: if coat > 0.0 { 0.0 } else { 1.0 },
                 transmission: 0.0,
             };
         }
-        // Without layers: scale 1, coat and sheen 0, so the quotients are bit for bit the
-        // unlayered ones.
-        let scale = 1.0 - coat - sheen;
-        let sum = base_sum * scale + coat + sheen;
+        // Without a coat: scale 1 and coat 0, so the quotients are bit for bit the uncoated ones.
+        let scale = 1.0 - coat;
+        let sum = base_sum * scale + coat;
         LobeProbabilities {
             coat: coat / sum,
-            sheen: sheen / sum,
+            sheen: 0.0,
             diffuse: diffuse * scale / sum,
             specular: specular * scale / sum,
             transmission: transmission * scale / sum,
@@ -365,11 +360,10 @@ impl MetalRough {
         }
         let p = self.lobe_probabilities(wo, self.coat_weight(wo_s));
         if wi.z > 0.0 {
-            let mut base = p.diffuse * wi.z * FRAC_1_PI
-                + p.specular * self.distribution.pdf_reflection(wo, wi);
-            if self.sheen.is_some() {
-                base += p.sheen * UNIFORM_HEMISPHERE_PDF;
-            }
+            // p.sheen is 0 without a sheen: the sum is then exactly the unsheened one.
+            let base = p.diffuse * wi.z * FRAC_1_PI
+                + p.specular * self.distribution.pdf_reflection(wo, wi)
+                + p.sheen * UNIFORM_HEMISPHERE_PDF;
             match &self.coat {
                 None => base,
                 Some(c) => base + p.coat * c.pdf(wo_s, wi_s),
@@ -446,5 +440,33 @@ impl MetalRough {
                 1.0
             },
         })
+    }
+}
+
+/// Strategy probabilities under a sheen (kept out of [`MetalRough::lobe_probabilities`], whose
+/// size decides its inlining): the coat takes `coat`, the sheen its share `sheen` (max(sheenColor)
+/// E(ωo)) of the rest, the base estimates `[diffuse, specular, transmission, sum]` what is left.
+#[inline(never)]
+fn sheened_probabilities(sheen: f32, coat: f32, base: [f32; 4]) -> LobeProbabilities {
+    let [diffuse, specular, transmission, base_sum] = base;
+    let sheen = sheen.min(1.0) * (1.0 - coat);
+    if base_sum.is_nan() || base_sum <= 0.0 {
+        let layers = coat + sheen;
+        return LobeProbabilities {
+            coat: if layers > 0.0 { coat / layers } else { 0.0 },
+            sheen: if layers > 0.0 { sheen / layers } else { 0.0 },
+            diffuse: 0.0,
+            specular: if layers > 0.0 { 0.0 } else { 1.0 },
+            transmission: 0.0,
+        };
+    }
+    let scale = 1.0 - coat - sheen;
+    let sum = base_sum * scale + coat + sheen;
+    LobeProbabilities {
+        coat: coat / sum,
+        sheen: sheen / sum,
+        diffuse: diffuse * scale / sum,
+        specular: specular * scale / sum,
+        transmission: transmission * scale / sum,
     }
 }

@@ -83,8 +83,10 @@ impl Sheen {
     }
 
     /// `max(sheenColor) · E(cos θ)`: the fraction of energy the layer takes from the base at
-    /// cos θ (and its own albedo estimate).
-    #[inline]
+    /// cos θ (and its own albedo estimate). Out of line, like [`Self::layer`], [`Self::sample`]
+    /// and the sheen paths of `metal_rough.rs`: with them inlined, the metallic-roughness
+    /// material without a sheen rendered 5 % slower (lost inlining in its hot functions).
+    #[inline(never)]
     #[must_use]
     pub fn weight(&self, cos_theta: f32) -> f32 {
         self.color.max_element() * directional_albedo(cos_theta, self.roughness())
@@ -97,6 +99,26 @@ impl Sheen {
         (1.0 - self.weight(cos_theta)).max(0.0)
     }
 
+    /// The layered material's `f · |cos θi|` from the base's, `base`: `sheen_brdf · cos θi +
+    /// base · (1 − max(sheenColor) E(ωo))` for ωo above the surface; for ωo below (inside a
+    /// transmissive material) light leaving through the sheen is scaled by the albedo scaling
+    /// at ωi.
+    #[inline(never)]
+    #[must_use]
+    pub fn layer(&self, base: SampledSpectrum, wo: Vec3, wi: Vec3) -> SampledSpectrum {
+        if wo.z > 0.0 {
+            let mut f = base * self.albedo_scaling(wo.z);
+            if wi.z > 0.0 {
+                f += self.eval(wo, wi);
+            }
+            f
+        } else if wi.z > 0.0 {
+            base * self.albedo_scaling(wi.z)
+        } else {
+            base
+        }
+    }
+
     /// `sheen_brdf · cos θi` per lane (0 unless both directions are above the surface).
     #[inline]
     #[must_use]
@@ -106,7 +128,7 @@ impl Sheen {
     }
 
     /// A direction uniform over the upper hemisphere.
-    #[inline]
+    #[inline(never)]
     #[must_use]
     pub fn sample(u: Vec2) -> Vec3 {
         let z = u.x;
