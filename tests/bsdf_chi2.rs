@@ -1066,3 +1066,49 @@ fn white_furnace() {
         assert!((a - r).abs() < 5e-3, "lane {l}: {a} vs R0 = {r}");
     }
 }
+
+#[test]
+fn sheened_samples_stay_finite_at_grazing_views() {
+    // Random sheened glTF materials (with and without coat and transmission) at random and
+    // nearly grazing ωo (cos θo down to 1e-27, as shading normals produce). Before the
+    // visibility's cosine clamp, cos θo ≈ 1e-14 gave weights of 1e5–1e10, and a sampled ωi
+    // rounded to |ωi| = 1 + 1e-7 a NaN (Λ of a negative power).
+    let mut rng = Rng::new(hash("sheen grazing"));
+    let mut checked = 0;
+    for _ in 0..400_000 {
+        let p = MetalRoughParams {
+            base_color: SampledSpectrum::new(rng.f32(), rng.f32(), rng.f32(), rng.f32()),
+            metallic: [0.0, 1.0, rng.f32()][(rng.f32() * 3.0) as usize],
+            roughness: rng.f32(),
+            transmission: if rng.f32() < 0.5 { 0.0 } else { rng.f32() },
+            clearcoat: (rng.f32() < 0.5).then(|| Clearcoat::new(rng.f32(), rng.f32(), Vec3::Z)),
+            sheen: Some(Sheen::new(
+                SampledSpectrum::new(rng.f32(), rng.f32(), rng.f32(), rng.f32()),
+                rng.f32(),
+            )),
+            ..MetalRoughParams::default()
+        };
+        let bsdf = Bsdf::metal_rough(&p);
+        let z = if rng.f32() < 0.3 {
+            (rng.f32() * 1e-3).powi(3) * if rng.f32() < 0.5 { 1.0 } else { -1.0 }
+        } else {
+            rng.f32() * 2.0 - 1.0
+        };
+        let phi = rng.f32() * std::f32::consts::TAU;
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        let wo = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+        let Some(s) = bsdf.sample(wo, rng.f32(), Vec2::new(rng.f32(), rng.f32())) else {
+            continue;
+        };
+        checked += 1;
+        let w = s.weight.0;
+        assert!(
+            w.is_finite() && w.min_element() >= 0.0 && w.max_element() < 1e3 && s.pdf > 0.0,
+            "ωo {wo:?} → ωi {:?}: weight {w:?}, pdf {} for {p:?}",
+            s.wi_local,
+            s.pdf
+        );
+        assert!(bsdf.eval(wo, s.wi_local).0.is_finite());
+    }
+    assert!(checked > 100_000, "{checked}");
+}

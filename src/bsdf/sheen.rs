@@ -21,6 +21,8 @@
 //! 32 × 32 grid of (cos θo, sheen roughness), and interpolated bilinearly.
 //!
 //! Deviations, each deliberate:
+//! - The cosines in the visibility term are clamped to ≥ [`MIN_VISIBILITY_COS`]: the fitted Λ
+//!   stays finite at grazing, so V would diverge there.
 //! - The sheen roughness is clamped to ≥ [`MIN_SHEEN_ROUGHNESS`]: at 0, 1/α is infinite and the
 //!   fibres would be a Dirac distribution at grazing angles.
 //! - `max(sheenColor)` is over the four lanes: in RGB mode the R, G, B channels (the extension's
@@ -36,6 +38,12 @@ use std::sync::OnceLock;
 
 /// Smallest sheen roughness used (α ≥ 0.0049, exponent 1/α ≤ 204).
 pub const MIN_SHEEN_ROUGHNESS: f32 = 0.07;
+
+/// Smallest cosine the visibility term sees. The fitted Λ grows more slowly than 1/cos θ
+/// (exp(l(0)) ≈ 3·10⁷ is finite), so `cos θo · Λ(θo)` → 0 at grazing and, unclamped,
+/// `f · cos θi` diverges for cos θo below ~10⁻⁸ (weights of 10⁹ seen with shading normals).
+/// Clamped, `4 cos θo (1 + Λ)` ≥ about 3 at α = 1; E changes only within 0.006° of grazing.
+pub const MIN_VISIBILITY_COS: f32 = 1e-4;
 
 /// Solid-angle density of [`Sheen::sample`], 1/(2π).
 pub const UNIFORM_HEMISPHERE_PDF: f32 = 0.5 / PI;
@@ -164,7 +172,8 @@ fn l(x: f32, alpha: f32) -> f32 {
 #[inline]
 #[must_use]
 pub fn lambda(cos_theta: f32, alpha: f32) -> f32 {
-    let c = cos_theta.abs();
+    // A direction rounded to |cos θ| > 1 would take a fractional power of a negative number.
+    let c = cos_theta.abs().min(1.0);
     if c < 0.5 {
         l(c, alpha).exp()
     } else {
@@ -172,7 +181,8 @@ pub fn lambda(cos_theta: f32, alpha: f32) -> f32 {
     }
 }
 
-/// `D · V · cos θi` for sheenColor = 1: D / (4 cos θo (1 + Λ(ωo) + Λ(ωi))).
+/// `D · V · cos θi` for sheenColor = 1: D / (4 cos θo (1 + Λ(ωo) + Λ(ωi))), with the cosines
+/// of the visibility clamped to ≥ [`MIN_VISIBILITY_COS`].
 #[inline]
 fn lobe(wo: Vec3, wi: Vec3, alpha: f32) -> f32 {
     if wo.z <= 0.0 || wi.z <= 0.0 {
@@ -181,7 +191,8 @@ fn lobe(wo: Vec3, wi: Vec3, alpha: f32) -> f32 {
     let Some(h) = (wo + wi).try_normalize() else {
         return 0.0;
     };
-    distribution(h.z, alpha) / (4.0 * wo.z * (1.0 + lambda(wo.z, alpha) + lambda(wi.z, alpha)))
+    let (mu_o, mu_i) = (wo.z.max(MIN_VISIBILITY_COS), wi.z.max(MIN_VISIBILITY_COS));
+    distribution(h.z, alpha) / (4.0 * mu_o * (1.0 + lambda(mu_o, alpha) + lambda(mu_i, alpha)))
 }
 
 /// Table resolution in cos θo and in roughness.
@@ -297,6 +308,24 @@ mod tests {
         let x: f64 = 0.25;
         let l_hand = 21.5473 / (1.0 + 3.82987 * x.powf(0.19823)) - 1.97760 * x - 4.32054;
         assert!((f64::from(lambda(0.25, 1.0)) - l_hand.exp()).abs() < 1e-4 * l_hand.exp());
+    }
+
+    #[test]
+    fn grazing_views_stay_bounded() {
+        // Unclamped, cos θo = 1e-14 gave f · cos θi ≈ 1e5 (μo Λ(μo) → 0 with the fitted Λ).
+        let s = Sheen::new(SampledSpectrum::ONE, 1.0);
+        let wi = Vec3::new(-0.6, 0.0, 0.8);
+        for mu in [1e-4f32, 1e-8, 1e-14, 1e-30] {
+            let wo = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+            let f = s.eval(wo, wi).max_element();
+            assert!(f.is_finite() && f < 1.0, "cos θo {mu}: {f}");
+        }
+        // A sampled direction rounded just past the normal (|ωi| = 1 + 1e-7) gave NaN.
+        let wo = Vec3::new(0.6, 0.0, 0.8);
+        let f = s
+            .eval(wo, Vec3::new(-3e-4, 2e-4, 1.000_000_1))
+            .max_element();
+        assert!(f.is_finite() && f > 0.0, "{f}");
     }
 
     #[test]
