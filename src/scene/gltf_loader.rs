@@ -796,29 +796,19 @@ fn load_material(
             ));
         }
     }
-    if let Some(ext) = m.extension_value(super::clearcoat_ext::NAME) {
-        mat.clearcoat = super::clearcoat_ext::parse(
-            ext,
-            &format!("{p}/extensions/{}", super::clearcoat_ext::NAME),
-            ctx.file,
-            texture_count,
-        )?;
+    // Layers the gltf crate does not expose, each read from its raw extension JSON.
+    let layer = |name: &str| {
+        m.extension_value(name)
+            .map(|ext| (ext, format!("{p}/extensions/{name}")))
+    };
+    if let Some((ext, at)) = layer(super::clearcoat_ext::NAME) {
+        mat.clearcoat = super::clearcoat_ext::parse(ext, &at, ctx.file, texture_count)?;
     }
-    if let Some(ext) = m.extension_value(super::iridescence_ext::NAME) {
-        mat.iridescence = super::iridescence_ext::parse(
-            ext,
-            &format!("{p}/extensions/{}", super::iridescence_ext::NAME),
-            ctx.file,
-            texture_count,
-        )?;
+    if let Some((ext, at)) = layer(super::iridescence_ext::NAME) {
+        mat.iridescence = super::iridescence_ext::parse(ext, &at, ctx.file, texture_count)?;
     }
-    if let Some(ext) = m.extension_value(super::sheen_ext::NAME) {
-        mat.sheen = super::sheen_ext::parse(
-            ext,
-            &format!("{p}/extensions/{}", super::sheen_ext::NAME),
-            ctx.file,
-            texture_count,
-        )?;
+    if let Some((ext, at)) = layer(super::sheen_ext::NAME) {
+        mat.sheen = super::sheen_ext::parse(ext, &at, ctx.file, texture_count)?;
     }
     mat.double_sided = m.double_sided();
     mat.alpha = match m.alpha_mode() {
