@@ -8,7 +8,7 @@
 //! `iridescenceThicknessTexture` (`textureInfo`, G channel interpolating minimum → maximum; without
 //! it the thickness is the maximum). A factor of 0 disables the film, so it gives `None`.
 
-use super::clearcoat_ext::texture_info;
+use super::ext_json::{number, texture_info};
 use super::material::Iridescence;
 use super::SceneError;
 use serde_json::Value;
@@ -33,19 +33,10 @@ pub fn parse(
     let Some(obj) = ext.as_object() else {
         return Err(err(pointer, format!("expected an object, found {ext}")));
     };
-    let number = |key: &str, default: f32, lo: f32, hi: f32, what: &str| match obj.get(key) {
-        None => Ok(default),
-        Some(v) => {
-            let at = format!("{pointer}/{key}");
-            let x = v
-                .as_f64()
-                .ok_or_else(|| err(&at, format!("expected a number, found {v}")))?;
-            if x.is_finite() && (f64::from(lo)..=f64::from(hi)).contains(&x) {
-                Ok(x as f32)
-            } else {
-                Err(err(&at, format!("{x} is outside {what}")))
-            }
-        }
+    let number = |key: &str, default: f32, lo: f64, hi: f64, range: &str| {
+        obj.get(key).map_or(Ok(default), |v| {
+            number(v, &format!("{pointer}/{key}"), file, lo, hi, range)
+        })
     };
     let texture = |key: &str| {
         obj.get(key)

@@ -9,6 +9,7 @@
 mod camera;
 mod clearcoat_ext;
 mod environment;
+mod ext_json;
 mod gltf_loader;
 mod iridescence_ext;
 mod material;

@@ -7,7 +7,7 @@
 //! [0, 1]), `sheenRoughnessTexture` (`textureInfo`, A channel, linear). A colour factor of zero
 //! disables the layer, so it gives `None`. Texture infos may carry `KHR_texture_transform`.
 
-use super::clearcoat_ext::texture_info;
+use super::ext_json::{number, texture_info};
 use super::material::Sheen;
 use super::SceneError;
 use glam::Vec3;
@@ -33,16 +33,7 @@ pub fn parse(
     let Some(obj) = ext.as_object() else {
         return Err(err(pointer, format!("expected an object, found {ext}")));
     };
-    let unit = |v: &Value, at: &str| -> Result<f32, SceneError> {
-        let x = v
-            .as_f64()
-            .ok_or_else(|| err(at, format!("expected a number, found {v}")))?;
-        if (0.0..=1.0).contains(&x) {
-            Ok(x as f32)
-        } else {
-            Err(err(at, format!("{x} is outside [0, 1]")))
-        }
-    };
+    let unit = |v: &Value, at: &str| number(v, at, file, 0.0, 1.0, "[0, 1]");
     let color = match obj.get("sheenColorFactor") {
         None => Vec3::ZERO,
         Some(v) => {
