@@ -398,6 +398,64 @@ fn dispersion_formulas_outside_one_to_ten() {
     load(&doc).unwrap();
 }
 
+/// `KHR_materials_dispersion`: `dispersion` ≥ 0 (its schema), read as 20/V_d around the
+/// material's `KHR_materials_ior`. By hand: dispersion 1000 is V_d = 0.02, so at 360 nm
+/// n = 1.5 + 0.5/0.02 · (523655/360² − 1.5168) = 64.59, refused above 10.
+#[test]
+fn khr_materials_dispersion_values() {
+    let p = "/materials/0/extensions/KHR_materials_dispersion";
+    assert_refused(
+        |d| material_ext(d, "KHR_materials_dispersion", json!({"dispersion": -0.1})),
+        &[&format!("{p}/dispersion"), "-0.1 is outside [0, ∞)"],
+    );
+    assert_refused(
+        |d| material_ext(d, "KHR_materials_dispersion", json!({"dispersion": "high"})),
+        &[&format!("{p}/dispersion"), "expected a number"],
+    );
+    assert_refused(
+        |d| material_ext(d, "KHR_materials_dispersion", json!([0.5])),
+        &[p, "expected an object"],
+    );
+    assert_refused(
+        |d| material_ext(d, "KHR_materials_dispersion", json!({"dispersion": 1000.0})),
+        &[
+            &format!("{p}/dispersion"),
+            "makes the IOR 64.59",
+            "above 10",
+        ],
+    );
+    let ior_of = |exts: &[(&str, Value)]| {
+        let mut doc = triangle_doc();
+        for (name, v) in exts {
+            material_ext(&mut doc, name, v.clone());
+        }
+        load(&doc).unwrap().materials[0].ior.clone()
+    };
+    use unweave::scene::Ior;
+    assert_eq!(
+        ior_of(&[("KHR_materials_dispersion", json!({"dispersion": 0.5}))]),
+        Ior::Abbe {
+            n_d: 1.5,
+            abbe: 40.0
+        }
+    );
+    assert_eq!(
+        ior_of(&[
+            ("KHR_materials_ior", json!({"ior": 1.7})),
+            ("KHR_materials_dispersion", json!({"dispersion": 2.0}))
+        ]),
+        Ior::Abbe {
+            n_d: 1.7,
+            abbe: 10.0
+        }
+    );
+    // 0 (the default) is no dispersion.
+    assert_eq!(
+        ior_of(&[("KHR_materials_dispersion", json!({}))]),
+        Ior::Constant(1.5)
+    );
+}
+
 /// Non-finite texture coordinates are refused like non-finite positions (they used to render,
 /// sampling the texture at an arbitrary texel).
 #[test]

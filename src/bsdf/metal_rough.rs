@@ -83,6 +83,9 @@ pub struct MetalRoughParams {
     pub ior: f32,
     /// `KHR_materials_transmission` factor, in [0, 1] (default 0).
     pub transmission: f32,
+    /// True when `ior` is the hero wavelength's value of a dispersive IOR curve
+    /// (`KHR_materials_dispersion`): refraction then terminates the secondary wavelengths.
+    pub dispersive: bool,
     /// `KHR_materials_specular` specularFactor, in [0, 1] (default 1).
     pub specular_factor: f32,
     /// `KHR_materials_specular` specularColorFactor (linear), per lane (default 1).
@@ -103,6 +106,7 @@ impl Default for MetalRoughParams {
             roughness: 1.0,
             ior: 1.5,
             transmission: 0.0,
+            dispersive: false,
             specular_factor: 1.0,
             specular_color: SampledSpectrum::ONE,
             clearcoat: None,
@@ -163,7 +167,7 @@ impl MetalRough {
                 eta: ior,
                 distribution,
                 tint: p.base_color.clamp(0.0, 1.0),
-                dispersive: false,
+                dispersive: p.dispersive,
             },
             coat: p.clearcoat.filter(|c| c.layer_weight(Vec3::Z) > 0.0),
             thin_film: p.thin_film.filter(|t| t.factor > 0.0),
@@ -176,6 +180,13 @@ impl MetalRough {
     #[must_use]
     pub fn has_transmission(&self) -> bool {
         self.transmission > 0.0 && self.metallic < 1.0
+    }
+
+    /// True when refraction here depends on the wavelength (see [`MetalRoughParams::dispersive`]).
+    #[inline]
+    #[must_use]
+    pub fn is_dispersive(&self) -> bool {
+        self.interface.dispersive && self.has_transmission()
     }
 
     /// Weight of the transmission interface, (1 − metallic) · transmission.

@@ -190,12 +190,17 @@ impl Bsdf {
         }
     }
 
-    /// True for a dielectric whose η is the hero wavelength's value of a dispersive curve: the
-    /// integrator terminates the secondary wavelengths after scattering here.
+    /// True for a dielectric (or a transmissive metallic-roughness material) whose η is the hero
+    /// wavelength's value of a dispersive curve: the integrator terminates the secondary
+    /// wavelengths after refracting here.
     #[inline]
     #[must_use]
     pub fn is_dispersive(&self) -> bool {
-        matches!(self, Self::Dielectric(b) if b.dispersive)
+        match self {
+            Self::Dielectric(b) => b.dispersive,
+            Self::MetalRough(b) => b.is_dispersive(),
+            Self::Diffuse(_) | Self::Conductor(_) => false,
+        }
     }
 }
 

@@ -277,6 +277,8 @@ pub fn shade<C: Carrier>(
                     },
                 ),
                 transmission,
+                dispersive: C::MODE == crate::spectrum::carrier::RenderMode::Spectral
+                    && m.ior.is_dispersive(),
                 specular_factor: m.specular_factor,
                 specular_color,
                 clearcoat: coat.map(|(weight, roughness, nc)| {

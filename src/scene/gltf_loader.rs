@@ -18,12 +18,63 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_ior",
     "KHR_materials_volume",
     "KHR_materials_specular",
+    DISPERSION,
     super::clearcoat_ext::NAME,
     super::iridescence_ext::NAME,
     super::sheen_ext::NAME,
     "KHR_texture_transform",
     spectral_ext::NAME,
 ];
+
+/// `KHR_materials_dispersion` (Khronos): `dispersion` = 20/V_d of the transmissive volume.
+const DISPERSION: &str = "KHR_materials_dispersion";
+
+/// The IOR that `KHR_materials_dispersion`'s object `ext` (at `pointer`) makes of the material's
+/// `ior` (its `KHR_materials_ior` value, taken as n_d): the extension's Abbe law for
+/// `dispersion` > 0, `ior` itself for 0 (no dispersion) or for an "infinite" IOR (`ior` = 0,
+/// held as 10).
+fn dispersion(
+    file: &Path,
+    ext: &serde_json::Value,
+    pointer: &str,
+    ior: &Ior,
+) -> Result<Ior, SceneError> {
+    let Some(obj) = ext.as_object() else {
+        return Err(SceneError::new(
+            file,
+            pointer,
+            format!("expected an object, found {ext}"),
+        ));
+    };
+    let at = format!("{pointer}/dispersion");
+    let d = match obj.get("dispersion") {
+        None => 0.0,
+        Some(v) => super::ext_json::number(v, &at, file, 0.0, f64::MAX, "[0, ∞)")?,
+    };
+    let n_d = match *ior {
+        Ior::Constant(n) if d > 0.0 && n < 10.0 => n,
+        _ => return Ok(ior.clone()),
+    };
+    let law = Ior::Abbe {
+        n_d,
+        abbe: 20.0 / d,
+    };
+    // The law rises towards the blue; an IOR above 10 there is no material (and would be refused
+    // from KHR_materials_ior).
+    let n_blue = law.at(crate::spectrum::LAMBDA_MIN_NM);
+    if n_blue > 10.0 {
+        return Err(SceneError::new(
+            file,
+            &at,
+            format!(
+                "{d} (V_d = {:.3}) makes the IOR {n_blue:.2} at {} nm, above 10; realistic dispersion is 0 to 1 (crown glass 0.33)",
+                20.0 / d,
+                crate::spectrum::LAMBDA_MIN_NM
+            ),
+        ));
+    }
+    Ok(law)
+}
 
 /// Largest scene file accepted, bytes.
 const MAX_FILE_BYTES: u64 = 2 << 30;
@@ -740,6 +791,14 @@ fn load_material(
         // KHR_materials_ior: ior = 0 means "infinite" (full reflection); approximate by 10.
         mat.ior = Ior::Constant(if ior == 0.0 { 10.0 } else { ior });
     }
+    if let Some(ext) = m.extension_value(DISPERSION) {
+        mat.ior = dispersion(
+            ctx.file,
+            ext,
+            &format!("{p}/extensions/{DISPERSION}"),
+            &mat.ior,
+        )?;
+    }
     if let Some(v) = m.volume() {
         let distance = v.attenuation_distance();
         let color = v.attenuation_color();
@@ -842,6 +901,12 @@ fn load_material(
             mat.emission.spectrum = Some(e);
         }
         if let Some(ior) = s.ior {
+            if matches!(mat.ior, Ior::Abbe { .. }) {
+                ctx.warnings.push(format!(
+                    "{}: {p}: the UNWEAVE_spectral IOR replaces the {DISPERSION} Abbe law",
+                    ctx.file.display()
+                ));
+            }
             mat.ior = ior;
         }
         if mat.model != super::MaterialModel::MetalRough {

@@ -30,6 +30,10 @@ impl ColorSpec {
     }
 }
 
+/// 1/(λ_F⁻² − λ_C⁻²) with λ_F = 486.13 nm and λ_C = 656.27 nm, in nm², rounded as
+/// `KHR_materials_dispersion` states it (523 655 nm²; λ_d² / this = 1.5168 at λ_d = 587.56 nm).
+pub const ABBE_CAUCHY_NM2: f32 = 523_655.0;
+
 /// Index of refraction, constant or as a function of wavelength.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Ior {
@@ -51,6 +55,17 @@ pub enum Ior {
     },
     /// Tabulated n(λ), λ in nm.
     Tabulated(Spectrum),
+    /// `KHR_materials_dispersion`: the extension's two-term Cauchy law through the IOR `n_d` at
+    /// the helium d line (587.56 nm) with Abbe number V_d,
+    /// n(λ) = max(n_d + (n_d − 1)/V_d · (523 655 nm²/λ² − 1.5168), 1), λ in nm — i.e.
+    /// B = (n_d − 1)/(V_d (λ_F⁻² − λ_C⁻²)), A = n_d − B/λ_d² with the F (486.13 nm) and
+    /// C (656.27 nm) lines.
+    Abbe {
+        /// n_d, the IOR at 587.56 nm (`KHR_materials_ior`, default 1.5).
+        n_d: f32,
+        /// V_d = (n_d − 1)/(n_F − n_C) (the glTF file stores `dispersion` = 20/V_d).
+        abbe: f32,
+    },
 }
 
 impl Ior {
@@ -60,13 +75,13 @@ impl Ior {
     pub fn at(&self, lambda_nm: f32) -> f32 {
         match self {
             Self::Constant(n) => *n,
-            Self::Sellmeier { .. } => self.unclamped_at(lambda_nm).max(1.0),
+            Self::Sellmeier { .. } | Self::Abbe { .. } => self.unclamped_at(lambda_nm).max(1.0),
             Self::Cauchy { .. } | Self::Tabulated(_) => self.unclamped_at(lambda_nm),
         }
     }
 
     /// The formula's value at `lambda_nm` without the clamp `at` applies to a Sellmeier n² < 1
-    /// (NaN where n² < 0 or at a pole).
+    /// or an Abbe law below 1 (NaN where n² < 0 or at a pole).
     #[must_use]
     fn unclamped_at(&self, lambda_nm: f32) -> f32 {
         match self {
@@ -78,6 +93,9 @@ impl Ior {
             }
             Self::Cauchy { a, b_um2 } => a + b_um2 / (lambda_nm * 1e-3).powi(2),
             Self::Tabulated(s) => s.eval(lambda_nm),
+            Self::Abbe { n_d, abbe } => {
+                n_d + (n_d - 1.0) / abbe * (ABBE_CAUCHY_NM2 / (lambda_nm * lambda_nm) - 1.5168)
+            }
         }
     }
 
@@ -299,5 +317,30 @@ mod tests {
             b_um2: 0.004,
         };
         assert!((c.at(500.0) - (1.5 + 0.004 / 0.25)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn abbe_law_has_its_abbe_number_and_meets_a_glass_catalogue() {
+        // Schott N-BK7: n_d = 1.51680, V_d = 64.17, n_F (486.13 nm) = 1.52238, n_C (656.27 nm)
+        // = 1.51432 — the two-term law through (n_d, V_d) must land within 1e-4 of both.
+        let bk7 = Ior::Abbe {
+            n_d: 1.5168,
+            abbe: 64.17,
+        };
+        let (n_f, n_d, n_c) = (bk7.at(486.13), bk7.at(587.56), bk7.at(656.27));
+        assert!((n_d - 1.5168).abs() < 2e-5, "n_d {n_d}");
+        assert!((n_f - 1.52238).abs() < 1e-4, "n_F {n_f}");
+        assert!((n_c - 1.51432).abs() < 1e-4, "n_C {n_c}");
+        // By definition V_d = (n_d − 1)/(n_F − n_C) (the constants are rounded to 6 digits).
+        let v_d = (n_d - 1.0) / (n_f - n_c);
+        assert!((v_d / 64.17 - 1.0).abs() < 2e-3, "V_d {v_d}");
+        assert!(bk7.is_dispersive());
+        // Strong dispersion of a low IOR falls below 1 in the red: clamped there.
+        let extreme = Ior::Abbe {
+            n_d: 1.1,
+            abbe: 0.5,
+        };
+        assert_eq!(extreme.at(830.0), 1.0);
+        assert!(extreme.at(400.0) > 1.1);
     }
 }
