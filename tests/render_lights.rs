@@ -320,6 +320,101 @@ fn area_light_view_factor_and_sides_spectral() {
     area_light_sides::<Spectral>();
 }
 
+// -- emission under a clear coat (KHR_materials_clearcoat, "Emission") --
+
+/// `clearcoat_fresnel` as the extension states it: 0.04 + 0.96 (1 − |V·Nc|)⁵.
+fn coat_fresnel(cos: f64) -> f64 {
+    0.04 + 0.96 * (1.0 - cos.abs()).powi(5)
+}
+
+/// A black glTF metallic-roughness emitter of luminance `le` under a coat of factor `cc`.
+fn coated_emitter(g: &mut GltfBuilder, le: f32, cc: f32) -> usize {
+    g.use_ext("KHR_materials_emissive_strength");
+    g.use_ext("KHR_materials_clearcoat");
+    g.materials.push(json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0.0, "roughnessFactor": 1.0},
+        "emissiveFactor": [1, 1, 1],
+        "extensions": {
+            "KHR_materials_emissive_strength": {"emissiveStrength": le},
+            "KHR_materials_clearcoat": {"clearcoatFactor": cc}
+        }
+    }));
+    g.materials.len() - 1
+}
+
+fn coated_emission<C: Carrier>() {
+    let (le, cc) = (100.0f32, 0.8f32);
+    // Seen directly at 0° and 60° from the emitter's normal: L = Le (1 − cc F(cos θ)).
+    for deg in [0.0f64, 60.0] {
+        let mut g = GltfBuilder::default();
+        let lamp = coated_emitter(&mut g, le, cc);
+        let n = tilt(deg);
+        g.quad([0.0; 3], [0.0, 1.0, 0.0], 50.0, lamp);
+        g.camera((n * 4.0).to_array(), look_along((-n).to_array()), 0.002);
+        let out = render_scene::<C>(&g.scene(), &direct());
+        let want = f64::from(le) * (1.0 - f64::from(cc) * coat_fresnel(deg.to_radians().cos()));
+        // Measured: rgb within 1e-6 (the emitter is all a pixel sees), spectral +0.06 % at both
+        // (the noise of the four sampled wavelengths).
+        within(
+            mean_luminance(&out),
+            want,
+            0.002,
+            &format!("coated emitter seen at {deg}°"),
+        );
+    }
+    // A Lambertian floor under a coated square emitter (half-size 1, height 1, facing down),
+    // seen below its centre: L = ρ Le/π ∫ (1 − cc F(c/r)) c²/r⁴ dA, by a 400 × 400 midpoint
+    // quadrature — light sampling and BSDF sampling both meet the angle-dependent emission.
+    let rho = 0.5f32;
+    let mut g = GltfBuilder::default();
+    let floor = g.lambertian([rho; 3], None, None);
+    g.square([0.0; 3], 50.0, 1, false, floor);
+    let lamp = coated_emitter(&mut g, le, cc);
+    g.square([0.0, 1.0, 0.0], 1.0, 1, true, lamp);
+    g.camera([0.0, 0.5, 0.0], LOOK_DOWN, 0.002);
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            spp: 256,
+            max_depth: 2,
+            ..Options::default()
+        },
+    );
+    let n = 400;
+    let h = 2.0 / f64::from(n);
+    let mut integral = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = (
+                -1.0 + (f64::from(i) + 0.5) * h,
+                -1.0 + (f64::from(j) + 0.5) * h,
+            );
+            let r2 = x * x + y * y + 1.0;
+            let cos = 1.0 / r2.sqrt();
+            integral += (1.0 - f64::from(cc) * coat_fresnel(cos)) / (r2 * r2) * h * h;
+        }
+    }
+    let want = f64::from(rho * le) / PI * integral;
+    // The uncoated floor would read ρ Le F = 0.55413 ρ Le; the coat takes 4.5 % of it here.
+    // Measured: rgb +0.043 %, spectral +0.035 %.
+    within(
+        mean_luminance(&out),
+        want,
+        0.004,
+        "floor under a coated emitter",
+    );
+}
+
+#[test]
+fn emission_is_darkened_by_the_clear_coat_rgb() {
+    coated_emission::<Rgb>();
+}
+
+#[test]
+fn emission_is_darkened_by_the_clear_coat_spectral() {
+    coated_emission::<Spectral>();
+}
+
 // -- camera: yfov / aspectRatio --
 
 /// An emissive rectangle (half-size `hw` × `hh`, centre (cx, cy)) at distance `dist` in front of

@@ -10,7 +10,10 @@
 //! clearcoat_fresnel = 0.04 + (1 − 0.04) (1 − |V·Nc|)⁵
 //! clearcoat_brdf    = D(α) G(α) / (4 |V·Nc| |L·Nc|)
 //! coated_material   = mix(material, clearcoat_brdf, clearcoat · clearcoat_fresnel)
+//! coated_emission   = emission · (1 − clearcoat · clearcoat_fresnel)
 //! ```
+//!
+//! (the emission part is applied where emission is evaluated, `integrator::surface::emitted`).
 //!
 //! V is ωo (toward the viewer) and L is ωi, so the layering is, as the extension defines it,
 //! not reciprocal. With the cosine included (the `bsdf` convention), the coat's
@@ -29,6 +32,16 @@ use glam::{Vec2, Vec3};
 
 /// Normal-incidence reflectance of the coat, ((1.5 − 1)/(1.5 + 1))² (the extension's IOR 1.5).
 pub const CLEARCOAT_F0: f32 = 0.04;
+
+/// `clearcoat_fresnel` = 0.04 + 0.96 (1 − |V·Nc|)⁵ for `cos_v_nc` = V·Nc. Emission under the coat
+/// is darkened by it: `coated_emission = emission · (1 − clearcoat · clearcoat_fresnel)`.
+#[inline]
+#[must_use]
+pub fn clearcoat_fresnel(cos_v_nc: f32) -> f32 {
+    let m = 1.0 - cos_v_nc.abs().min(1.0);
+    let m2 = m * m;
+    CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) * (m2 * m2 * m)
+}
 
 /// A clear-coat layer: weight, GGX distribution and normal.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,10 +75,7 @@ impl Clearcoat {
     #[inline]
     #[must_use]
     pub fn layer_weight(&self, wo: Vec3) -> f32 {
-        let c = self.in_coat_frame(wo).z.abs().min(1.0);
-        let m = 1.0 - c;
-        let m2 = m * m;
-        self.weight * (CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) * (m2 * m2 * m))
+        self.weight * clearcoat_fresnel(self.in_coat_frame(wo).z)
     }
 
     #[inline]

@@ -47,7 +47,7 @@ pub mod microfacet;
 pub mod sheen;
 mod thin_film;
 
-pub use clearcoat::{Clearcoat, CLEARCOAT_F0};
+pub use clearcoat::{clearcoat_fresnel, Clearcoat, CLEARCOAT_F0};
 pub use conductor::Conductor;
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;

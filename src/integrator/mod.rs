@@ -272,7 +272,7 @@ impl<C: Carrier> Context<'_, C> {
                 first.albedo = self.ctx.rec709_to_working * base;
             }
             // -- emission hit --
-            let le = emitted::<C>(scene, self.ctx, m, pm, &sp, geometric_front, wl);
+            let le = emitted::<C>(scene, self.ctx, m, pm, &sp, geometric_front, wo, wl);
             if !le.is_black() {
                 let weight = if prev_delta {
                     1.0
@@ -445,6 +445,7 @@ impl<C: Carrier> Context<'_, C> {
                     &self.materials[lsp.material as usize],
                     &lsp,
                     cos_l > 0.0,
+                    -wi,
                     wl,
                 );
                 if le.is_black() {

@@ -386,8 +386,11 @@ fn normal_mapped(scene: &Scene, sp: &SurfacePoint, normal: Option<&(TextureRef, 
     ns
 }
 
-/// Emitted radiance at a point toward `wo` (luminance-normalised carrier units).
+/// Emitted radiance at a point toward `wo` (world, unit, pointing away from the surface;
+/// luminance-normalised carrier units). Under a `KHR_materials_clearcoat` coat the emission is
+/// darkened by the coat's Fresnel reflectance toward `wo`.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn emitted<C: Carrier>(
     scene: &Scene,
     ctx: &ColorContext,
@@ -395,12 +398,13 @@ pub fn emitted<C: Carrier>(
     pm: &PreparedMaterial<C>,
     sp: &SurfacePoint,
     front_facing: bool,
+    wo: Vec3,
     wl: &SampledWavelengths,
 ) -> SampledSpectrum {
     if !m.is_emissive() || (!front_facing && !m.double_sided) {
         return SampledSpectrum::ZERO;
     }
-    match &m.emissive_texture {
+    let le = match &m.emissive_texture {
         None => C::eval(&pm.emission, wl),
         Some(t) => {
             let rgb = scene.textures[t.texture]
@@ -408,5 +412,26 @@ pub fn emitted<C: Carrier>(
                 .xyz();
             C::emission_texel(ctx, rgb * m.emission.rgb, wl)
         }
+    };
+    match (&m.model, &m.clearcoat) {
+        (MaterialModel::MetalRough, Some(cc)) => le * coat_transmittance(scene, cc, sp, wo),
+        _ => le,
     }
+}
+
+/// `1 − clearcoat · clearcoat_fresnel(|wo·Nc|)`: the share of the emission that leaves through
+/// the coat toward `wo` (`KHR_materials_clearcoat`, "Emission").
+#[inline(never)]
+fn coat_transmittance(
+    scene: &Scene,
+    cc: &crate::scene::Clearcoat,
+    sp: &SurfacePoint,
+    wo: Vec3,
+) -> f32 {
+    let mut weight = cc.factor;
+    if let Some(t) = &cc.texture {
+        weight *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).x;
+    }
+    let nc = normal_mapped(scene, sp, cc.normal_texture.as_ref());
+    1.0 - weight.clamp(0.0, 1.0) * crate::bsdf::clearcoat_fresnel(nc.dot(wo))
 }
