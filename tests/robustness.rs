@@ -398,6 +398,47 @@ fn dispersion_formulas_outside_one_to_ten() {
     load(&doc).unwrap();
 }
 
+/// Emission spectra give the shape of a glTF luminance: negative ones would be scaled to a
+/// positive luminance and zero ones (over 360–830 nm) cannot be scaled; both are refused, for
+/// materials and for lights.
+#[test]
+fn emission_spectra_must_be_positive_somewhere_and_negative_nowhere() {
+    let p = "/materials/0/extensions/UNWEAVE_spectral/emission";
+    let tab = |w: [f64; 3], v: [f64; 3]| json!({"wavelengths": w, "values": v});
+    assert_refused(
+        |d| spectral(d, "emission", tab([400.0, 500.0, 600.0], [1.0, -0.5, 1.0])),
+        &[p, "must be non-negative over 360–830 nm", "min -0.5"],
+    );
+    assert_refused(
+        |d| spectral(d, "emission", tab([400.0, 500.0, 600.0], [0.0, 0.0, 0.0])),
+        &[p, "is zero over 360–830 nm"],
+    );
+    // Ultraviolet only: zero over the visible domain.
+    assert_refused(
+        |d| spectral(d, "emission", tab([300.0, 340.0, 350.0], [1.0, 1.0, 0.0])),
+        &[p, "is zero over 360–830 nm"],
+    );
+    assert_refused(
+        |d| {
+            d["extensions"]["KHR_lights_punctual"]["lights"][0]["extensions"] = json!({
+                "UNWEAVE_spectral": {"spd": tab([400.0, 500.0, 600.0], [-1.0, -1.0, -1.0])}
+            });
+        },
+        &[
+            "/extensions/KHR_lights_punctual/lights/0/extensions/UNWEAVE_spectral/spd",
+            "must be non-negative",
+        ],
+    );
+    // A narrow line inside the domain stays accepted.
+    let mut doc = triangle_doc();
+    spectral(
+        &mut doc,
+        "emission",
+        tab([531.0, 532.0, 533.0], [0.0, 1.0, 0.0]),
+    );
+    load(&doc).unwrap();
+}
+
 /// `KHR_materials_dispersion`: `dispersion` ≥ 0 (its schema), read as 20/V_d around the
 /// material's `KHR_materials_ior`. By hand: dispersion 1000 is V_d = 0.02, so at 360 nm
 /// n = 1.5 + 0.5/0.02 · (523655/360² − 1.5168) = 64.59, refused above 10.

@@ -70,6 +70,33 @@ impl Context<'_> {
         }
     }
 
+    /// A spectrum that gives the shape of an emission (a material's `emission`, a light's
+    /// `spd`): non-negative over 360–830 nm and not zero there, since it is scaled to carry the
+    /// glTF luminance (cd/m²), intensity (cd) or illuminance (lux) — a negative spectrum would be
+    /// scaled to a positive luminance and a zero one cannot be scaled at all.
+    fn emission_spectrum(&mut self, value: &Value, pointer: &str) -> Result<Spectrum, SceneError> {
+        use crate::spectrum::{LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+        let s = self.spectrum(value, pointer)?;
+        let (lo, hi) = s.range_on_domain();
+        if lo.is_nan() || lo < 0.0 {
+            return Err(self.err(
+                pointer,
+                format!(
+                    "an emission spectrum must be non-negative over {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm (min {lo})"
+                ),
+            ));
+        }
+        if hi <= 0.0 {
+            return Err(self.err(
+                pointer,
+                format!(
+                    "the emission spectrum is zero over {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm, so it cannot carry a luminance"
+                ),
+            ));
+        }
+        Ok(s)
+    }
+
     fn coefficients<const N: usize>(
         &self,
         map: &serde_json::Map<String, Value>,
@@ -177,7 +204,7 @@ impl Context<'_> {
                     // As the warning says: negative reflectance is clamped to 0.
                     out.reflectance = Some(s.clamped_below(0.0));
                 }
-                "emission" => out.emission = Some(self.spectrum(value, &p)?),
+                "emission" => out.emission = Some(self.emission_spectrum(value, &p)?),
                 "ior" => out.ior = Some(self.ior(value, &p)?),
                 "conductor" => {
                     let c = value
@@ -228,7 +255,7 @@ impl Context<'_> {
     pub fn light(&mut self, ext: &Value, index: usize) -> Result<Option<Spectrum>, SceneError> {
         let pointer = format!("/extensions/KHR_lights_punctual/lights/{index}/extensions/{NAME}");
         match ext.get("spd") {
-            Some(v) => Ok(Some(self.spectrum(v, &format!("{pointer}/spd"))?)),
+            Some(v) => Ok(Some(self.emission_spectrum(v, &format!("{pointer}/spd"))?)),
             None => Ok(None),
         }
     }
