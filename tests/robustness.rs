@@ -398,6 +398,68 @@ fn dispersion_formulas_outside_one_to_ten() {
     load(&doc).unwrap();
 }
 
+/// Perspective cameras follow the schema: 0 < yfov < π, aspectRatio > 0, znear > 0 and
+/// zfar > znear (the last two are unused by a path tracer but make the file invalid glTF).
+#[test]
+fn perspective_camera_values_follow_the_schema() {
+    let with_camera = |d: &mut Value, perspective: Value| {
+        d["cameras"] = json!([{"type": "perspective", "perspective": perspective}]);
+        d["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"camera": 0, "translation": [0, 0, 3]}));
+        let last = d["nodes"].as_array().unwrap().len() - 1;
+        d["scenes"][0]["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!(last));
+    };
+    let p = "/cameras/0/perspective";
+    for (perspective, at, what) in [
+        (
+            json!({"yfov": 0.0, "znear": 0.1}),
+            "yfov",
+            "between 0 and π, found 0",
+        ),
+        (
+            json!({"yfov": 3.5, "znear": 0.1}),
+            "yfov",
+            "between 0 and π, found 3.5",
+        ),
+        (
+            json!({"yfov": 0.5, "znear": 0.1, "aspectRatio": 0.0}),
+            "aspectRatio",
+            "positive number, found 0",
+        ),
+        (
+            json!({"yfov": 0.5, "znear": 0.0}),
+            "znear",
+            "positive distance, found 0",
+        ),
+        (
+            json!({"yfov": 0.5, "znear": -1.0}),
+            "znear",
+            "positive distance, found -1",
+        ),
+        (
+            json!({"yfov": 0.5, "znear": 1.0, "zfar": 0.5}),
+            "zfar",
+            "greater than znear (1), found 0.5",
+        ),
+    ] {
+        assert_refused(
+            |d| with_camera(d, perspective.clone()),
+            &[&format!("{p}/{at}"), what],
+        );
+    }
+    let mut doc = triangle_doc();
+    with_camera(
+        &mut doc,
+        json!({"yfov": 0.5, "znear": 0.01, "zfar": 100.0, "aspectRatio": 1.5}),
+    );
+    load(&doc).unwrap();
+}
+
 /// Emission spectra give the shape of a glTF luminance: negative ones would be scaled to a
 /// positive luminance and zero ones (over 360–830 nm) cannot be scaled; both are refused, for
 /// materials and for lights.

@@ -1003,6 +1003,22 @@ impl Builder<'_> {
                             ));
                         }
                     }
+                    // Unused by a path tracer, but the schema's: znear > 0, zfar > znear.
+                    let znear = p.znear();
+                    if !(znear > 0.0 && znear.is_finite()) {
+                        return Err(self.err(
+                            &format!("/cameras/{}/perspective/znear", cam.index()),
+                            format!("must be a positive distance, found {znear}"),
+                        ));
+                    }
+                    if let Some(zfar) = p.zfar() {
+                        if zfar.is_nan() || zfar <= znear {
+                            return Err(self.err(
+                                &format!("/cameras/{}/perspective/zfar", cam.index()),
+                                format!("must be greater than znear ({znear}), found {zfar}"),
+                            ));
+                        }
+                    }
                     let (_scale, rotation, translation) = world.to_scale_rotation_translation();
                     self.cameras.push(Camera {
                         name: cam
