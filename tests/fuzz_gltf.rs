@@ -43,6 +43,8 @@ fn seeds() -> Vec<(PathBuf, Vec<u8>)> {
         format!("{OWN}/scenes/laser-screen.gltf"),
         format!("{OWN}/tests/scenes/punctual.gltf"),
         format!("{OWN}/tests/scenes/conductor.gltf"),
+        // KHR_mesh_quantization (16-bit positions, 8-bit normals), as gltfpack writes it.
+        format!("{OWN}/tests/scenes/CornellBox-gltfpack.glb"),
     ];
     files
         .iter()

@@ -1,13 +1,13 @@
 //! glTF 2.0 → [`Scene`]: parsing with the `gltf` crate, with our own checks in front of every
 //! read so that malformed files fail with the file and JSON path instead of a panic.
 
+use super::accessor;
 use super::camera::Camera;
 use super::material::{AlphaMode, Attenuation, ColorSpec, Ior, Material};
 use super::spectral_ext::{self, Context};
 use super::texture::{Texels, Texture, TextureRef, Wrap};
 use super::{LoadStats, PunctualKind, PunctualLight, Scene, SceneError};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
-use gltf::accessor::{DataType, Dimensions};
 use std::path::Path;
 
 /// Extensions this renderer implements; any other in `extensionsRequired` is an error.
@@ -19,11 +19,16 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_volume",
     "KHR_materials_specular",
     super::clearcoat_ext::NAME,
+    MESH_QUANTIZATION,
     super::iridescence_ext::NAME,
     super::sheen_ext::NAME,
     "KHR_texture_transform",
     spectral_ext::NAME,
 ];
+
+/// `KHR_mesh_quantization`: 8- and 16-bit integer vertex attributes (read by `accessor`; the
+/// component types it allows are checked in `precheck`).
+pub const MESH_QUANTIZATION: &str = "KHR_mesh_quantization";
 
 /// Largest scene file accepted, bytes.
 const MAX_FILE_BYTES: u64 = 2 << 30;
@@ -134,6 +139,28 @@ fn pointer_from_gltf_path(path: &str) -> String {
     out.replace("//", "/")
 }
 
+/// `gltf::Gltf::from_slice` without its refusal of every required extension the crate itself
+/// does not know (it lists only a few): `extensionsRequired` is checked against
+/// [`SUPPORTED_EXTENSIONS`] by the loader instead.
+fn parse_and_validate(bytes: &[u8]) -> Result<gltf::Gltf, gltf::Error> {
+    use gltf::json::validation::{Error, Validate};
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes)?;
+    let root = gltf.document.as_json();
+    let mut errors = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path, error| {
+        let path = path();
+        let required = path.as_str().starts_with("extensionsRequired");
+        if !(required && error == Error::Unsupported) {
+            errors.push((path, error));
+        }
+    });
+    if errors.is_empty() {
+        Ok(gltf)
+    } else {
+        Err(gltf::Error::Validation(errors))
+    }
+}
+
 pub fn load_slice(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, SceneError> {
     // The gltf crate panics on a few malformed inputs that its validation misses; they are
     // checked in `precheck`, and anything left is caught here rather than taking the process down.
@@ -158,7 +185,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     if let Ok(root) = serde_json::from_slice::<serde_json::Value>(json) {
         super::precheck::check(&root, file)?;
     }
-    let gltf = match gltf::Gltf::from_slice(bytes) {
+    let gltf = match parse_and_validate(bytes) {
         Ok(g) => g,
         Err(gltf::Error::Validation(errors)) => {
             let (path, e) = &errors[0];
@@ -382,6 +409,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         stats: LoadStats::default(),
         warnings: Vec::new(),
         missing_uv_reported: std::collections::HashSet::new(),
+        misaligned_reported: std::collections::HashSet::new(),
     };
     let scene = gltf
         .document
@@ -881,9 +909,11 @@ struct Builder<'a> {
     warnings: Vec<String>,
     /// Texture infos already reported as naming a UV set a primitive lacks.
     missing_uv_reported: std::collections::HashSet<String>,
+    /// Accessors already reported as breaking the 4-byte vertex attribute alignment.
+    misaligned_reported: std::collections::HashSet<usize>,
 }
 
-impl Builder<'_> {
+impl<'a> Builder<'a> {
     fn err(&self, pointer: &str, message: impl Into<String>) -> SceneError {
         SceneError::new(self.file, pointer, message)
     }
@@ -961,55 +991,37 @@ impl Builder<'_> {
         Ok(())
     }
 
-    /// Checks that every byte an accessor reads lies inside its buffer view and buffer.
-    fn check_accessor(&self, a: &gltf::Accessor<'_>) -> Result<(), SceneError> {
-        let pointer = format!("/accessors/{}", a.index());
-        if a.sparse().is_some() {
-            return Err(self.err(&pointer, "sparse accessors are not supported"));
+    fn buffers(&self) -> accessor::Buffers<'a> {
+        accessor::Buffers {
+            file: self.file,
+            data: self.buffers,
         }
-        let Some(view) = a.view() else {
-            return Ok(());
+    }
+
+    /// The `semantic` attribute (named `name` in errors) of `prim` as `N`-component f32
+    /// vectors, decoded from whichever component type the file uses (see `accessor`).
+    fn read_attribute<const N: usize>(
+        &self,
+        prim: &gltf::Primitive<'_>,
+        semantic: gltf::Semantic,
+        name: &str,
+    ) -> Result<Option<Vec<[f32; N]>>, SceneError> {
+        let Some(a) = prim.get(&semantic) else {
+            return Ok(None);
         };
-        let buffer = self
-            .buffers
-            .get(view.buffer().index())
-            .ok_or_else(|| self.err(&pointer, "refers to a missing buffer"))?;
-        let view_end = view.offset() as u64 + view.length() as u64;
-        if view_end > buffer.len() as u64 {
+        let found = a.dimensions().multiplicity();
+        if found != N {
             return Err(self.err(
-                &format!("/bufferViews/{}", view.index()),
-                format!(
-                    "ends at byte {view_end}, past the end of its buffer ({} bytes)",
-                    buffer.len()
-                ),
+                &format!("/accessors/{}", a.index()),
+                format!("{name} needs {N} components per element, found {found}"),
             ));
         }
-        let elem = a.size() as u64;
-        let stride = view.stride().map_or(elem, |s| s as u64);
-        if stride < elem {
-            // glTF 2.0 §3.6.2.4: elements may not overlap (the gltf crate asserts on it).
-            return Err(self.err(
-                &format!("/bufferViews/{}/byteStride", view.index()),
-                format!(
-                    "{stride} is smaller than the {elem}-byte elements of accessor {}",
-                    a.index()
-                ),
-            ));
-        }
-        if a.count() > 0 {
-            let end = a.offset() as u64 + stride * (a.count() as u64 - 1) + elem;
-            if end > view.length() as u64 {
-                return Err(self.err(
-                    &pointer,
-                    format!(
-                        "reads {} elements up to byte {end}, past the end of its buffer view ({} bytes)",
-                        a.count(),
-                        view.length()
-                    ),
-                ));
-            }
-        }
-        Ok(())
+        let flat = accessor::read_f32(&a, self.buffers())?;
+        Ok(Some(
+            flat.chunks_exact(N)
+                .map(|c| std::array::from_fn(|k| c[k]))
+                .collect(),
+        ))
     }
 
     fn add_mesh(&mut self, mesh: &gltf::Mesh<'_>, world: Mat4) -> Result<(), SceneError> {
@@ -1030,11 +1042,21 @@ impl Builder<'_> {
                 ));
                 continue;
             }
+            let buffers = self.buffers();
             for (_, a) in prim.attributes() {
-                self.check_accessor(&a)?;
+                accessor::check(&a, buffers)?;
+                if let Some(why) = accessor::vertex_misalignment(&a) {
+                    if self.misaligned_reported.insert(a.index()) {
+                        self.warnings.push(format!(
+                            "{}: /accessors/{}: {why}; glTF 2.0 §3.6.2.4 puts every vertex attribute element on a 4-byte boundary (read as laid out)",
+                            self.file.display(),
+                            a.index()
+                        ));
+                    }
+                }
             }
             if let Some(i) = prim.indices() {
-                self.check_accessor(&i)?;
+                accessor::check(&i, buffers)?;
             }
             let pos_acc = prim.get(&gltf::Semantic::Positions).ok_or_else(|| {
                 self.err(
@@ -1042,17 +1064,10 @@ impl Builder<'_> {
                     "has no POSITION attribute",
                 )
             })?;
-            if pos_acc.data_type() != DataType::F32 || pos_acc.dimensions() != Dimensions::Vec3 {
-                return Err(self.err(
-                    &format!("/accessors/{}", pos_acc.index()),
-                    "POSITION must be VEC3 of FLOAT (quantized positions are not supported)",
-                ));
-            }
-            let buffers = self.buffers;
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-            let positions: Vec<Vec3> = reader
-                .read_positions()
-                .ok_or_else(|| self.err(&pointer, "cannot read POSITION"))?
+            let positions: Vec<Vec3> = self
+                .read_attribute::<3>(&prim, gltf::Semantic::Positions, "POSITION")?
+                .unwrap_or_default()
+                .into_iter()
                 .map(Vec3::from_array)
                 .collect();
             if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
@@ -1062,8 +1077,8 @@ impl Builder<'_> {
                 ));
             }
             let n = positions.len();
-            let vertex_indices: Vec<u32> = match reader.read_indices() {
-                Some(i) => i.into_u32().collect(),
+            let vertex_indices: Vec<u32> = match prim.indices() {
+                Some(i) => accessor::read_u32(&i, buffers)?,
                 None => (0..n as u32).collect(),
             };
             let strip_or_fan = mode != gltf::mesh::Mode::Triangles;
@@ -1089,18 +1104,20 @@ impl Builder<'_> {
                     format!("index {bad} is out of range for {n} vertices"),
                 ));
             }
-            let normals: Option<Vec<Vec3>> = reader
-                .read_normals()
-                .map(|it| it.map(Vec3::from_array).collect());
-            let uvs: Option<Vec<Vec2>> = reader
-                .read_tex_coords(0)
-                .map(|t| t.into_f32().map(Vec2::from_array).collect());
-            let uvs1: Option<Vec<Vec2>> = reader
-                .read_tex_coords(1)
-                .map(|t| t.into_f32().map(Vec2::from_array).collect());
-            let tangents: Option<Vec<Vec4>> = reader
-                .read_tangents()
-                .map(|t| t.map(Vec4::from_array).collect());
+            let vec3s = |v: Vec<[f32; 3]>| v.into_iter().map(Vec3::from_array).collect();
+            let vec2s = |v: Vec<[f32; 2]>| v.into_iter().map(Vec2::from_array).collect();
+            let normals: Option<Vec<Vec3>> = self
+                .read_attribute::<3>(&prim, gltf::Semantic::Normals, "NORMAL")?
+                .map(vec3s);
+            let uvs: Option<Vec<Vec2>> = self
+                .read_attribute::<2>(&prim, gltf::Semantic::TexCoords(0), "TEXCOORD_0")?
+                .map(vec2s);
+            let uvs1: Option<Vec<Vec2>> = self
+                .read_attribute::<2>(&prim, gltf::Semantic::TexCoords(1), "TEXCOORD_1")?
+                .map(vec2s);
+            let tangents: Option<Vec<Vec4>> = self
+                .read_attribute::<4>(&prim, gltf::Semantic::Tangents, "TANGENT")?
+                .map(|t| t.into_iter().map(Vec4::from_array).collect());
             for (set, uv) in [(0, &uvs), (1, &uvs1)] {
                 let Some(uv) = uv else { continue };
                 if let Some(i) = uv.iter().position(|t| !t.is_finite()) {

@@ -6,6 +6,7 @@
 //! emissiveTexture × `KHR_materials_emissive_strength`, in cd/m². Every error names the file and
 //! the JSON path of the offending object (`scene.gltf: /materials/3/...: ...`).
 
+mod accessor;
 mod camera;
 mod clearcoat_ext;
 mod environment;

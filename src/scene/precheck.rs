@@ -14,6 +14,53 @@ const FLOAT: u64 = 5126;
 const UNSIGNED_BYTE: u64 = 5121;
 const UNSIGNED_SHORT: u64 = 5123;
 const UNSIGNED_INT: u64 = 5125;
+const BYTE: u64 = 5120;
+const SHORT: u64 = 5122;
+const QUANTIZATION: &str = super::gltf_loader::MESH_QUANTIZATION;
+
+/// glTF's name of a component type.
+fn component_name(ct: u64) -> String {
+    match ct {
+        BYTE => "BYTE".into(),
+        UNSIGNED_BYTE => "UNSIGNED_BYTE".into(),
+        SHORT => "SHORT".into(),
+        UNSIGNED_SHORT => "UNSIGNED_SHORT".into(),
+        UNSIGNED_INT => "UNSIGNED_INT".into(),
+        FLOAT => "FLOAT".into(),
+        other => format!("component type {other}"),
+    }
+}
+
+/// The (type, componentType, normalized) an attribute the renderer reads may have: glTF 2.0
+/// §3.7.2.1, or with `quantized` the table of `KHR_mesh_quantization` ("Extending Mesh
+/// Attributes"). None for attributes the renderer does not read.
+fn attribute_types(name: &str, quantized: bool) -> Option<Vec<(&'static str, u64, bool)>> {
+    let float = |t| vec![(t, FLOAT, false)];
+    let integers = |t, normalized: &[bool]| {
+        let mut v = float(t);
+        for ct in [BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT] {
+            for &n in normalized {
+                v.push((t, ct, n));
+            }
+        }
+        v
+    };
+    let signed_normalized = |t| vec![(t, FLOAT, false), (t, BYTE, true), (t, SHORT, true)];
+    Some(match (name, quantized) {
+        ("POSITION", false) | ("NORMAL", false) => float("VEC3"),
+        ("TANGENT", false) => float("VEC4"),
+        ("POSITION", true) => integers("VEC3", &[false, true]),
+        ("NORMAL", true) => signed_normalized("VEC3"),
+        ("TANGENT", true) => signed_normalized("VEC4"),
+        (n, false) if n.starts_with("TEXCOORD_") => vec![
+            ("VEC2", FLOAT, false),
+            ("VEC2", UNSIGNED_BYTE, true),
+            ("VEC2", UNSIGNED_SHORT, true),
+        ],
+        (n, true) if n.starts_with("TEXCOORD_") => integers("VEC2", &[false, true]),
+        _ => return None,
+    })
+}
 
 /// The JSON chunk of a GLB, after checking its header and chunk lengths (glTF 2.0 §4.4).
 ///
@@ -190,6 +237,12 @@ fn each<'a>(root: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Valu
 /// The first problem, with its JSON pointer.
 pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
     let c = Check { file, root };
+    let lists = |key: &str| {
+        root.get(key)
+            .and_then(Value::as_array)
+            .is_some_and(|a| a.iter().any(|e| e == QUANTIZATION))
+    };
+    let quantized = lists("extensionsUsed") || lists("extensionsRequired");
     for (i, a) in each(root, "accessors") {
         let p = format!("/accessors/{i}");
         c.index(
@@ -275,18 +328,42 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
                     a["type"].as_str().unwrap_or(""),
                     a["normalized"].as_bool().unwrap_or(false),
                 );
-                let ok = match name.as_str() {
-                    "POSITION" | "NORMAL" => ty == "VEC3" && ct == FLOAT,
-                    "TANGENT" => ty == "VEC4" && ct == FLOAT,
-                    n if n.starts_with("TEXCOORD_") => {
-                        ty == "VEC2"
-                            && (ct == FLOAT
-                                || (normalized && (ct == UNSIGNED_BYTE || ct == UNSIGNED_SHORT)))
-                    }
-                    _ => true,
+                let Some(allowed) = attribute_types(name, quantized) else {
+                    continue;
                 };
-                if !ok {
-                    return Err(c.err(&ap, format!("accessor {i} has type {ty} of component {ct}, which glTF 2.0 §3.7.2.1 does not allow for {name}")));
+                if !allowed.contains(&(ty, ct, normalized)) {
+                    let found = format!(
+                        "{ty} of {}{}",
+                        if normalized { "normalized " } else { "" },
+                        component_name(ct)
+                    );
+                    let expected: Vec<String> = allowed
+                        .iter()
+                        .map(|(t, ct, n)| {
+                            format!(
+                                "{t} {}{}",
+                                if *n { "normalized " } else { "" },
+                                component_name(*ct)
+                            )
+                        })
+                        .collect();
+                    let hint = if quantized {
+                        String::new()
+                    } else if attribute_types(name, true)
+                        .is_some_and(|q| q.contains(&(ty, ct, normalized)))
+                    {
+                        format!(" (`{QUANTIZATION}` allows it, but the file does not list that extension)")
+                    } else {
+                        String::new()
+                    };
+                    return Err(c.err(
+                        &ap,
+                        format!(
+                            "`/accessors/{i}` is {found}; {name} must be one of {} (glTF 2.0 §3.7.2.1{}){hint}",
+                            expected.join(", "),
+                            if quantized { ", KHR_mesh_quantization" } else { "" }
+                        ),
+                    ));
                 }
             }
         }

@@ -23,6 +23,7 @@ pub struct GltfBuilder {
     lights: Vec<Value>,
     cameras: Vec<Value>,
     pub extensions_used: Vec<&'static str>,
+    pub extensions_required: Vec<&'static str>,
 }
 
 impl GltfBuilder {
@@ -50,6 +51,36 @@ impl GltfBuilder {
         }
         self.accessors.push(a);
         self.accessors.len() - 1
+    }
+
+    /// Appends `bytes` (4-byte aligned) as a new buffer view with an optional `byteStride`;
+    /// returns the view's index.
+    pub fn raw_view(&mut self, bytes: &[u8], stride: Option<usize>) -> usize {
+        while self.blob.len() % 4 != 0 {
+            self.blob.push(0);
+        }
+        let offset = self.blob.len();
+        self.blob.extend_from_slice(bytes);
+        let mut v = json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()});
+        if let Some(s) = stride {
+            v["byteStride"] = json!(s);
+        }
+        self.views.push(v);
+        self.views.len() - 1
+    }
+
+    /// Appends an accessor given as its glTF JSON; returns its index.
+    pub fn raw_accessor(&mut self, accessor: Value) -> usize {
+        self.accessors.push(accessor);
+        self.accessors.len() - 1
+    }
+
+    /// A mesh of the one `primitive` (glTF JSON) and a node instancing it, with the node's other
+    /// properties (`translation`, `scale`, …) from `node`.
+    pub fn raw_mesh(&mut self, primitive: Value, mut node: Value) {
+        self.meshes.push(json!({"primitives": [primitive]}));
+        node["mesh"] = json!(self.meshes.len() - 1);
+        self.nodes.push(node);
     }
 
     /// A triangle mesh (world-space positions, counter-clockwise front faces) with a material.
@@ -255,6 +286,9 @@ impl GltfBuilder {
             "buffers": [{"byteLength": self.blob.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(&self.blob))}],
             "extensionsUsed": self.extensions_used,
         });
+        if !self.extensions_required.is_empty() {
+            doc["extensionsRequired"] = json!(self.extensions_required);
+        }
         if !self.cameras.is_empty() {
             doc["cameras"] = json!(self.cameras);
         }
