@@ -472,6 +472,7 @@ fn metal_rough(metallic: f32, alpha: f32, transmission: f32) -> Bsdf {
         ior: 1.5,
         transmission,
         dispersive: false,
+        thin_walled: false,
         specular_factor: 1.0,
         specular_color: SampledSpectrum::ONE,
         clearcoat: None,
@@ -497,6 +498,7 @@ fn coated(
         ior: 1.5,
         transmission,
         dispersive: false,
+        thin_walled: false,
         specular_factor: 1.0,
         specular_color: SampledSpectrum::ONE,
         clearcoat: Some(Clearcoat::new(cc, cc_roughness, cc_normal)),
@@ -555,6 +557,16 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             wo_at(theta),
         ));
     }
+    for a in [0.1, 0.4] {
+        for theta in [0.5, 1.3, PI - 0.5] {
+            v.push((
+                "dielectric",
+                format!("thin dielectric wall η=1.5 α={a} θo={theta:.3}"),
+                Bsdf::thin_dielectric(1.5, a, a, tint),
+                wo_at(theta),
+            ));
+        }
+    }
     v.push((
         "dielectric",
         "anisotropic dielectric α=(0.05,0.4) θo=0.9".to_string(),
@@ -589,6 +601,7 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             ior: 1.7,
             transmission: 0.0,
             dispersive: false,
+            thin_walled: false,
             specular_factor: 0.5,
             specular_color: SampledSpectrum::new(1.0, 0.5, 0.2, 0.0),
             clearcoat: None,
@@ -637,6 +650,24 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             metal_rough(0.3, a, 1.0),
             wo_at(2.6),
         ));
+    }
+    // Thin walls (glTF transmission without a volume): two-sided, transmission unrefracted.
+    for (m, t, a) in [(0.0f32, 1.0f32, 0.2f32), (0.0, 0.5, 0.5), (0.3, 1.0, 0.05)] {
+        for theta in [0.4, 1.2, 2.5] {
+            v.push((
+                "metal_rough_transmission",
+                format!("glTF thin-walled transmission={t} metallic={m} α={a} θo={theta}"),
+                Bsdf::metal_rough(&MetalRoughParams {
+                    base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
+                    metallic: m,
+                    roughness: a.sqrt(),
+                    transmission: t,
+                    thin_walled: true,
+                    ..MetalRoughParams::default()
+                }),
+                wo_at(theta),
+            ));
+        }
     }
     // KHR_materials_clearcoat: coat weight × coat roughness over a rough dielectric and a metal
     // base, at two view angles (the coat's sampling probability follows its Fresnel weight).

@@ -423,6 +423,58 @@ fn gltf_transmission_slab_transmits_one_minus_r_over_one_plus_r() {
     glass_slab::<Spectral>(gltf_transmission(), "KHR_materials_transmission");
 }
 
+/// A thin-walled sheet (glTF `KHR_materials_transmission` without `KHR_materials_volume`: no
+/// refraction, no medium) between the camera and a black emitter of luminance Le, seen at θ from
+/// its normal: one Fresnel event, L = Le (1 − R(θ)), with R the unpolarised Fresnel reflectance
+/// of η = 1.5 written here, (r_s² + r_p²)/2. A refracting single interface would instead carry
+/// the 1/η² of entering glass.
+fn thin_sheet<C: Carrier>(theta_deg: f64) -> (f64, f64) {
+    let le = 400.0f32;
+    let mut g = GltfBuilder::default();
+    let emitter = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], le)), None);
+    g.square([0.0, 0.0, 0.0], 20.0, 1, false, emitter);
+    g.use_ext("KHR_materials_transmission");
+    g.materials.push(gltf_transmission());
+    let sheet = g.materials.len() - 1;
+    g.square([0.0, 0.6, 0.0], 20.0, 1, false, sheet);
+    let t = theta_deg.to_radians() as f32;
+    let view = glam::Vec3::new(t.sin(), t.cos(), 0.0);
+    let eye = glam::Vec3::new(0.0, 0.6, 0.0) + view * 2.0;
+    g.camera(eye.to_array(), look_along((-view).to_array()), 0.01);
+    let out = render_scene::<C>(
+        &g.scene(),
+        &Options {
+            spp: 64,
+            max_depth: 8,
+            ..Options::default()
+        },
+    );
+    let (eta, cos_i) = (1.5f64, theta_deg.to_radians().cos());
+    let cos_t = (1.0 - (1.0 - cos_i * cos_i) / (eta * eta)).sqrt();
+    let rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    let rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let r = 0.5 * (rs * rs + rp * rp);
+    (mean_luminance(&out), f64::from(le) * (1.0 - r))
+}
+
+fn thin_sheet_cases<C: Carrier>() {
+    for theta in [0.0, 60.0] {
+        let (got, want) = thin_sheet::<C>(theta);
+        println!("thin sheet at {theta}°: {got:.4} cd/m², closed form {want:.4}");
+        within(got, want, 0.003, &format!("thin sheet at {theta}°"));
+    }
+}
+
+#[test]
+fn thin_walled_transmission_passes_one_minus_fresnel_unrefracted_rgb() {
+    thin_sheet_cases::<Rgb>();
+}
+
+#[test]
+fn thin_walled_transmission_passes_one_minus_fresnel_unrefracted_spectral() {
+    thin_sheet_cases::<Spectral>();
+}
+
 /// A Lambertian plane under a uniform environment of luminance L sees it over its whole upper
 /// hemisphere: E = π L, so its radiance is ρ L; with a point light added the two add up. Checks
 /// environment sampling, escaped BSDF rays and their MIS weights (a wrong weight double-counts

@@ -18,6 +18,14 @@
 //!   exact Fresnel reflectance at the sampled microfacet, so a clear smooth dielectric has weight
 //!   1 on reflection and `tint/η′²` on refraction.
 //!
+//! - **Thin walls** ([`Dielectric::thin`]; glTF `KHR_materials_transmission` without a
+//!   `KHR_materials_volume` thickness): a sheet with air on both sides. The specification models
+//!   it as one microfacet event whose transmitted direction is the *mirror image of the reflected
+//!   one through the surface plane* (`specular_btdf` with `l` mirrored: "the direction of the
+//!   refracted ray is unchanged"), split by the same Fresnel R : 1 − R at the microfacet, so
+//!   a smooth sheet passes light straight through. Both sides act alike, transmitted radiance is
+//!   not scaled (no change of medium), and there is no total internal reflection.
+//!
 //! Energy: for a smooth interface R + T = 1 (checked against the Fresnel transmission
 //! coefficients in the tests); rough interfaces lose the multiple-scattering energy of the
 //! single-scattering microfacet model.
@@ -39,6 +47,14 @@ pub struct Dielectric {
     /// True when `eta` was taken at the hero wavelength of a dispersive IOR curve: the
     /// integrator must terminate the secondary wavelengths after scattering here.
     pub dispersive: bool,
+    /// True for a thin wall (see the module doc): transmission does not refract.
+    pub thin: bool,
+}
+
+/// `v` mirrored through the surface plane (z → −z).
+#[inline]
+fn mirror(v: Vec3) -> Vec3 {
+    Vec3::new(v.x, v.y, -v.z)
 }
 
 impl Dielectric {
@@ -55,6 +71,9 @@ impl Dielectric {
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
         if self.is_delta() || wo.z == 0.0 || wi.z == 0.0 {
             return SampledSpectrum::ZERO;
+        }
+        if self.thin {
+            return self.thin_eval(wo, wi);
         }
         let d = &self.distribution;
         if wo.z * wi.z > 0.0 {
@@ -88,6 +107,9 @@ impl Dielectric {
         if self.is_delta() || wo.z == 0.0 || wi.z == 0.0 {
             return 0.0;
         }
+        if self.thin {
+            return self.thin_pdf(wo, wi);
+        }
         let d = &self.distribution;
         if wo.z * wi.z > 0.0 {
             let Some(wm) = half_vector_reflection(wo, wi) else {
@@ -115,6 +137,9 @@ impl Dielectric {
     pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
         if wo.z == 0.0 {
             return None;
+        }
+        if self.thin {
+            return self.thin_sample(wo, u_lobe, u);
         }
         if self.is_delta() {
             let r = fresnel::dielectric(wo.z, self.eta);
@@ -186,5 +211,107 @@ impl Dielectric {
                 eta: etap,
             })
         }
+    }
+}
+
+/// The thin wall, evaluated with ωo turned to the upper side (both sides act alike).
+impl Dielectric {
+    /// `(ωi mirrored into ωo's hemisphere, true if that was a transmission)`, both with ωo
+    /// turned to +z.
+    #[inline]
+    fn thin_frame(wo: Vec3, wi: Vec3) -> (Vec3, Vec3, bool) {
+        let s = wo.z.signum();
+        let (wo, wi) = (
+            Vec3::new(wo.x, wo.y, wo.z * s),
+            Vec3::new(wi.x, wi.y, wi.z * s),
+        );
+        let transmitted = wi.z < 0.0;
+        (wo, if transmitted { mirror(wi) } else { wi }, transmitted)
+    }
+
+    /// The microfacet normal of the reflection ωo → ωr (ωo, ωr above), valid on both sides.
+    #[inline]
+    fn thin_normal(wo: Vec3, wr: Vec3) -> Option<Vec3> {
+        half_vector_reflection(wo, wr).filter(|wm| wm.dot(wo) > 0.0 && wm.dot(wr) > 0.0)
+    }
+
+    /// Fresnel reflectance of the sheet's microfacet at `cos_o` = ωo·m (from outside).
+    #[inline]
+    fn thin_fresnel(&self, cos_o: f32) -> f32 {
+        fresnel::dielectric(cos_o.abs(), self.eta)
+    }
+
+    #[inline(never)]
+    fn thin_eval(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
+        let (wo, wr, transmitted) = Self::thin_frame(wo, wi);
+        let Some(wm) = Self::thin_normal(wo, wr) else {
+            return SampledSpectrum::ZERO;
+        };
+        let d = &self.distribution;
+        let r = self.thin_fresnel(wo.dot(wm));
+        // D G / (4 cos_o cos_r) · cos_r, with cos_r = |cos_i| (ωr mirrors ωi).
+        let f = d.d(wm) * d.g(wo, wr) / (4.0 * wo.z);
+        if transmitted {
+            self.tint * (f * (1.0 - r))
+        } else {
+            SampledSpectrum::splat(f * r)
+        }
+    }
+
+    #[inline(never)]
+    fn thin_pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let (wo, wr, transmitted) = Self::thin_frame(wo, wi);
+        let Some(wm) = Self::thin_normal(wo, wr) else {
+            return 0.0;
+        };
+        let r = self.thin_fresnel(wo.dot(wm));
+        let lobe = if transmitted { 1.0 - r } else { r };
+        self.distribution.d_visible(wo, wm) / (4.0 * wo.dot(wm)) * lobe
+    }
+
+    #[inline(never)]
+    fn thin_sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
+        let s = wo.z.signum();
+        let wo_up = Vec3::new(wo.x, wo.y, wo.z * s);
+        let back = |v: Vec3| Vec3::new(v.x, v.y, v.z * s);
+        if self.is_delta() {
+            let r = self.thin_fresnel(wo_up.z);
+            let reflected = u_lobe < r;
+            let wr = Vec3::new(-wo_up.x, -wo_up.y, wo_up.z);
+            return Some(BsdfSample {
+                wi_local: back(if reflected { wr } else { mirror(wr) }),
+                weight: if reflected {
+                    SampledSpectrum::ONE
+                } else {
+                    self.tint
+                },
+                pdf: if reflected { r } else { 1.0 - r },
+                is_delta: true,
+                is_transmission: !reflected,
+                eta: 1.0,
+            })
+            .filter(|bs| bs.pdf > 0.0);
+        }
+        let d = &self.distribution;
+        let wm = d.sample_wm(wo_up, u);
+        let wr = reflect(wo_up, wm);
+        if wr.z <= 0.0 {
+            return None;
+        }
+        let r = self.thin_fresnel(wo_up.dot(wm));
+        let reflected = u_lobe < r;
+        let wi = back(if reflected { wr } else { mirror(wr) });
+        let pdf = self.thin_pdf(wo, wi);
+        if pdf.is_nan() || pdf <= 0.0 {
+            return None;
+        }
+        Some(BsdfSample {
+            wi_local: wi,
+            weight: self.thin_eval(wo, wi) / pdf,
+            pdf,
+            is_delta: false,
+            is_transmission: !reflected,
+            eta: 1.0,
+        })
     }
 }

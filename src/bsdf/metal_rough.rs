@@ -27,9 +27,13 @@
 //!   affect it.
 //! - α is clamped to ≥ [`MIN_ALPHA`] so the whole material stays non-delta (an explicit
 //!   roughness 0 renders as a very sharp, not perfect, mirror).
-//! - Sides: with transmission the material is an interface — from inside (ωo.z < 0) only the
-//!   dielectric part acts, scaled by (1 − metallic)·transmission. Without transmission it is
-//!   two-sided (mirrored to ωo's side), as most glTF viewers render back faces.
+//! - Sides: with transmission into a volume (`KHR_materials_volume` thickness > 0) the material
+//!   is an interface — from inside (ωo.z < 0) only the dielectric part acts, scaled by
+//!   (1 − metallic)·transmission. Without transmission, or with a thin-walled transmission (glTF's
+//!   default: no volume), it is two-sided (mirrored to ωo's side), as most glTF viewers render
+//!   back faces; a thin wall transmits along the mirror image of the specular reflection
+//!   ([`Dielectric::thin`]), unrefracted, so its transmission strategy samples the specular
+//!   lobe's visible normals and mirrors the result.
 //!
 //! `KHR_materials_clearcoat` ([`Clearcoat`], `clearcoat.rs`) layers a GGX coat over all of this:
 //! `f_coated = (1 − w) f + w · clearcoat_brdf` with `w = clearcoat · clearcoat_fresnel(ωo)`.
@@ -86,6 +90,9 @@ pub struct MetalRoughParams {
     /// True when `ior` is the hero wavelength's value of a dispersive IOR curve
     /// (`KHR_materials_dispersion`): refraction then terminates the secondary wavelengths.
     pub dispersive: bool,
+    /// True when the transmission is a thin wall (no `KHR_materials_volume` thickness): light
+    /// crosses unrefracted and the material is two-sided ([`Dielectric::thin`]).
+    pub thin_walled: bool,
     /// `KHR_materials_specular` specularFactor, in [0, 1] (default 1).
     pub specular_factor: f32,
     /// `KHR_materials_specular` specularColorFactor (linear), per lane (default 1).
@@ -107,6 +114,7 @@ impl Default for MetalRoughParams {
             ior: 1.5,
             transmission: 0.0,
             dispersive: false,
+            thin_walled: false,
             specular_factor: 1.0,
             specular_color: SampledSpectrum::ONE,
             clearcoat: None,
@@ -167,7 +175,8 @@ impl MetalRough {
                 eta: ior,
                 distribution,
                 tint: p.base_color.clamp(0.0, 1.0),
-                dispersive: p.dispersive,
+                dispersive: p.dispersive && !p.thin_walled,
+                thin: p.thin_walled,
             },
             coat: p.clearcoat.filter(|c| c.layer_weight(Vec3::Z) > 0.0),
             thin_film: p.thin_film.filter(|t| t.factor > 0.0),
@@ -198,7 +207,7 @@ impl MetalRough {
     /// Maps ωo below the surface to the upper side for the two-sided opaque case.
     #[inline]
     fn flip(&self, wo: Vec3) -> f32 {
-        if wo.z < 0.0 && !self.has_transmission() {
+        if wo.z < 0.0 && (!self.has_transmission() || self.interface.thin) {
             -1.0
         } else {
             1.0
@@ -380,7 +389,14 @@ impl MetalRough {
                 Some(c) => base + p.coat * c.pdf(wo_s, wi_s),
             }
         } else if p.transmission > 0.0 {
-            p.transmission * self.distribution.pdf_refraction(wo, wi, self.interface.eta)
+            p.transmission
+                * if self.interface.thin {
+                    // The reflection's microfacet sample, mirrored through the wall.
+                    self.distribution
+                        .pdf_reflection(wo, Vec3::new(wi.x, wi.y, -wi.z))
+                } else {
+                    self.distribution.pdf_refraction(wo, wi, self.interface.eta)
+                }
         } else {
             0.0
         }
@@ -428,6 +444,13 @@ impl MetalRough {
                 return None;
             }
             wi
+        } else if self.interface.thin {
+            let wm = self.distribution.sample_wm(wo_f, u);
+            let wr = reflect(wo_f, wm);
+            if wr.z <= 0.0 {
+                return None;
+            }
+            Vec3::new(wr.x, wr.y, -wr.z)
         } else {
             let wm = self.distribution.sample_wm(wo_f, u);
             refract(wo_f, wm, self.interface.eta)?.0
@@ -445,7 +468,7 @@ impl MetalRough {
             pdf,
             is_delta: false,
             is_transmission,
-            eta: if is_transmission {
+            eta: if is_transmission && !self.interface.thin {
                 self.interface.eta
             } else {
                 1.0

@@ -122,6 +122,19 @@ impl Bsdf {
             distribution: TrowbridgeReitz::new(alpha_x, alpha_y),
             tint,
             dispersive,
+            thin: false,
+        })
+    }
+
+    /// A thin dielectric wall (glTF transmission without a volume): see [`Dielectric::thin`].
+    #[must_use]
+    pub fn thin_dielectric(eta: f32, alpha_x: f32, alpha_y: f32, tint: SampledSpectrum) -> Self {
+        Self::Dielectric(Dielectric {
+            eta,
+            distribution: TrowbridgeReitz::new(alpha_x, alpha_y),
+            tint,
+            dispersive: false,
+            thin: true,
         })
     }
 

@@ -215,7 +215,9 @@ pub fn shade<C: Carrier>(
         transmission *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).x;
     }
     let mut ns = normal_mapped(scene, sp, m.normal_texture.as_ref());
-    let is_interface = matches!(m.model, MaterialModel::Dielectric) || transmission > 0.0;
+    // A thin-walled transmission (no KHR_materials_volume thickness) bounds no volume.
+    let is_interface =
+        matches!(m.model, MaterialModel::Dielectric) || (transmission > 0.0 && !m.thin_walled);
     // KHR_materials_clearcoat: the coat has its own normal map, and none when it has no
     // clearcoatNormalTexture (the base's normal map does not apply to it).
     let coat = match (&m.model, &m.clearcoat) {
@@ -279,6 +281,7 @@ pub fn shade<C: Carrier>(
                 transmission,
                 dispersive: C::MODE == crate::spectrum::carrier::RenderMode::Spectral
                     && m.ior.is_dispersive(),
+                thin_walled: m.thin_walled,
                 specular_factor: m.specular_factor,
                 specular_color,
                 clearcoat: coat.map(|(weight, roughness, nc)| {

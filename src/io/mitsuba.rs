@@ -386,6 +386,28 @@ impl Writer<'_> {
                     ""
                 };
                 self.approximations.push(m.name.clone());
+                if m.transmission > 0.0 && m.thin_walled && m.metallic == 0.0 {
+                    // A thin wall: Mitsuba's `principledthin` (two-sided by itself; no
+                    // metallic or clear-coat parameters).
+                    let note = format!(
+                        "material `{}`: thin-walled glTF transmission (no KHR_materials_volume thickness) approximated by Mitsuba `principledthin`{}",
+                        m.name,
+                        if m.clearcoat.is_some() || m.iridescence.is_some() {
+                            "; its clear coat / iridescence left out"
+                        } else {
+                            ""
+                        }
+                    );
+                    self.not_comparable(note.clone());
+                    return format!(
+                        "<!-- approximation: {} -->\n      <bsdf type=\"principledthin\">\n        {}\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>{sheen}\n      </bsdf>",
+                        comment(&note),
+                        self.reflectance("base_color", &m.base_color),
+                        m.roughness.max(1e-3),
+                        Self::ior(m),
+                        m.transmission
+                    );
+                }
                 self.not_comparable(note.clone());
                 let body = format!(
                     "<!-- approximation: {} -->\n      <bsdf type=\"principled\">\n        {}\n        <float name=\"metallic\" value=\"{}\"/>\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>{coat}\n      </bsdf>",

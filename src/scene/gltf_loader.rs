@@ -849,7 +849,15 @@ fn load_material(
         for (i, c) in color.iter().enumerate() {
             unit_interval(ctx, &format!("{vp}/attenuationColor/{i}"), *c)?;
         }
-        if distance.is_finite() && distance > 0.0 && color != [1.0, 1.0, 1.0] {
+        // KHR_materials_volume: "thicknessFactor 0 means the material is thin-walled".
+        mat.thin_walled = thickness == 0.0;
+        let absorbs = distance.is_finite() && color != [1.0, 1.0, 1.0];
+        if absorbs && mat.thin_walled {
+            ctx.warnings.push(format!(
+                "{}: {vp}: attenuation ignored: thicknessFactor 0 makes the material thin-walled (no volume to absorb in)",
+                ctx.file.display()
+            ));
+        } else if absorbs {
             mat.attenuation = Some(Attenuation {
                 color: ColorSpec::rgb(Vec3::from_array(color)),
                 distance,

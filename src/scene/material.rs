@@ -236,6 +236,10 @@ pub struct Material {
     pub transmission: f32,
     /// Transmission texture (R channel).
     pub transmission_texture: Option<TextureRef>,
+    /// True unless `KHR_materials_volume` gives a `thicknessFactor` > 0: the transmitting
+    /// surface is then a thin wall (glTF's default for `KHR_materials_transmission`), which light
+    /// crosses without refraction or absorption; with a thickness it bounds a refracting volume.
+    pub thin_walled: bool,
     /// Index of refraction (`KHR_materials_ior` or `UNWEAVE_spectral`).
     pub ior: Ior,
     /// `KHR_materials_volume` absorption.
@@ -273,6 +277,7 @@ impl Material {
             emission: ColorSpec::rgb(Vec3::ZERO),
             emissive_texture: None,
             transmission: 0.0,
+            thin_walled: true,
             transmission_texture: None,
             ior: Ior::Constant(1.5),
             attenuation: None,
