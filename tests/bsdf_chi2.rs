@@ -13,7 +13,7 @@
 //! Also: reciprocity of `eval`, white-furnace energy bounds, smooth-lobe sampling frequencies.
 
 use glam::{Vec2, Vec3};
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 use unweave::bsdf::{Bsdf, Clearcoat, MetalRoughParams, Sheen};
 use unweave::spectrum::SampledSpectrum;
 
@@ -477,6 +477,7 @@ fn metal_rough(metallic: f32, alpha: f32, transmission: f32) -> Bsdf {
         clearcoat: None,
         thin_film: None,
         sheen: None,
+        anisotropy: 0.0,
     })
 }
 
@@ -502,6 +503,7 @@ fn coated(
         clearcoat: Some(Clearcoat::new(cc, cc_roughness, cc_normal)),
         thin_film: None,
         sheen: None,
+        anisotropy: 0.0,
     })
 }
 
@@ -594,6 +596,7 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             clearcoat: None,
             thin_film: None,
             sheen: None,
+            anisotropy: 0.0,
         }),
         wo_at(0.6),
     ));
@@ -726,7 +729,69 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             wo_at(theta),
         ));
     }
+    // KHR_materials_anisotropy: α_x = mix(α, 1, s²) along the frame's s axis, α_y = α, for the
+    // metal and the dielectric specular (metallic 0 and 1), at view azimuths on, off and across
+    // the anisotropy axis (a rotated direction is a rotated ωo in the local frame); the
+    // transmission interface from outside and inside; and under a coat and a sheen.
+    for m in [0.0, 1.0] {
+        for s in [0.4, 1.0] {
+            for (a, theta, phi) in [(0.05, 0.3, 0.7), (0.3, 1.2, 2.0), (0.3, 0.6, FRAC_PI_2)] {
+                v.push((
+                    "metal_rough_anisotropy",
+                    format!("glTF anisotropy={s} metallic={m} α={a} θo={theta} φo={phi}"),
+                    anisotropic(m, a, 0.0, s, None),
+                    wo_at_azimuth(theta, phi),
+                ));
+            }
+        }
+    }
+    for s in [0.5, 1.0] {
+        for theta in [0.5, PI - 0.5] {
+            v.push((
+                "metal_rough_anisotropy",
+                format!("glTF anisotropy={s} transmission=1 α=0.2 θo={theta:.3} φo=2.4"),
+                anisotropic(0.0, 0.2, 1.0, s, None),
+                wo_at_azimuth(theta, 2.4),
+            ));
+        }
+    }
+    v.push((
+        "metal_rough_anisotropy",
+        "glTF anisotropy=0.8 metallic=0.5 α=0.1 under clearcoat=1 and sheen θo=0.9".to_string(),
+        anisotropic(0.5, 0.1, 0.0, 0.8, Some(Clearcoat::new(1.0, 0.3, Vec3::Z))),
+        wo_at(0.9),
+    ));
     v
+}
+
+/// ωo at polar angle θ and azimuth φ (rad) from the frame's s axis.
+fn wo_at_azimuth(theta: f64, phi: f64) -> Vec3 {
+    Vec3::new(
+        (theta.sin() * phi.cos()) as f32,
+        (theta.sin() * phi.sin()) as f32,
+        theta.cos() as f32,
+    )
+}
+
+/// `metal_rough` with `KHR_materials_anisotropy` strength `s` (and, with a coat, a sheen too).
+fn anisotropic(
+    metallic: f32,
+    alpha: f32,
+    transmission: f32,
+    s: f32,
+    coat: Option<Clearcoat>,
+) -> Bsdf {
+    let sheen = coat.map(|_| Sheen::new(SampledSpectrum::new(0.5, 0.4, 0.3, 0.2), 0.5));
+    Bsdf::metal_rough(&MetalRoughParams {
+        base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
+        metallic,
+        roughness: alpha.sqrt(),
+        transmission,
+        clearcoat: coat,
+        sheen,
+        anisotropy: s,
+        ..MetalRoughParams::default()
+    })
 }
 
 /// Number of discrete (two-bin) χ² tests of the smooth lobes, also part of the Šidák count.
@@ -794,6 +859,11 @@ fn chi2_gltf_clearcoat() {
 #[test]
 fn chi2_gltf_sheen() {
     run_family("metal_rough_sheen");
+}
+
+#[test]
+fn chi2_gltf_anisotropy() {
+    run_family("metal_rough_anisotropy");
 }
 
 #[test]
@@ -915,6 +985,8 @@ fn eval_is_reciprocal() {
         metal_rough(0.5, 0.5, 0.0),
         metal_rough(1.0, 0.05, 0.0),
         metal_rough(0.0, 0.3, 1.0),
+        anisotropic(1.0, 0.1, 0.0, 0.8, None),
+        anisotropic(0.0, 0.3, 0.0, 1.0, None),
     ];
     let mut rng = Rng::new(11);
     let mut checked = 0;
@@ -958,6 +1030,83 @@ fn eval_is_reciprocal() {
         }
     }
     assert!(checked > 100_000, "{checked}");
+}
+
+/// `KHR_materials_anisotropy`'s `BRDF_specularAnisotropicGGX` as its README writes it (GLSL
+/// transcribed to f64): `at = mix(α, 1, s²)`, `ab = α`, `D_GGX_anisotropic`, `V_GGX_anisotropic`;
+/// T, B, N are the local x, y, z axes.
+fn spec_anisotropic_dv(alpha: f64, s: f64, v: [f64; 3], l: [f64; 3]) -> f64 {
+    let mix = |x: f64, y: f64, m: f64| x * (1.0 - m) + y * m;
+    let (at, ab) = (mix(alpha, 1.0, s * s), alpha);
+    let h = {
+        let h = [v[0] + l[0], v[1] + l[1], v[2] + l[2]];
+        let n = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        [h[0] / n, h[1] / n, h[2] / n]
+    };
+    let a2 = at * ab;
+    let f = [ab * h[0], at * h[1], a2 * h[2]];
+    let w2 = a2 / (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    let d = a2 * w2 * w2 / PI;
+    let len = |x: f64, y: f64, z: f64| (x * x + y * y + z * z).sqrt();
+    let ggxv = l[2] * len(at * v[0], ab * v[1], v[2]);
+    let ggxl = v[2] * len(at * l[0], ab * l[1], l[2]);
+    // The README clamps this to [0, 1] (a shader guard, not part of Appendix B's V): that
+    // bites only at grazing pairs and is left out here, as in the renderer.
+    let vis = 0.5 / (ggxv + ggxl);
+    d * vis
+}
+
+#[test]
+fn anisotropic_eval_matches_the_extension_formulas() {
+    // metal:      f = F_Schlick(baseColor, v·h) V D
+    // dielectric: f = (1 − F) baseColor/π + F V D with f0 = 0.04 (ior 1.5, specular 1)
+    // (glTF 2.0 Appendix B.3.5 with the extension's anisotropic V and D); eval includes cos θi.
+    let base = [0.9f64, 0.6, 0.3, 0.0];
+    let mut rng = Rng::new(29);
+    let mut checked = 0;
+    for (metallic, alpha, s) in [(1.0, 0.1, 0.8), (1.0, 0.3, 0.3), (0.0, 0.2, 1.0)] {
+        let bsdf = anisotropic(metallic, alpha, 0.0, s, None);
+        for _ in 0..10_000 {
+            let (wo, wi) = (random_dir(&mut rng), random_dir(&mut rng));
+            if wo.z < 0.05 || wi.z < 0.05 {
+                continue;
+            }
+            let (v, l) = (wo.as_dvec3().to_array(), wi.as_dvec3().to_array());
+            let dv = spec_anisotropic_dv(alpha as f64, s as f64, v, l);
+            let h = (wo + wi).normalize().as_dvec3();
+            let v_h = wo.as_dvec3().dot(h);
+            let schlick = |f0: f64| f0 + (1.0 - f0) * (1.0 - v_h).powi(5);
+            let f = bsdf.eval(wo, wi);
+            for lane in 0..4 {
+                let brdf = if metallic == 1.0 {
+                    schlick(base[lane]) * dv
+                } else {
+                    let fr = schlick(0.04);
+                    (1.0 - fr) * base[lane] / PI + fr * dv
+                };
+                let want = brdf * l[2];
+                let got = f[lane] as f64;
+                assert!(
+                    (got - want).abs() <= 2e-4 * want.abs() + 1e-7,
+                    "metallic {metallic} α {alpha} s {s}: ωo {wo:?} ωi {wi:?} lane {lane}: {got} vs {want}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 20_000, "{checked}");
+    // Strength 0 is the isotropic material bit for bit (α (1 − 0) + 0 = α).
+    let iso = metal_rough(0.5, 0.2, 0.5);
+    let zero = Bsdf::metal_rough(&MetalRoughParams {
+        base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
+        metallic: 0.5,
+        roughness: 0.2f32.sqrt(),
+        transmission: 0.5,
+        anisotropy: 0.0,
+        ..MetalRoughParams::default()
+    });
+    assert_eq!(iso, zero);
+    assert_ne!(iso, anisotropic(0.5, 0.2, 0.5, 0.01, None));
 }
 
 fn albedo(bsdf: &Bsdf, wo: Vec3, eta_scale: f32) -> [f64; 4] {

@@ -48,6 +48,13 @@
 //! leaving a transmissive material from inside is scaled by the albedo scaling at ωi. Without a
 //! sheen nothing of it is evaluated.
 //!
+//! `KHR_materials_anisotropy` makes the GGX distribution of all specular lobes (the metal's, the
+//! dielectric's and the transmission interface's) anisotropic: `α_x = mix(α, 1, strength²)` along
+//! the local `s` axis, which the caller aligns with the anisotropy direction, and `α_y = α`
+//! (the extension's `BRDF_specularAnisotropicGGX`, whose `D_GGX_anisotropic` and
+//! `V_GGX_anisotropic` are Heitz 2014 eqs. 85–86 with the height-correlated G2). The lobe
+//! selection estimates do not depend on α and stay as they are.
+//!
 //! Sampling (from outside): one of three strategies is picked with probabilities proportional
 //! to estimated albedos at cos θo — diffuse (cosine-weighted), specular reflection (GGX
 //! visible normals, shared by the metal, dielectric and transmission-interface reflections), and
@@ -96,6 +103,9 @@ pub struct MetalRoughParams {
     pub thin_film: Option<ThinFilm>,
     /// `KHR_materials_sheen` layer (default none; a colour of 0 is the same as none).
     pub sheen: Option<Sheen>,
+    /// `KHR_materials_anisotropy` strength at the point, in [0, 1] (default 0): α along the
+    /// frame's `s` axis (the anisotropy direction) is `mix(α, 1, strength²)`, along `t` it is α.
+    pub anisotropy: f32,
 }
 
 impl Default for MetalRoughParams {
@@ -112,6 +122,7 @@ impl Default for MetalRoughParams {
             clearcoat: None,
             thin_film: None,
             sheen: None,
+            anisotropy: 0.0,
         }
     }
 }
@@ -152,7 +163,9 @@ impl MetalRough {
     pub fn new(p: &MetalRoughParams) -> Self {
         let roughness = p.roughness.clamp(0.0, 1.0);
         let alpha = (roughness * roughness).max(MIN_ALPHA);
-        let distribution = TrowbridgeReitz::isotropic(alpha);
+        // KHR_materials_anisotropy: α_t = mix(α, 1, s²) = α (1 − s²) + s², exactly α at s = 0.
+        let s2 = p.anisotropy.clamp(0.0, 1.0).powi(2);
+        let distribution = TrowbridgeReitz::new(alpha * (1.0 - s2) + s2, alpha);
         let ior = if p.ior > 0.0 { p.ior } else { 1.5 };
         let f0 = fresnel::f0_from_ior(ior);
         let f0_dielectric = (p.specular_color * f0).clamp(0.0, 1.0);

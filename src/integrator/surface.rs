@@ -92,9 +92,12 @@ impl SurfacePoint {
         let lerp2 = |a: &[Vec2]| b0 * a[i0] + b1 * a[i1] + b2 * a[i2];
         let uv = [lerp2(&scene.uvs), lerp2(&scene.uvs1)];
         let material = scene.triangle_materials[hit.triangle as usize];
-        // A clear-coat normal map needs the tangent frame even without a base normal map.
+        // A clear-coat normal map and anisotropy need the tangent frame even without a base
+        // normal map.
+        let mat = &scene.materials[material as usize];
         let need_tangent = need_tangent
-            || scene.materials[material as usize]
+            || mat.anisotropy.is_some()
+            || mat
                 .clearcoat
                 .as_ref()
                 .is_some_and(|c| c.normal_texture.is_some());
@@ -240,8 +243,19 @@ pub fn shade<C: Carrier>(
     } else if viewer_behind {
         ns = -sp.ng;
     }
-    let frame = match sp.tangent {
-        Some((t, _)) if (t - ns * ns.dot(t)).length_squared() > 1e-8 => {
+    // KHR_materials_anisotropy: the frame's `s` axis is the anisotropy direction, where the
+    // material has a strength above 0 (elsewhere the frame is what it is without the extension).
+    let anisotropy = match (&m.model, &m.anisotropy) {
+        (MaterialModel::MetalRough, Some(a)) => anisotropy(scene, a, sp),
+        _ => None,
+    };
+    let frame = match (anisotropy, sp.tangent) {
+        (Some((_, Some(dir))), _) => Frame::from_normal_tangent(ns, dir),
+        // Anisotropic without a tangent: the arbitrary (continuous) frame of the normal.
+        (Some((_, None)), _) => Frame::from_normal(ns),
+        (None, Some((t, _)))
+            if tangent_frame(m) && (t - ns * ns.dot(t)).length_squared() > 1e-8 =>
+        {
             Frame::from_normal_tangent(ns, t)
         }
         _ => Frame::from_normal(ns),
@@ -296,10 +310,57 @@ pub fn shade<C: Carrier>(
                     (Some(sh), Some(color)) => Some(sheen::<C>(scene, ctx, sh, color, sp, wl)),
                     _ => None,
                 },
+                anisotropy: anisotropy.map_or(0.0, |(strength, _)| strength),
             })
         }
     };
     Shading { bsdf, frame }
+}
+
+/// True when the shading frame follows the surface tangent without anisotropy: the material
+/// has a normal map or a clear-coat normal map (what [`SurfacePoint::new`] computes the tangent
+/// for besides anisotropy; a frame turned about the normal changes nothing but the samples).
+#[inline]
+fn tangent_frame(m: &Material) -> bool {
+    m.normal_texture.is_some()
+        || m.clearcoat
+            .as_ref()
+            .is_some_and(|c| c.normal_texture.is_some())
+}
+
+/// `KHR_materials_anisotropy` at `sp`: the strength (anisotropyStrength × texture B) and the
+/// world direction of increased roughness, `cos r · T + sin r · B` for rotation r, or with a
+/// texture its normalised `(2 RG − 1)` rotated by r, in the tangent frame of the glTF 2.0
+/// specification (`B = (N × T) · w`, N the interpolated normal). `None` at strength 0. Without
+/// a tangent (no TANGENT nor UVs) the direction is `None`: the shading frame's arbitrary `s`
+/// axis of [`Frame::from_normal`] takes its place (the loader warns). A texel direction of
+/// length 0 leaves the rotated tangent.
+#[inline(never)]
+fn anisotropy(
+    scene: &Scene,
+    a: &crate::scene::Anisotropy,
+    sp: &SurfacePoint,
+) -> Option<(f32, Option<Vec3>)> {
+    let (sin_r, cos_r) = a.rotation_rad.sin_cos();
+    let (mut strength, mut dir) = (a.strength, Vec2::new(cos_r, sin_r));
+    if let Some(t) = &a.texture {
+        let v = scene.textures[t.texture].lookup(t, sp.uv_for(t), false);
+        strength *= v.z;
+        if let Some(d) = (Vec2::new(v.x, v.y) * 2.0 - Vec2::ONE).try_normalize() {
+            // mat2(cos r, sin r, −sin r, cos r) · d (column-major: rotation by +r).
+            dir = Vec2::new(cos_r * d.x - sin_r * d.y, sin_r * d.x + cos_r * d.y);
+        }
+    }
+    if strength <= 0.0 {
+        return None;
+    }
+    let ns = sp.ns;
+    let world = sp.tangent.and_then(|(tangent, sign)| {
+        let t = (tangent - ns * ns.dot(tangent)).try_normalize()?;
+        let b = ns.cross(t) * sign;
+        Some(t * dir.x + b * dir.y)
+    });
+    Some((strength.min(1.0), world))
 }
 
 /// `KHR_materials_iridescence` at `sp`: factor × texture R, thickness from minimum to maximum

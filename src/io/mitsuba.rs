@@ -384,6 +384,10 @@ impl Writer<'_> {
                     "; KHR_materials_sheen as principled's untinted Disney sheen of strength max(sheenColorFactor), its hue, roughness and textures ignored"
                 } else {
                     ""
+                } + if m.anisotropy.is_some() {
+                    "; KHR_materials_anisotropy left out (isotropic roughness; principled's `anisotropic` follows the mesh's UV parametrisation, not the extension's direction and strength)"
+                } else {
+                    ""
                 };
                 self.approximations.push(m.name.clone());
                 self.not_comparable(note.clone());

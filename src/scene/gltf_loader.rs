@@ -23,6 +23,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     MESH_QUANTIZATION,
     super::iridescence_ext::NAME,
     super::sheen_ext::NAME,
+    super::anisotropy_ext::NAME,
     "KHR_texture_transform",
     spectral_ext::NAME,
 ];
@@ -461,6 +462,8 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         warnings: Vec::new(),
         missing_uv_reported: std::collections::HashSet::new(),
         misaligned_reported: std::collections::HashSet::new(),
+        anisotropic: materials.iter().map(|m| m.anisotropy.is_some()).collect(),
+        untangented_reported: false,
     };
     let scene = gltf
         .document
@@ -897,6 +900,9 @@ fn load_material(
     if let Some((ext, at)) = layer(super::sheen_ext::NAME) {
         mat.sheen = super::sheen_ext::parse(ext, &at, ctx.file, texture_count)?;
     }
+    if let Some((ext, at)) = layer(super::anisotropy_ext::NAME) {
+        mat.anisotropy = super::anisotropy_ext::parse(ext, &at, ctx.file, texture_count)?;
+    }
     mat.double_sided = m.double_sided();
     mat.alpha = match m.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
@@ -945,6 +951,7 @@ fn load_material(
                     super::iridescence_ext::NAME,
                 ),
                 (mat.sheen.take().is_some(), super::sheen_ext::NAME),
+                (mat.anisotropy.take().is_some(), super::anisotropy_ext::NAME),
             ];
             for (_, name) in layers.iter().filter(|(present, _)| *present) {
                 ctx.warnings.push(format!(
@@ -976,6 +983,10 @@ struct Builder<'a> {
     missing_uv_reported: std::collections::HashSet<String>,
     /// Accessors already reported as breaking the 4-byte vertex attribute alignment.
     misaligned_reported: std::collections::HashSet<usize>,
+    /// Per material index: true when it is anisotropic (`KHR_materials_anisotropy`).
+    anisotropic: Vec<bool>,
+    /// True once a primitive with an anisotropic material but no tangent frame was reported.
+    untangented_reported: bool,
 }
 
 impl<'a> Builder<'a> {
@@ -1246,6 +1257,20 @@ impl<'a> Builder<'a> {
                 ));
             }
             let material = prim.material().index().unwrap_or(self.default_material) as u32;
+            // Anisotropy needs a tangent: TANGENT (ignored on flat-shaded primitives, glTF 2.0
+            // §3.7.2.1) or one derived from TEXCOORD_0 (see `SurfacePoint::new`).
+            let has_tangent = (tangents.is_some() && normals.is_some()) || uvs.is_some();
+            if !has_tangent
+                && !self.untangented_reported
+                && self.anisotropic.get(material as usize) == Some(&true)
+            {
+                self.untangented_reported = true;
+                self.warnings.push(format!(
+                    "{}: {pointer}: material {material} uses {} but the primitive has neither TANGENT nor TEXCOORD_0; its anisotropy follows an arbitrary tangent (reported for the first such primitive only)",
+                    self.file.display(),
+                    super::anisotropy_ext::NAME,
+                ));
+            }
             let world_pos: Vec<Vec3> = positions
                 .iter()
                 .map(|p| world.transform_point3(*p))

@@ -196,6 +196,21 @@ pub struct Sheen {
     pub roughness_texture: Option<TextureRef>,
 }
 
+/// `KHR_materials_anisotropy`: the specular lobes' α is raised along a direction in the tangent
+/// plane, `α_t = mix(α, 1, strength²)`, and kept at `α_b = α` across it. Present only when
+/// `anisotropyStrength` > 0 (at 0 the lobes are isotropic).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Anisotropy {
+    /// `anisotropyStrength`, in (0, 1]; multiplied by the B channel of `texture`.
+    pub strength: f32,
+    /// `anisotropyRotation`, radians counter-clockwise from the tangent toward the bitangent
+    /// (applied to the texture's direction too).
+    pub rotation_rad: f32,
+    /// `anisotropyTexture` (linear): RG the direction in tangent–bitangent space, encoded
+    /// [0, 1] → [−1, 1]; B the strength multiplier.
+    pub texture: Option<TextureRef>,
+}
+
 /// Alpha handling (glTF 2.0 §3.9.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AlphaMode {
@@ -250,6 +265,8 @@ pub struct Material {
     pub iridescence: Option<Iridescence>,
     /// `KHR_materials_sheen` layer (metallic-roughness model only), if enabled.
     pub sheen: Option<Sheen>,
+    /// `KHR_materials_anisotropy` (metallic-roughness model only), if enabled.
+    pub anisotropy: Option<Anisotropy>,
     /// glTF `doubleSided`.
     pub double_sided: bool,
     /// Alpha mode.
@@ -281,6 +298,7 @@ impl Material {
             clearcoat: None,
             iridescence: None,
             sheen: None,
+            anisotropy: None,
             double_sided: false,
             alpha: AlphaMode::Opaque,
         }

@@ -7,6 +7,7 @@
 //! the JSON path of the offending object (`scene.gltf: /materials/3/...: ...`).
 
 mod accessor;
+mod anisotropy_ext;
 mod camera;
 mod clearcoat_ext;
 mod environment;
@@ -23,7 +24,8 @@ pub use camera::Camera;
 pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::SUPPORTED_EXTENSIONS;
 pub use material::{
-    AlphaMode, Attenuation, Clearcoat, ColorSpec, Ior, Iridescence, Material, MaterialModel, Sheen,
+    AlphaMode, Anisotropy, Attenuation, Clearcoat, ColorSpec, Ior, Iridescence, Material,
+    MaterialModel, Sheen,
 };
 pub use texture::{srgb_decode, Texels, Texture, TextureRef, Wrap};
 

@@ -22,6 +22,8 @@ pub struct GltfBuilder {
     pub materials: Vec<Value>,
     lights: Vec<Value>,
     cameras: Vec<Value>,
+    images: Vec<Value>,
+    textures: Vec<Value>,
     pub extensions_used: Vec<&'static str>,
     pub extensions_required: Vec<&'static str>,
 }
@@ -116,6 +118,72 @@ impl GltfBuilder {
         let ia = self.push_accessor(&ib, indices.len(), "SCALAR", 5125, 34963, None);
         self.meshes.push(json!({"primitives": [{"attributes": {"POSITION": pa}, "indices": ia, "material": material, "mode": mode}]}));
         self.nodes.push(json!({"mesh": self.meshes.len() - 1}));
+    }
+
+    /// A triangle mesh with optional per-vertex NORMAL, TEXCOORD_0 and TANGENT (xyz, w the
+    /// bitangent sign) attributes.
+    pub fn mesh_with_attributes(
+        &mut self,
+        positions: &[[f32; 3]],
+        triangles: &[[u32; 3]],
+        material: usize,
+        normals: Option<&[[f32; 3]]>,
+        uvs: Option<&[[f32; 2]]>,
+        tangents: Option<&[[f32; 4]]>,
+    ) {
+        let flat: Vec<u32> = triangles.iter().flatten().copied().collect();
+        self.mesh_with_mode(positions, &flat, 4, material);
+        let le = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        let n = positions.len();
+        let mut extra = Vec::new();
+        if let Some(v) = normals {
+            let a = self.push_accessor(&le(v.as_flattened()), n, "VEC3", 5126, 34962, None);
+            extra.push(("NORMAL", a));
+        }
+        if let Some(v) = uvs {
+            let a = self.push_accessor(&le(v.as_flattened()), n, "VEC2", 5126, 34962, None);
+            extra.push(("TEXCOORD_0", a));
+        }
+        if let Some(v) = tangents {
+            let a = self.push_accessor(&le(v.as_flattened()), n, "VEC4", 5126, 34962, None);
+            extra.push(("TANGENT", a));
+        }
+        let prim = &mut self.meshes.last_mut().expect("just pushed")["primitives"][0];
+        for (name, a) in extra {
+            prim["attributes"][name] = json!(a);
+        }
+    }
+
+    /// An 8-bit RGB PNG of `width` × `height` texels (row-major, top row first) embedded as a
+    /// data URI, and a texture using it with nearest-neighbour filtering. Returns the texture
+    /// index.
+    pub fn png_texture(&mut self, width: usize, height: usize, rgb: &[u8]) -> usize {
+        let dir = std::env::temp_dir().join(format!(
+            "unweave-test-texture-{}-{}",
+            std::process::id(),
+            self.images.len()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.png");
+        let codes: Vec<u16> = rgb.iter().map(|&v| u16::from(v)).collect();
+        unweave::io::png::write_png(
+            &path,
+            width,
+            height,
+            &codes,
+            8,
+            unweave::io::png::PngColour::Srgb,
+        )
+        .unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        use unweave::io::base64::encode as b64;
+        self.images
+            .push(json!({"uri": format!("data:image/png;base64,{}", b64(&bytes))}));
+        // Nearest filtering (9728), so a texel's value is read unblended.
+        self.textures
+            .push(json!({"source": self.images.len() - 1, "sampler": 0}));
+        self.textures.len() - 1
     }
 
     /// An axis-aligned square of half-size `h` centred at `c`, facing +`normal_axis` (0, 1, 2) or
@@ -291,6 +359,11 @@ impl GltfBuilder {
         }
         if !self.cameras.is_empty() {
             doc["cameras"] = json!(self.cameras);
+        }
+        if !self.textures.is_empty() {
+            doc["images"] = json!(self.images);
+            doc["textures"] = json!(self.textures);
+            doc["samplers"] = json!([{"magFilter": 9728, "minFilter": 9728}]);
         }
         if !self.lights.is_empty() {
             doc["extensions"] = json!({"KHR_lights_punctual": {"lights": self.lights}});
