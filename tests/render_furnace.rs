@@ -29,6 +29,14 @@
 //!   (μi = 1 − t², φ). Over a black base (base colour 0, metallic 0, specular 0) a white sheen
 //!   reflects E(μo); over a white Lambertian-like base (specular 0) the layering
 //!   `sheen + base (1 − E(μo))` reflects everything, so the object vanishes.
+//! - `KHR_materials_anisotropy`: a white metal (F = 1) with α_t = mix(α, 1, strength²) along the
+//!   anisotropy direction and α_b = α across it reflects E(ωo) L, the single-scattering albedo of
+//!   the anisotropic GGX: D from Heitz 2014 eq. 85 (through its slope distribution
+//!   `P22 = 1/(π α_x α_y (1 + x̃²/α_x² + ỹ²/α_y²)²)`), `Λ = (√(1 + (α_x² ω_x² + α_y² ω_y²)/ω_z²)
+//!   − 1)/2` (eq. 86) and G2 of eq. 99. It is integrated over slopes `(x̃, ỹ) = r (α_x cos φ,
+//!   α_y sin φ)`, `r² = ξ/(1 − ξ)`, for which `P22 dx̃ dỹ = D cos θh dωh = dξ dφ/2π`; cross-checked
+//!   by a direct midpoint integration over ωi. The view's azimuth relative to the direction
+//!   decides E.
 //!
 //! Tolerances: each assertion states the relative error measured at these seeds and sample
 //! counts and the per-image standard error σ estimated from the pixel spread; the tolerance is a
@@ -196,6 +204,7 @@ fn material(g: &mut GltfBuilder, m: Value) -> usize {
                 "KHR_materials_specular" => "KHR_materials_specular",
                 "KHR_materials_clearcoat" => "KHR_materials_clearcoat",
                 "KHR_materials_sheen" => "KHR_materials_sheen",
+                "KHR_materials_anisotropy" => "KHR_materials_anisotropy",
                 other => panic!("add {other} to the test's extension list"),
             };
             g.use_ext(name);
@@ -815,4 +824,180 @@ fn sheen_colour_zero_renders_bit_identically_to_no_sheen() {
         // The comparison can tell: a white sheen changes the image.
         assert_ne!(render(&one, &o), reference);
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// KHR_materials_anisotropy
+// ---------------------------------------------------------------------------------------------
+
+/// Anisotropic Smith Λ (Heitz 2014 eq. 86) of the local direction `w`.
+fn smith_lambda_aniso(ax: f64, ay: f64, w: [f64; 3]) -> f64 {
+    let t2 = (ax * ax * w[0] * w[0] + ay * ay * w[1] * w[1]) / (w[2] * w[2]);
+    0.5 * ((1.0 + t2).sqrt() - 1.0)
+}
+
+/// E(ωo) = ∫ D(h) G2(ωo, ωi) / (4 μo) dωi of the anisotropic GGX (α_x along local x), over the
+/// slope parametrisation of the module docs; `wo` is a local unit direction.
+fn ggx_anisotropic_albedo(ax: f64, ay: f64, wo: [f64; 3]) -> f64 {
+    let (nx, np) = (4000, 512);
+    let lo = smith_lambda_aniso(ax, ay, wo);
+    let mut sum = 0.0;
+    for i in 0..nx {
+        let xi = (i as f64 + 0.5) / nx as f64;
+        let r = (xi / (1.0 - xi)).sqrt();
+        for j in 0..np {
+            let phi = 2.0 * PI * (j as f64 + 0.5) / np as f64;
+            let (sx, sy) = (ax * r * phi.cos(), ay * r * phi.sin());
+            // Microfacet normal of slopes (x̃, ỹ): (−x̃, −ỹ, 1)/√(1 + x̃² + ỹ²).
+            let len = (1.0 + sx * sx + sy * sy).sqrt();
+            let h = [-sx / len, -sy / len, 1.0 / len];
+            let o_h = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+            if o_h <= 0.0 {
+                continue;
+            }
+            let wi = [
+                2.0 * o_h * h[0] - wo[0],
+                2.0 * o_h * h[1] - wo[1],
+                2.0 * o_h * h[2] - wo[2],
+            ];
+            if wi[2] <= 0.0 {
+                continue;
+            }
+            let g2 = 1.0 / (1.0 + lo + smith_lambda_aniso(ax, ay, wi));
+            sum += g2 * o_h / (wo[2] * h[2]);
+        }
+    }
+    sum / (nx * np) as f64
+}
+
+/// The same E by the midpoint rule over ωi in (μi = 1 − t², φi), with D written out (Heitz
+/// 2014 eq. 85): `D(h) = 1/(π α_x α_y (h_x²/α_x² + h_y²/α_y² + h_z²)²)`.
+fn ggx_anisotropic_albedo_direct(ax: f64, ay: f64, wo: [f64; 3]) -> f64 {
+    let (nt, np) = (3000, 1024);
+    let lo = smith_lambda_aniso(ax, ay, wo);
+    let mut sum = 0.0;
+    for i in 0..nt {
+        let t = (i as f64 + 0.5) / nt as f64;
+        let z = 1.0 - t * t;
+        let dz = 2.0 * t / nt as f64;
+        let rho = (1.0 - z * z).max(0.0).sqrt();
+        for j in 0..np {
+            let phi = 2.0 * PI * (j as f64 + 0.5) / np as f64;
+            let wi = [rho * phi.cos(), rho * phi.sin(), z];
+            let h = [wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]];
+            let l = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+            let h = [h[0] / l, h[1] / l, h[2] / l];
+            let e = (h[0] / ax).powi(2) + (h[1] / ay).powi(2) + h[2] * h[2];
+            let d = 1.0 / (PI * ax * ay * e * e);
+            let g2 = 1.0 / (1.0 + lo + smith_lambda_aniso(ax, ay, wi));
+            sum += d * g2 / (4.0 * wo[2]) * dz * 2.0 * PI / np as f64;
+        }
+    }
+    sum
+}
+
+#[test]
+fn anisotropic_ggx_albedo_references_agree() {
+    // The two integrations of the reference, and the isotropic closed form at α = 1, θo = 0:
+    // E = 1 − ln 2 (D = 1/π, V = 1/(2(1 + cos θi))).
+    let e = ggx_anisotropic_albedo(1.0, 1.0, [0.0, 0.0, 1.0]);
+    assert!((e - (1.0 - 2f64.ln())).abs() < 1e-5, "{e}");
+    let t = 1.1f64;
+    for (ax, ay, phi) in [(0.64, 0.25, 0.0), (1.0, 0.25, 1.2), (0.3, 0.3, 0.5)] {
+        let wo = [t.sin() * f64::cos(phi), t.sin() * f64::sin(phi), t.cos()];
+        let (a, b) = (
+            ggx_anisotropic_albedo(ax, ay, wo),
+            ggx_anisotropic_albedo_direct(ax, ay, wo),
+        );
+        println!("α ({ax}, {ay}), φo {phi}: slopes {a:.6}, direct {b:.6}");
+        assert!((a - b).abs() < 5e-4, "α ({ax}, {ay}) φ {phi}: {a} vs {b}");
+    }
+}
+
+/// The plane y = 0 (NORMAL +Y, TANGENT +X, so the bitangent N × T is −Z) seen at θ from its
+/// normal and azimuth φ_w from +X toward +Z by a narrow camera, in the environment.
+fn anisotropic_view_scene(m: Value, theta: f32, phi_w: f32) -> Scene {
+    let mut g = GltfBuilder::default();
+    let mat = material(&mut g, m);
+    let h = 50.0;
+    let pts = [[-h, 0.0, -h], [h, 0.0, -h], [h, 0.0, h], [-h, 0.0, h]];
+    // Counter-clockwise seen from +Y: (−,−) → (−,+) → (+,+).
+    g.mesh_with_attributes(
+        &pts,
+        &[[0, 3, 2], [0, 2, 1]],
+        mat,
+        Some(&[[0.0, 1.0, 0.0]; 4]),
+        None,
+        Some(&[[1.0, 0.0, 0.0, 1.0]; 4]),
+    );
+    let d = [
+        theta.sin() * phi_w.cos(),
+        theta.cos(),
+        theta.sin() * phi_w.sin(),
+    ];
+    let eye = [5.0 * d[0], 5.0 * d[1], 5.0 * d[2]];
+    g.camera(eye, look_along([-d[0], -d[1], -d[2]]), 0.002);
+    with_environment(&g)
+}
+
+fn anisotropic_white_metal<C: Carrier>(tol: f64, cases: &[(f32, f32, f32, f32)]) {
+    let roughness = 0.5f32;
+    let alpha = (roughness * roughness) as f64;
+    for &(s, deg, phi_deg, rot_deg) in cases {
+        let (theta, phi_w, rot) = (deg.to_radians(), phi_deg.to_radians(), rot_deg.to_radians());
+        let mut m = gltf_metal_rough(1.0, 1.0, roughness);
+        m["extensions"] = json!({"KHR_materials_anisotropy": {"anisotropyStrength": s, "anisotropyRotation": rot}});
+        let out = render_scene::<C>(
+            &anisotropic_view_scene(m, theta, phi_w),
+            &Options {
+                spp: 256,
+                max_depth: 2,
+                ..Options::default()
+            },
+        );
+        // ωo in (T, B = −Z): (sin θ cos φ_w, −sin θ sin φ_w); relative to the direction rotated
+        // by `rot` from T toward B its azimuth is −φ_w − rot.
+        let phi = -(phi_w as f64) - rot as f64;
+        let st = (theta as f64).sin();
+        let wo = [st * phi.cos(), st * phi.sin(), (theta as f64).cos()];
+        let at = alpha * (1.0 - (s * s) as f64) + (s * s) as f64;
+        let e = ggx_anisotropic_albedo(at, alpha, wo);
+        let expected = L_ENV as f64 * e;
+        check_mean(
+            &stats(&out, expected),
+            expected,
+            tol,
+            &format!(
+                "anisotropic white metal, roughness {roughness}, strength {s}, θo {deg}°, view azimuth {phi_deg}°, rotation {rot_deg}° (E = {e:.5})"
+            ),
+        );
+    }
+}
+
+/// (strength, θo°, view azimuth°, anisotropyRotation°): along the direction, across it, and
+/// across it by a rotation of 90° instead of a turned view; one normal incidence.
+const ANISOTROPIC_CASES: [(f32, f32, f32, f32); 13] = [
+    (0.6, 45.0, 0.0, 0.0),
+    (0.6, 45.0, 90.0, 0.0),
+    (0.6, 45.0, 0.0, 90.0),
+    (0.6, 75.0, 0.0, 0.0),
+    (0.6, 75.0, 90.0, 0.0),
+    (0.6, 75.0, 0.0, 90.0),
+    (1.0, 45.0, 0.0, 0.0),
+    (1.0, 45.0, 90.0, 0.0),
+    (1.0, 45.0, 0.0, 90.0),
+    (1.0, 75.0, 0.0, 0.0),
+    (1.0, 75.0, 90.0, 0.0),
+    (1.0, 75.0, 30.0, 60.0),
+    (1.0, 0.0, 0.0, 0.0),
+];
+
+#[test]
+fn anisotropic_white_metal_matches_anisotropic_ggx_albedo_rgb() {
+    anisotropic_white_metal::<Rgb>(0.002, &ANISOTROPIC_CASES);
+}
+
+#[test]
+fn anisotropic_white_metal_matches_anisotropic_ggx_albedo_spectral() {
+    anisotropic_white_metal::<Spectral>(0.002, &ANISOTROPIC_CASES[6..12]);
 }

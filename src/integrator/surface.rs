@@ -250,9 +250,7 @@ pub fn shade<C: Carrier>(
         _ => None,
     };
     let frame = match (anisotropy, sp.tangent) {
-        (Some((_, Some(dir))), _) => Frame::from_normal_tangent(ns, dir),
-        // Anisotropic without a tangent: the arbitrary (continuous) frame of the normal.
-        (Some((_, None)), _) => Frame::from_normal(ns),
+        (Some((_, dir)), _) => Frame::from_normal_tangent(ns, dir),
         (None, Some((t, _)))
             if tangent_frame(m) && (t - ns * ns.dot(t)).length_squared() > 1e-8 =>
         {
@@ -332,15 +330,15 @@ fn tangent_frame(m: &Material) -> bool {
 /// world direction of increased roughness, `cos r · T + sin r · B` for rotation r, or with a
 /// texture its normalised `(2 RG − 1)` rotated by r, in the tangent frame of the glTF 2.0
 /// specification (`B = (N × T) · w`, N the interpolated normal). `None` at strength 0. Without
-/// a tangent (no TANGENT nor UVs) the direction is `None`: the shading frame's arbitrary `s`
-/// axis of [`Frame::from_normal`] takes its place (the loader warns). A texel direction of
-/// length 0 leaves the rotated tangent.
+/// a tangent (no TANGENT nor UVs) the arbitrary but continuous `s`, `t` axes of
+/// [`Frame::from_normal`] stand for T and B (the loader warns). A texel direction of length 0
+/// leaves the rotated tangent.
 #[inline(never)]
 fn anisotropy(
     scene: &Scene,
     a: &crate::scene::Anisotropy,
     sp: &SurfacePoint,
-) -> Option<(f32, Option<Vec3>)> {
+) -> Option<(f32, Vec3)> {
     let (sin_r, cos_r) = a.rotation_rad.sin_cos();
     let (mut strength, mut dir) = (a.strength, Vec2::new(cos_r, sin_r));
     if let Some(t) = &a.texture {
@@ -355,12 +353,15 @@ fn anisotropy(
         return None;
     }
     let ns = sp.ns;
-    let world = sp.tangent.and_then(|(tangent, sign)| {
+    let tb = sp.tangent.and_then(|(tangent, sign)| {
         let t = (tangent - ns * ns.dot(tangent)).try_normalize()?;
-        let b = ns.cross(t) * sign;
-        Some(t * dir.x + b * dir.y)
+        Some((t, ns.cross(t) * sign))
     });
-    Some((strength.min(1.0), world))
+    let (t, b) = tb.unwrap_or_else(|| {
+        let f = Frame::from_normal(ns);
+        (f.s, f.t)
+    });
+    Some((strength.min(1.0), t * dir.x + b * dir.y))
 }
 
 /// `KHR_materials_iridescence` at `sp`: factor × texture R, thickness from minimum to maximum

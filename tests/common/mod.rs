@@ -158,10 +158,12 @@ impl GltfBuilder {
     /// data URI, and a texture using it with nearest-neighbour filtering. Returns the texture
     /// index.
     pub fn png_texture(&mut self, width: usize, height: usize, rgb: &[u8]) -> usize {
+        // Unique per call: tests of one binary run in parallel threads of one process.
+        static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let dir = std::env::temp_dir().join(format!(
-            "unweave-test-texture-{}-{}",
-            std::process::id(),
-            self.images.len()
+            "unweave-test-texture-{}-{call}",
+            std::process::id()
         ));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("t.png");
