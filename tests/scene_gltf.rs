@@ -237,25 +237,30 @@ fn unsupported_required_extension_is_named() {
 fn optional_unsupported_extension_is_a_warning() {
     let mut doc = triangle_doc();
     doc["extensionsUsed"] = json!([
+        "KHR_materials_diffuse_transmission",
         "KHR_materials_anisotropy",
         "KHR_materials_clearcoat",
         "KHR_materials_sheen"
     ]);
-    doc["materials"][0]["extensions"] =
-        json!({ "KHR_materials_anisotropy": { "anisotropyStrength": 0.5 } });
+    doc["materials"][0]["extensions"] = json!({
+        "KHR_materials_diffuse_transmission": { "diffuseTransmissionFactor": 0.5 },
+        "KHR_materials_anisotropy": { "anisotropyStrength": 0.5 }
+    });
     let d = temp_dir("optional");
     let s = Scene::load(&write_temp(&d, "optional.gltf", &doc.to_string())).unwrap();
     assert!(
         s.warnings
             .iter()
-            .any(|w| w.contains("`KHR_materials_anisotropy`") && w.contains("not supported")),
+            .any(|w| w.contains("`KHR_materials_diffuse_transmission`")
+                && w.contains("not supported")),
         "{:?}",
         s.warnings
     );
     assert!(
-        !s.warnings
-            .iter()
-            .any(|w| w.contains("KHR_materials_clearcoat") || w.contains("KHR_materials_sheen")),
+        !s.warnings.iter().any(|w| w.contains("not supported")
+            && (w.contains("KHR_materials_clearcoat")
+                || w.contains("KHR_materials_sheen")
+                || w.contains("KHR_materials_anisotropy"))),
         "{:?}",
         s.warnings
     );
