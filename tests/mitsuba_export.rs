@@ -265,7 +265,11 @@ fn camera_film_and_integrator_match_the_options() {
     let x = &e.xml;
     // Mitsuba's cornell_box(): camera at (0, 0, 3.9) looking toward −z, fov 39.3077° vertical.
     assert!(x.contains("<lookat origin=\"0, 0, 3.9\" target=\"0, 0, 2.9\" up=\"0, 1, 0\"/>"));
-    let fov = scene.cameras[0].yfov_rad.to_degrees();
+    let unweave::scene::Projection::Perspective { yfov_rad, .. } = scene.cameras[0].projection
+    else {
+        panic!("the Cornell box has a perspective camera");
+    };
+    let fov = yfov_rad.to_degrees();
     assert!((fov - 39.3077).abs() < 1e-3);
     assert!(x.contains(&format!("<float name=\"fov\" value=\"{fov}\"/>")));
     assert!(x.contains("<string name=\"fov_axis\" value=\"y\"/>"));

@@ -115,7 +115,10 @@ pub fn parse_res(s: &str) -> Result<(usize, usize)> {
 }
 
 /// The image size: `--res` when given, else `default_width` wide at the camera's aspect ratio
-/// (square when the file gives none).
+/// (perspective `aspectRatio` or orthographic `xmag / ymag`; square when the file gives none).
+///
+/// # Errors
+/// `--res` malformed, or a camera so narrow that the default height exceeds 16384 pixels.
 pub fn resolution(
     res: Option<&str>,
     camera: &Camera,
@@ -125,13 +128,17 @@ pub fn resolution(
         Some(r) => parse_res(r),
         None => {
             let aspect = camera
-                .aspect_ratio
+                .aspect_ratio()
                 .filter(|a| a.is_finite() && *a > 0.0)
                 .unwrap_or(1.0);
-            Ok((
-                default_width,
-                ((default_width as f32 / aspect).round() as usize).max(1),
-            ))
+            let height = (f64::from(default_width as f32 / aspect).round()).max(1.0);
+            if height > 16384.0 {
+                bail!(
+                    "camera `{}`: its aspect ratio {aspect} makes the default image {default_width}x{height} pixels; give --res WxH",
+                    camera.name
+                );
+            }
+            Ok((default_width, height as usize))
         }
     }
 }

@@ -614,7 +614,6 @@ impl<'a, C: Carrier> Renderer<'a, C> {
         let (w, h) = (film.width, film.height);
         let aspect = w as f32 / h as f32;
         let ctx = self.context.ctx;
-        let origin = self.camera.position();
         let invalid = AtomicU64::new(0);
         let spp = samples.end.saturating_sub(samples.start);
         let bands = film.spectral_bands;
@@ -641,7 +640,7 @@ impl<'a, C: Carrier> Renderer<'a, C> {
                             2.0 * film_pos.x / w as f32 - 1.0,
                             1.0 - 2.0 * film_pos.y / h as f32,
                         );
-                        let dir = self.camera.ray_direction(ndc, aspect);
+                        let (origin, dir) = self.camera.ray(ndc, aspect);
                         let (l, first) = self.context.radiance(dir, origin, &mut sampler, &mut wl);
                         if !l.is_finite() || l.has_negative() {
                             bad += 1;

@@ -24,7 +24,10 @@
 //!
 //! # Mapping (see `docs/crosscheck.md`)
 //!
-//! Lambertian → `diffuse`; conductor → `conductor` / `roughconductor` (GGX, α = roughness², as
+//! A perspective camera → `perspective` (`fov_axis="y"`); an orthographic one → `orthographic`
+//! with a uniform `scale` of ymag × film width/height before the look-at (Mitsuba's film spans
+//! x ∈ [−1, 1] in camera space), which keeps `ymag` and widens with the film as unweave does
+//! (`scene::camera`). Lambertian → `diffuse`; conductor → `conductor` / `roughconductor` (GGX, α = roughness², as
 //! the renderer defines it; η, k as spectra); constant-IOR dielectric → `dielectric` /
 //! `roughdielectric` with the base colour as `specular_transmittance` (unweave tints transmission
 //! only); glTF metallic-roughness → `principled` (an approximation, noted in the XML and the
@@ -37,8 +40,8 @@ use super::atomic::write_atomically;
 use super::{ExrImage, IoError};
 use crate::color::{Observer, RgbSpace};
 use crate::scene::{
-    Camera, ColorSpec, Environment, EnvironmentMap, Ior, Material, MaterialModel, PunctualKind,
-    Scene,
+    Camera, ColorSpec, Environment, EnvironmentMap, Ior, Material, MaterialModel, Projection,
+    PunctualKind, Scene,
 };
 use crate::spectrum::carrier::{Carrier, ColorContext, Spectral, SpectralColor};
 use crate::spectrum::{SampledWavelengths, Spectrum, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
@@ -503,23 +506,50 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
     );
 
     // -- camera: glTF looks down −Z with +Y up; Mitsuba's look-at takes the target point --
-    let eye = camera.position();
-    let forward = camera
-        .camera_to_world
-        .transform_vector3(Vec3::NEG_Z)
-        .normalize();
-    let up = camera
-        .camera_to_world
-        .transform_vector3(Vec3::Y)
-        .normalize();
     let _ = writeln!(
         xml,
-        "  <sensor type=\"perspective\">\n    <!-- camera `{}` -->\n    <string name=\"fov_axis\" value=\"y\"/>\n    <float name=\"fov\" value=\"{}\"/>\n    <float name=\"near_clip\" value=\"{near}\"/>\n    <float name=\"far_clip\" value=\"{far}\"/>\n    <transform name=\"to_world\">\n      <lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>\n    </transform>\n    <sampler type=\"independent\">\n      <integer name=\"sample_count\" value=\"$spp\"/>\n    </sampler>\n    <film type=\"hdrfilm\">\n      <integer name=\"width\" value=\"$width\"/>\n      <integer name=\"height\" value=\"$height\"/>\n      <string name=\"pixel_format\" value=\"xyz\"/>\n      <string name=\"component_format\" value=\"float32\"/>\n      <rfilter type=\"box\"/>\n    </film>\n  </sensor>",
-        comment(&camera.name),
-        camera.yfov_rad.to_degrees(),
+        "  <sensor type=\"{}\">\n    <!-- camera `{}` -->",
+        match camera.projection {
+            Projection::Perspective { .. } => "perspective",
+            Projection::Orthographic { .. } => "orthographic",
+        },
+        comment(&camera.name)
+    );
+    let eye = camera.position();
+    let lookat = format!(
+        "<lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>",
         vec3(eye),
-        vec3(eye + forward),
-        vec3(up)
+        vec3(eye + camera.forward()),
+        vec3(
+            camera
+                .camera_to_world
+                .transform_vector3(Vec3::Y)
+                .normalize()
+        )
+    );
+    match camera.projection {
+        Projection::Perspective { yfov_rad, .. } => {
+            let _ = writeln!(
+                xml,
+                "    <string name=\"fov_axis\" value=\"y\"/>\n    <float name=\"fov\" value=\"{}\"/>\n    <float name=\"near_clip\" value=\"{near}\"/>\n    <float name=\"far_clip\" value=\"{far}\"/>\n    <transform name=\"to_world\">\n      {lookat}\n    </transform>",
+                yfov_rad.to_degrees(),
+            );
+        }
+        Projection::Orthographic { ymag, .. } => {
+            // Mitsuba's film spans x ∈ [−1, 1], y ∈ [−1/a, 1/a] in camera space (a = film
+            // width/height, `orthographic_projection` in `render/sensor.h`): a uniform scale
+            // s = ymag·a gives unweave's half-height ymag and half-width ymag·a.
+            let film_aspect = opts.width as f32 / opts.height.max(1) as f32;
+            let s = ymag * film_aspect;
+            let _ = writeln!(
+                xml,
+                "    <float name=\"near_clip\" value=\"{near}\"/>\n    <float name=\"far_clip\" value=\"{far}\"/>\n    <!-- half-height ymag = {ymag} at a {}x{} film: scale = ymag x width/height (re-export for another film shape) -->\n    <transform name=\"to_world\">\n      <scale x=\"{s}\" y=\"{s}\" z=\"1\"/>\n      {lookat}\n    </transform>",
+                opts.width, opts.height,
+            );
+        }
+    }
+    xml.push_str(
+        "    <sampler type=\"independent\">\n      <integer name=\"sample_count\" value=\"$spp\"/>\n    </sampler>\n    <film type=\"hdrfilm\">\n      <integer name=\"width\" value=\"$width\"/>\n      <integer name=\"height\" value=\"$height\"/>\n      <string name=\"pixel_format\" value=\"xyz\"/>\n      <string name=\"component_format\" value=\"float32\"/>\n      <rfilter type=\"box\"/>\n    </film>\n  </sensor>\n",
     );
 
     // -- shapes: one PLY per material --

@@ -2,7 +2,7 @@
 //! read so that malformed files fail with the file and JSON path instead of a panic.
 
 use super::accessor;
-use super::camera::Camera;
+use super::camera::{Camera, Projection};
 use super::material::{AlphaMode, Attenuation, ColorSpec, Ior, Material};
 use super::spectral_ext::{self, Context};
 use super::texture::{Texels, Texture, TextureRef, Wrap};
@@ -983,6 +983,90 @@ impl<'a> Builder<'a> {
         SceneError::new(self.file, pointer, message)
     }
 
+    /// The projection of `cam`, checked against the schema (glTF 2.0 §5.13–5.15): perspective
+    /// 0 < yfov < π, aspectRatio > 0, znear > 0; orthographic xmag, ymag finite and non-zero,
+    /// znear ≥ 0; zfar > znear for both. znear and zfar are unused by a path tracer (see
+    /// `camera.rs`) but a file breaking them is not valid glTF. A negative xmag or ymag ("SHOULD
+    /// NOT" in the spec; a rasteriser would mirror the image) is taken as its absolute value with
+    /// a warning.
+    fn camera_projection(&mut self, cam: &gltf::Camera<'_>) -> Result<Projection, SceneError> {
+        let at = |kind: &str, name: &str| format!("/cameras/{}/{kind}/{name}", cam.index());
+        let check_z = |this: &Self, kind: &str, znear: f32, zfar: Option<f32>, near_ok: bool| {
+            if !(near_ok && znear.is_finite()) {
+                let want = if kind == "perspective" {
+                    "a positive distance"
+                } else {
+                    "a non-negative distance"
+                };
+                return Err(this.err(&at(kind, "znear"), format!("must be {want}, found {znear}")));
+            }
+            match zfar {
+                Some(zfar) if zfar.is_nan() || zfar <= znear => Err(this.err(
+                    &at(kind, "zfar"),
+                    format!("must be greater than znear ({znear}), found {zfar}"),
+                )),
+                _ => Ok(()),
+            }
+        };
+        match cam.projection() {
+            gltf::camera::Projection::Perspective(p) => {
+                let yfov_rad = p.yfov();
+                if !(yfov_rad > 0.0 && yfov_rad < std::f32::consts::PI) {
+                    return Err(self.err(
+                        &at("perspective", "yfov"),
+                        format!("must be an angle in radians between 0 and π, found {yfov_rad}"),
+                    ));
+                }
+                if let Some(aspect) = p.aspect_ratio() {
+                    if !(aspect > 0.0 && aspect.is_finite()) {
+                        return Err(self.err(
+                            &at("perspective", "aspectRatio"),
+                            format!("must be a positive number, found {aspect}"),
+                        ));
+                    }
+                }
+                check_z(self, "perspective", p.znear(), p.zfar(), p.znear() > 0.0)?;
+                Ok(Projection::Perspective {
+                    yfov_rad,
+                    aspect_ratio: p.aspect_ratio(),
+                })
+            }
+            gltf::camera::Projection::Orthographic(o) => {
+                let mut mag = [o.xmag(), o.ymag()];
+                for (v, name) in mag.iter_mut().zip(["xmag", "ymag"]) {
+                    if !(v.is_finite() && *v != 0.0) {
+                        return Err(self.err(
+                            &at("orthographic", name),
+                            format!(
+                                "must be a finite, non-zero half-extent in scene units, found {v}"
+                            ),
+                        ));
+                    }
+                    if *v < 0.0 {
+                        self.warnings.push(format!(
+                            "{}: {}: {v} is negative (the glTF spec says it should not be); using {}",
+                            self.file.display(),
+                            at("orthographic", name),
+                            v.abs()
+                        ));
+                        *v = v.abs();
+                    }
+                }
+                check_z(
+                    self,
+                    "orthographic",
+                    o.znear(),
+                    Some(o.zfar()),
+                    o.znear() >= 0.0,
+                )?;
+                Ok(Projection::Orthographic {
+                    xmag: mag[0],
+                    ymag: mag[1],
+                })
+            }
+        }
+    }
+
     fn visit(
         &mut self,
         node: &gltf::Node<'_>,
@@ -1016,55 +1100,15 @@ impl<'a> Builder<'a> {
             }
         }
         if let Some(cam) = node.camera() {
-            match cam.projection() {
-                gltf::camera::Projection::Perspective(p) => {
-                    let yfov = p.yfov();
-                    if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
-                        return Err(self.err(
-                            &format!("/cameras/{}/perspective/yfov", cam.index()),
-                            format!("must be an angle in radians between 0 and π, found {yfov}"),
-                        ));
-                    }
-                    if let Some(aspect) = p.aspect_ratio() {
-                        if !(aspect > 0.0 && aspect.is_finite()) {
-                            return Err(self.err(
-                                &format!("/cameras/{}/perspective/aspectRatio", cam.index()),
-                                format!("must be a positive number, found {aspect}"),
-                            ));
-                        }
-                    }
-                    // Unused by a path tracer, but the schema's: znear > 0, zfar > znear.
-                    let znear = p.znear();
-                    if !(znear > 0.0 && znear.is_finite()) {
-                        return Err(self.err(
-                            &format!("/cameras/{}/perspective/znear", cam.index()),
-                            format!("must be a positive distance, found {znear}"),
-                        ));
-                    }
-                    if let Some(zfar) = p.zfar() {
-                        if zfar.is_nan() || zfar <= znear {
-                            return Err(self.err(
-                                &format!("/cameras/{}/perspective/zfar", cam.index()),
-                                format!("must be greater than znear ({znear}), found {zfar}"),
-                            ));
-                        }
-                    }
-                    let (_scale, rotation, translation) = world.to_scale_rotation_translation();
-                    self.cameras.push(Camera {
-                        name: cam
-                            .name()
-                            .map_or_else(|| format!("camera {}", cam.index()), str::to_owned),
-                        camera_to_world: Mat4::from_rotation_translation(rotation, translation),
-                        yfov_rad: p.yfov(),
-                        aspect_ratio: p.aspect_ratio(),
-                    });
-                }
-                gltf::camera::Projection::Orthographic(_) => self.warnings.push(format!(
-                    "{}: /cameras/{}: orthographic cameras are not supported; skipped",
-                    self.file.display(),
-                    cam.index()
-                )),
-            }
+            let projection = self.camera_projection(&cam)?;
+            let (_scale, rotation, translation) = world.to_scale_rotation_translation();
+            self.cameras.push(Camera {
+                name: cam
+                    .name()
+                    .map_or_else(|| format!("camera {}", cam.index()), str::to_owned),
+                camera_to_world: Mat4::from_rotation_translation(rotation, translation),
+                projection,
+            });
         }
         for child in node.children() {
             self.visit(&child, world, depth + 1, light_defs)?;

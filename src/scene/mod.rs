@@ -19,7 +19,7 @@ mod sheen_ext;
 mod spectral_ext;
 mod texture;
 
-pub use camera::Camera;
+pub use camera::{Camera, Projection};
 pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::SUPPORTED_EXTENSIONS;
 pub use material::{
