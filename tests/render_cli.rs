@@ -1,6 +1,8 @@
 //! `unweave render` end to end: stats, checkpoint/resume bitwise equality, interruption by
 //! SIGINT leaving a valid image whose spp matches its content, refused foreign checkpoints.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use unweave::io::exr::{read_exr, AttributeValue, ExrImage};
@@ -235,4 +237,117 @@ fn spectral_bands_follow_the_spectral_exr_layout() {
             + 0.0722 * main.channel("B").unwrap()[i] as f64;
     }
     assert!((y_bands / y_rgb - 1.0).abs() < 0.03, "{y_bands} vs {y_rgb}");
+}
+
+/// `--camera NAME` selects an orthographic camera (glTF 2.0 §3.10.3), and without `--res` the
+/// image is 512 wide at xmag/ymag: a camera with xmag 1, ymag 0.5 at the origin renders
+/// 512×256, on which an emissive 0.6 × 0.4 rectangle at (0.2, 0.1) covers
+/// (0.6/2)·512 × (0.4/1)·256 = 153.6 × 102.4 pixels centred at ((1 + 0.2/1)·256,
+/// (1 − 0.1/0.5)·128), at 2 units
+/// or at 20. An unknown name lists the cameras with their projections.
+#[test]
+fn orthographic_camera_is_selected_by_name_with_its_default_resolution() {
+    let d = dir("ortho");
+    let le = 50.0f32;
+    for dist in [2.0f32, 20.0] {
+        let mut g = common::GltfBuilder::default();
+        let m = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], le)), None);
+        let (cx, cy, hw, hh) = (0.2f32, 0.1f32, 0.3f32, 0.2f32);
+        g.mesh(
+            &[
+                [cx - hw, cy - hh, -dist],
+                [cx + hw, cy - hh, -dist],
+                [cx + hw, cy + hh, -dist],
+                [cx - hw, cy + hh, -dist],
+            ],
+            &[[0, 1, 2], [0, 2, 3]],
+            m,
+        );
+        g.camera([0.0, 0.0, 5.0], common::IDENTITY, 0.5);
+        let mut doc: serde_json::Value = serde_json::from_str(&g.to_json()).unwrap();
+        doc["cameras"][0]["name"] = "persp".into();
+        doc["cameras"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({"name": "plan", "type": "orthographic",
+                "orthographic": {"xmag": 1.0, "ymag": 0.5, "znear": 0.0, "zfar": 100.0}}));
+        doc["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({"camera": 1}));
+        let n = doc["nodes"].as_array().unwrap().len() - 1;
+        doc["scenes"][0]["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(n.into());
+        let scene = d.join(format!("ortho-{dist}.gltf"));
+        std::fs::write(&scene, doc.to_string()).unwrap();
+        let out = p(&d, &format!("ortho-{dist}.exr"));
+        run_ok(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            &out,
+            "--camera",
+            "plan",
+            "--spp",
+            "4",
+            "--max-depth",
+            "1",
+            "--mode",
+            "rgb",
+            "-q",
+        ]);
+        let img = read_exr(Path::new(&out)).unwrap();
+        assert_eq!((img.width, img.height), (512, 256));
+        let l = img.layer("").unwrap();
+        let (r, gg, b) = (
+            l.channel("R").unwrap(),
+            l.channel("G").unwrap(),
+            l.channel("B").unwrap(),
+        );
+        let (mut area, mut sx, mut sy) = (0.0f64, 0.0f64, 0.0f64);
+        for i in 0..img.width * img.height {
+            // Rec.709 luminance weights (the default sRGB working space).
+            let y = 0.212_639 * r[i] as f64 + 0.715_169 * gg[i] as f64 + 0.072_192 * b[i] as f64;
+            let cover = y / le as f64;
+            area += cover;
+            sx += cover * ((i % img.width) as f64 + 0.5);
+            sy += cover * ((i / img.width) as f64 + 0.5);
+        }
+        let want = 153.6 * 102.4;
+        let (x, y) = (sx / area, sy / area);
+        println!("distance {dist}: area {area:.2} px (want {want:.2}), centroid ({x:.3}, {y:.3})");
+        // Measured: area −0.004 % at both distances (4 spp on the edges).
+        assert!(
+            (area / want - 1.0).abs() < 0.003,
+            "distance {dist}: area {area} px, want {want}"
+        );
+        assert!(
+            (x - 1.2 * 256.0).abs() < 0.1 && (y - 0.8 * 128.0).abs() < 0.1,
+            "distance {dist}: centroid ({x}, {y})"
+        );
+        if dist == 2.0 {
+            let wrong = bin()
+                .args([
+                    "render",
+                    scene.to_str().unwrap(),
+                    "-o",
+                    &p(&d, "never.exr"),
+                    "--camera",
+                    "top",
+                    "-q",
+                ])
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&wrong.stderr);
+            assert!(!wrong.status.success());
+            assert!(
+                err.contains(
+                    "no camera `top`; available: 0: persp (perspective), 1: plan (orthographic)"
+                ),
+                "{err}"
+            );
+        }
+    }
 }

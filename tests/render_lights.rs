@@ -1,5 +1,5 @@
 //! Punctual lights (`KHR_lights_punctual`), emissive surfaces (`doubleSided`,
-//! `KHR_materials_emissive_strength`) and the glTF perspective camera, rendered with both
+//! `KHR_materials_emissive_strength`) and the glTF perspective and orthographic cameras, rendered with both
 //! carriers against closed forms written here. Cases already in `render_analytic.rs` (a point
 //! light head-on at one distance, a directional light rotated to 60°, a spot pointing straight
 //! down, a directly seen emissive quad) are not repeated.
@@ -13,8 +13,10 @@
 //!   has the view factor `F = (1/2π)[X/√(1+X²) atan(Y/√(1+X²)) + Y/√(1+Y²) atan(X/√(1+Y²))]`,
 //!   X = a/c, Y = b/c (Howell, *A Catalog of Radiation Heat Transfer Configuration Factors*,
 //!   B-3), so under an emitter of luminance Le, L = ρ Le F.
-//! - Camera (glTF 2.0 §3.10.2): a point (X, Y, −Z) in camera space lands at
-//!   ndc = (X/(Z tan(yfov/2) aspect), Y/(Z tan(yfov/2))), +x right and +y up.
+//! - Camera (glTF 2.0 §3.10.3): a point (X, Y, −Z) in camera space lands at
+//!   ndc = (X/(Z tan(yfov/2) aspect), Y/(Z tan(yfov/2))) (perspective) or
+//!   ndc = (X/(ymag aspect), Y/ymag) (orthographic, independent of Z), +x right and +y up, with
+//!   aspect the image's width/height.
 //!
 //! Each assertion states the relative error measured at its seed and sample count.
 
@@ -24,6 +26,7 @@ use common::*;
 use glam::Vec3;
 use serde_json::json;
 use std::f64::consts::PI;
+use unweave::integrator::RenderOutput;
 use unweave::spectrum::carrier::{Carrier, Rgb, Spectral};
 
 fn within(measured: f64, expected: f64, rel: f64, what: &str) {
@@ -417,21 +420,41 @@ fn emission_is_darkened_by_the_clear_coat_spectral() {
 
 // -- camera: yfov / aspectRatio --
 
-/// An emissive rectangle (half-size `hw` × `hh`, centre (cx, cy)) at distance `dist` in front of
-/// the camera, on black. Returns (area in pixels, centroid x, centroid y) from the image.
-fn project(width: usize, height: usize, aspect_ratio: Option<f32>, yfov: f32) -> (f64, f64, f64) {
-    let le = 100.0f32;
-    let mut g = GltfBuilder::default();
-    let m = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], le)), None);
-    let (cx, cy, hw, hh, dist) = (0.9f32, -0.35f32, 0.6f32, 0.25f32, 5.0f32);
+/// Luminance of the emissive rectangles of the projection tests, cd/m².
+const LE: f32 = 100.0;
+
+/// An emissive rectangle: centre, half-width along x, half-height along y (scene units).
+#[derive(Clone, Copy)]
+struct Rect {
+    cx: f32,
+    cy: f32,
+    hw: f32,
+    hh: f32,
+}
+
+/// The rectangle used by both cameras' tests.
+const RECT: Rect = Rect {
+    cx: 0.9,
+    cy: -0.35,
+    hw: 0.6,
+    hh: 0.25,
+};
+
+/// Adds `r` (luminance [`LE`]) in the plane z = −`dist`, facing +Z.
+fn emissive_rectangle(g: &mut GltfBuilder, r: Rect, dist: f32) {
+    let m = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], LE)), None);
     let pts = [
-        [cx - hw, cy - hh, -dist],
-        [cx + hw, cy - hh, -dist],
-        [cx + hw, cy + hh, -dist],
-        [cx - hw, cy + hh, -dist],
+        [r.cx - r.hw, r.cy - r.hh, -dist],
+        [r.cx + r.hw, r.cy - r.hh, -dist],
+        [r.cx + r.hw, r.cy + r.hh, -dist],
+        [r.cx - r.hw, r.cy + r.hh, -dist],
     ];
     g.mesh(&pts, &[[0, 1, 2], [0, 2, 3]], m);
-    g.camera_with_aspect([0.0; 3], IDENTITY, yfov, aspect_ratio);
+}
+
+/// Renders `g` (emitters of luminance [`LE`] on black, direct emission only) at `width` ×
+/// `height`: (covered area in pixels, centroid x, centroid y, the render).
+fn coverage(g: &GltfBuilder, width: usize, height: usize) -> (f64, f64, f64, RenderOutput) {
     let out = render_scene_sized::<Rgb>(
         &g.scene(),
         &Options {
@@ -446,27 +469,63 @@ fn project(width: usize, height: usize, aspect_ratio: Option<f32>, yfov: f32) ->
     let (mut area, mut sx, mut sy) = (0.0, 0.0, 0.0);
     for r in 0..height {
         for c in 0..width {
-            let cover = y[r * width + c] / le as f64;
+            let cover = y[r * width + c] / LE as f64;
             area += cover;
             sx += cover * (c as f64 + 0.5);
             sy += cover * (r as f64 + 0.5);
         }
     }
-    (area, sx / area, sy / area)
+    (area, sx / area, sy / area, out)
+}
+
+/// [`RECT`] at distance `dist` in front of a perspective camera at the origin: (area in pixels,
+/// centroid x, centroid y) from the image.
+fn project(
+    width: usize,
+    height: usize,
+    aspect_ratio: Option<f32>,
+    yfov: f32,
+    dist: f32,
+) -> (f64, f64, f64) {
+    let mut g = GltfBuilder::default();
+    emissive_rectangle(&mut g, RECT, dist);
+    g.camera_with_aspect([0.0; 3], IDENTITY, yfov, aspect_ratio);
+    let (area, x, y, _) = coverage(&g, width, height);
+    (area, x, y)
+}
+
+/// Pixel area and centre of the film-plane rectangle [x0, x1] × [y0, y1] on a `width` ×
+/// `height` image whose film spans ±`half_width` × ±`half_height` (clipped to the frame).
+fn film_rectangle(
+    width: usize,
+    height: usize,
+    half_width: f64,
+    half_height: f64,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> (f64, f64, f64) {
+    let px_x = |x: f64| ((1.0 + x / half_width) * width as f64 / 2.0).clamp(0.0, width as f64);
+    let px_y = |y: f64| ((1.0 - y / half_height) * height as f64 / 2.0).clamp(0.0, height as f64);
+    let (a0, a1) = (px_x(x0), px_x(x1));
+    let (b0, b1) = (px_y(y1), px_y(y0));
+    ((a1 - a0) * (b1 - b0), 0.5 * (a0 + a1), 0.5 * (b0 + b1))
 }
 
 /// Predicted pixel area and centre of the rectangle of [`project`] for an image `width` ×
-/// `height` with horizontal scale from `aspect`.
-fn predicted(width: usize, height: usize, aspect: f64, yfov: f64) -> (f64, f64, f64) {
-    let (cx, cy, hw, hh, dist) = (0.9f64, -0.35f64, 0.6f64, 0.25f64, 5.0f64);
-    let t = (0.5 * yfov).tan();
-    // Pixel coordinates, clipped to the frame.
-    let px_x =
-        |x: f64| ((1.0 + x / (dist * t * aspect)) * width as f64 / 2.0).clamp(0.0, width as f64);
-    let px_y = |y: f64| ((1.0 - y / (dist * t)) * height as f64 / 2.0).clamp(0.0, height as f64);
-    let (x0, x1) = (px_x(cx - hw), px_x(cx + hw));
-    let (y0, y1) = (px_y(cy + hh), px_y(cy - hh));
-    ((x1 - x0) * (y1 - y0), 0.5 * (x0 + x1), 0.5 * (y0 + y1))
+/// `height` with horizontal scale from `aspect`: at distance `dist` the film spans
+/// ±dist·tan(yfov/2)·aspect × ±dist·tan(yfov/2).
+fn predicted(width: usize, height: usize, aspect: f64, yfov: f64, dist: f64) -> (f64, f64, f64) {
+    let t = dist * (0.5 * yfov).tan();
+    let r = RECT;
+    let (cx, cy, hw, hh) = (r.cx as f64, r.cy as f64, r.hw as f64, r.hh as f64);
+    film_rectangle(
+        width,
+        height,
+        t * aspect,
+        t,
+        (cx - hw, cx + hw),
+        (cy - hh, cy + hh),
+    )
 }
 
 #[test]
@@ -477,8 +536,8 @@ fn perspective_camera_maps_yfov_and_aspect_ratio() {
         (64, 32, None),
         (48, 48, Some(1.0)),
     ] {
-        let (area, x, y) = project(w, h, aspect, yfov);
-        let (pa, px, py) = predicted(w, h, w as f64 / h as f64, yfov as f64);
+        let (area, x, y) = project(w, h, aspect, yfov, 5.0);
+        let (pa, px, py) = predicted(w, h, w as f64 / h as f64, yfov as f64, 5.0);
         // Measured: area −0.08 % (64×32) and −0.006 % (48×48, clipped by the frame's right
         // edge); a 1 % error in tan(yfov/2) moves the area by 2 %.
         within(
@@ -495,14 +554,167 @@ fn perspective_camera_maps_yfov_and_aspect_ratio() {
     // An aspectRatio that disagrees with the image: yfov is kept and the horizontal field follows
     // the image (the design documented in scene/camera.rs; glTF's projection matrix would
     // squeeze the picture horizontally instead).
-    let (area, x, y) = project(32, 32, Some(2.0), yfov);
-    let (pa, px, py) = predicted(32, 32, 1.0, yfov as f64);
+    let (area, x, y) = project(32, 32, Some(2.0), yfov, 5.0);
+    let (pa, px, py) = predicted(32, 32, 1.0, yfov as f64, 5.0);
     // Measured +0.05 %.
     within(area, pa, 0.005, "32×32 with aspectRatio 2: area (px)");
     assert!(
         (x - px).abs() < 0.05 && (y - py).abs() < 0.05,
         "32×32 / aspectRatio 2: centroid ({x:.3}, {y:.3}), predicted ({px:.3}, {py:.3})"
     );
+    // Twice as far, a quarter of the area (the contrast with the orthographic camera below).
+    let (far, _, _) = project(64, 32, Some(2.0), yfov, 10.0);
+    let (pa, _, _) = predicted(64, 32, 2.0, yfov as f64, 10.0);
+    within(far, pa, 0.005, "64×32 at distance 10: area (px)");
+}
+
+// -- camera: orthographic xmag / ymag --
+
+/// glTF 2.0 §3.10.3: an orthographic camera maps camera-space (X, Y) to
+/// ndc = (X/r, Y/t), r = xmag, t = ymag; here r = ymag·W/H (the image's shape, documented in
+/// scene/camera.rs), so [`RECT`] covers (2hw/(2 ymag W/H))·W × (2hh/(2 ymag))·H pixels at
+/// any distance, and every covered pixel's first hit is `dist` from the camera plane.
+#[test]
+fn orthographic_camera_maps_xmag_ymag_at_any_distance() {
+    let r = RECT;
+    let (cx, cy, hw, hh) = (r.cx as f64, r.cy as f64, r.hw as f64, r.hh as f64);
+    // (image, xmag, ymag, camera position): xmag/ymag = W/H, then an image wider and one
+    // narrower than xmag/ymag (ymag kept, the horizontal extent follows the image).
+    for (w, h, xmag, ymag, eye) in [
+        (64usize, 32usize, 2.0f32, 1.0f32, [0.0f32, 0.0, 0.0]),
+        (64, 16, 2.0, 1.0, [0.0, 0.0, 0.0]),
+        (32, 32, 2.0, 0.8, [0.3, -0.1, 0.0]),
+    ] {
+        let half_width = ymag as f64 * w as f64 / h as f64;
+        let (ex, ey) = (eye[0] as f64, eye[1] as f64);
+        let (pa, px, py) = film_rectangle(
+            w,
+            h,
+            half_width,
+            ymag as f64,
+            (cx - hw - ex, cx + hw - ex),
+            (cy - hh - ey, cy + hh - ey),
+        );
+        for dist in [1.0f32, 5.0, 40.0] {
+            let mut g = GltfBuilder::default();
+            emissive_rectangle(&mut g, r, dist);
+            g.camera_orthographic(eye, IDENTITY, xmag, ymag);
+            let (area, x, y, out) = coverage(&g, w, h);
+            let what = format!("{w}×{h}, xmag {xmag}, ymag {ymag}, eye {eye:?}, distance {dist}");
+            // Measured: |area error| ≤ 0.024 % over the 9 cases.
+            within(area, pa, 0.005, &format!("{what}: area (px)"));
+            assert!(
+                (x - px).abs() < 0.05 && (y - py).abs() < 0.05,
+                "{what}: centroid ({x:.3}, {y:.3}), predicted ({px:.3}, {py:.3})"
+            );
+            let y_px = luminances(&out);
+            let covered: Vec<f32> = (0..w * h)
+                .filter(|&i| y_px[i] > 0.999 * LE as f64)
+                .map(|i| out.depth[i])
+                .collect();
+            assert!(!covered.is_empty(), "{what}: no fully covered pixel");
+            for d in covered {
+                assert!((d - dist).abs() <= 1e-4 * dist, "{what}: depth {d}");
+            }
+        }
+    }
+}
+
+/// A camera tilted down by α (node rotation about +X by −α) looking at an emissive rectangle on
+/// the floor y = 0 (half-sizes hw along x, hd along z). In camera space, right = (1, 0, 0) and
+/// up = (0, cos α, −sin α), so the rectangle lands on the film as u = x − eye_x,
+/// v = −eye_y cos α − (z − eye_z) sin α: a rectangle 2hw × 2hd sin α scene units.
+#[test]
+fn tilted_orthographic_camera_foreshortens_by_the_sine_of_the_elevation() {
+    let (w, h) = (48usize, 32usize);
+    let (xmag, ymag) = (1.5f64, 1.0f64);
+    let (cx, cz, hw, hd) = (0.4f64, -0.5f64, 0.5f64, 0.8f64);
+    for alpha_deg in [35.0f64, 70.0] {
+        let a = alpha_deg.to_radians();
+        // Five units back along the view from (0.25, 0, −0.3).
+        let eye = [0.25, 5.0 * a.sin(), -0.3 + 5.0 * a.cos()];
+        let mut g = GltfBuilder::default();
+        let m = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], LE)), None);
+        let pts = [
+            [cx - hw, 0.0, cz - hd],
+            [cx - hw, 0.0, cz + hd],
+            [cx + hw, 0.0, cz + hd],
+            [cx + hw, 0.0, cz - hd],
+        ]
+        .map(|p| p.map(|c| c as f32));
+        g.mesh(&pts, &[[0, 1, 2], [0, 2, 3]], m);
+        let q = [(-a / 2.0).sin() as f32, 0.0, 0.0, (-a / 2.0).cos() as f32];
+        g.camera_orthographic(eye.map(|c| c as f32), q, xmag as f32, ymag as f32);
+        let v = |z: f64| -eye[1] * a.cos() - (z - eye[2]) * a.sin();
+        let (pa, px, py) = film_rectangle(
+            w,
+            h,
+            ymag * w as f64 / h as f64,
+            ymag,
+            (cx - hw - eye[0], cx + hw - eye[0]),
+            (v(cz + hd), v(cz - hd)),
+        );
+        let (area, x, y, _) = coverage(&g, w, h);
+        let what = format!("camera tilted {alpha_deg}°");
+        // Measured: area +0.007 % (35°), −0.010 % (70°).
+        within(area, pa, 0.005, &format!("{what}: area (px)"));
+        assert!(
+            (x - px).abs() < 0.05 && (y - py).abs() < 0.05,
+            "{what}: centroid ({x:.3}, {y:.3}), predicted ({px:.3}, {py:.3})"
+        );
+    }
+}
+
+/// A Lambertian plane under a directional light seen by an orthographic camera along its normal:
+/// L = ρ E⊥ cos θ / π in every pixel (the closed form of [`directional`]; the parallel rays see
+/// points up to ±1 unit apart, all lit alike).
+fn orthographic_radiometry<C: Carrier>() {
+    let (e_lux, rho) = (2000.0f64, 0.4f32);
+    for deg in [0.0f64, 60.0] {
+        let n = tilt(deg);
+        let mut g = GltfBuilder::default();
+        let m = g.lambertian([rho; 3], None, None);
+        g.quad([0.0; 3], n.to_array(), 50.0, m);
+        g.camera_orthographic((n * 4.0).to_array(), look_along((-n).to_array()), 1.0, 1.0);
+        g.light(
+            json!({"type": "directional", "intensity": e_lux}),
+            [0.0, 10.0, 0.0],
+            LOOK_DOWN,
+        );
+        let out = render_scene::<C>(&g.scene(), &direct());
+        let expected = rho as f64 * e_lux * deg.to_radians().cos() / PI;
+        let y = luminances(&out);
+        let worst = y
+            .iter()
+            .map(|&l| (l - expected) / expected)
+            .fold(0.0f64, |m, e| if e.abs() > m.abs() { e } else { m });
+        println!(
+            "{:?} orthographic, plane tilted {deg}°: worst pixel {worst:+.5}",
+            C::MODE
+        );
+        // Measured worst pixel: RGB −0.000002 %, spectral +0.64 % (wavelength noise at 16 spp).
+        assert!(
+            worst.abs() <= 0.01,
+            "{:?}, tilted {deg}°: a pixel is off by {worst:+.5} of {expected}",
+            C::MODE
+        );
+        within(
+            mean_luminance(&out),
+            expected,
+            0.003,
+            &format!("{:?} orthographic, plane tilted {deg}°: mean", C::MODE),
+        );
+    }
+}
+
+#[test]
+fn orthographic_camera_sees_rho_e_cos_over_pi_in_every_pixel_rgb() {
+    orthographic_radiometry::<Rgb>();
+}
+
+#[test]
+fn orthographic_camera_sees_rho_e_cos_over_pi_in_every_pixel_spectral() {
+    orthographic_radiometry::<Spectral>();
 }
 
 /// Light selection weighs an emissive texture by its mean: two equal emissive squares, one

@@ -13,7 +13,7 @@ use common::GltfBuilder;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use unweave::scene::Scene;
+use unweave::scene::{Projection, Scene};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_unweave"))
@@ -458,6 +458,97 @@ fn perspective_camera_values_follow_the_schema() {
         json!({"yfov": 0.5, "znear": 0.01, "zfar": 100.0, "aspectRatio": 1.5}),
     );
     load(&doc).unwrap();
+}
+
+/// Orthographic cameras follow the schema (glTF 2.0 §5.14): xmag and ymag non-zero (and finite:
+/// 1e39 overflows f32 to infinity), znear ≥ 0, zfar > znear; a negative magnification ("SHOULD
+/// NOT") loads as its absolute value with a warning naming the JSON path.
+#[test]
+fn orthographic_camera_values_follow_the_schema() {
+    let with_camera = |d: &mut Value, orthographic: Value| {
+        d["cameras"] = json!([{"type": "orthographic", "orthographic": orthographic}]);
+        d["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"camera": 0, "translation": [0, 0, 3]}));
+        let last = d["nodes"].as_array().unwrap().len() - 1;
+        d["scenes"][0]["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!(last));
+    };
+    let p = "/cameras/0/orthographic";
+    let ortho = |xmag: f64, ymag: f64, znear: f64, zfar: f64| json!({"xmag": xmag, "ymag": ymag, "znear": znear, "zfar": zfar});
+    for (orthographic, at, what) in [
+        (
+            ortho(0.0, 1.0, 0.0, 10.0),
+            "xmag",
+            "non-zero half-extent in scene units, found 0",
+        ),
+        (
+            ortho(1.0, 0.0, 0.0, 10.0),
+            "ymag",
+            "non-zero half-extent in scene units, found 0",
+        ),
+        (
+            ortho(1e39, 1.0, 0.0, 10.0),
+            "xmag",
+            "finite, non-zero half-extent in scene units, found inf",
+        ),
+        (ortho(1.0, -1e39, 0.0, 10.0), "ymag", "found -inf"),
+        (
+            ortho(1.0, 1.0, -0.5, 10.0),
+            "znear",
+            "non-negative distance, found -0.5",
+        ),
+        (
+            ortho(1.0, 1.0, 1e39, 1e39),
+            "znear",
+            "non-negative distance, found inf",
+        ),
+        (
+            ortho(1.0, 1.0, 2.0, 2.0),
+            "zfar",
+            "greater than znear (2), found 2",
+        ),
+        (
+            ortho(1.0, 1.0, 0.0, -1.0),
+            "zfar",
+            "greater than znear (0), found -1",
+        ),
+    ] {
+        assert_refused(
+            |d| with_camera(d, orthographic.clone()),
+            &[&format!("{p}/{at}"), what],
+        );
+    }
+    // The smallest valid camera: znear = 0 is allowed for orthographic (not for perspective).
+    let mut doc = triangle_doc();
+    with_camera(&mut doc, ortho(0.5, 0.25, 0.0, 0.001));
+    let scene = load(&doc).unwrap();
+    assert_eq!(
+        scene.cameras[0].projection,
+        Projection::Orthographic {
+            xmag: 0.5,
+            ymag: 0.25
+        }
+    );
+    let mut doc = triangle_doc();
+    with_camera(&mut doc, ortho(-2.0, 1.0, 0.0, 10.0));
+    let (scene, w) = warnings_with(&doc, "/cameras/0/orthographic/xmag");
+    assert_eq!(w.len(), 1, "{:?}", scene.warnings);
+    assert!(
+        w[0].starts_with("robust.gltf: ") && w[0].contains("-2 is negative"),
+        "{}",
+        w[0]
+    );
+    assert_eq!(
+        scene.cameras[0].projection,
+        Projection::Orthographic {
+            xmag: 2.0,
+            ymag: 1.0
+        }
+    );
 }
 
 /// Emission spectra give the shape of a glTF luminance: negative ones would be scaled to a

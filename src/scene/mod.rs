@@ -196,7 +196,13 @@ impl Scene {
             .cameras
             .iter()
             .enumerate()
-            .map(|(i, c)| format!("{i}: {}", c.name))
+            .map(|(i, c)| {
+                let kind = match c.projection {
+                    Projection::Perspective { .. } => "perspective",
+                    Projection::Orthographic { .. } => "orthographic",
+                };
+                format!("{i}: {} ({kind})", c.name)
+            })
             .collect();
         Err(SceneError::new(
             &self.source,

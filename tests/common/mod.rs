@@ -272,6 +272,28 @@ impl GltfBuilder {
         self.nodes.push(json!({"translation": position, "rotation": rotation, "camera": self.cameras.len() - 1}));
     }
 
+    /// An orthographic camera (glTF 2.0 §3.10.3; half-extents `xmag`, `ymag` in scene units) at
+    /// `position` with rotation (x, y, z, w); znear 0, zfar 1000.
+    pub fn camera_orthographic(
+        &mut self,
+        position: [f32; 3],
+        rotation: [f32; 4],
+        xmag: f32,
+        ymag: f32,
+    ) {
+        self.raw_camera(
+            json!({"type": "orthographic", "orthographic": {"xmag": xmag, "ymag": ymag, "znear": 0.0, "zfar": 1000.0}}),
+            position,
+            rotation,
+        );
+    }
+
+    /// A camera given as its glTF JSON, instanced by a node at `position` with `rotation`.
+    pub fn raw_camera(&mut self, camera: Value, position: [f32; 3], rotation: [f32; 4]) {
+        self.cameras.push(camera);
+        self.nodes.push(json!({"translation": position, "rotation": rotation, "camera": self.cameras.len() - 1}));
+    }
+
     pub fn to_json(&self) -> String {
         use unweave::io::base64::encode as b64;
         let mut doc = json!({
