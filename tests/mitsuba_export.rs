@@ -1,7 +1,7 @@
 //! `io::mitsuba` export tests that need no Python: units of the written spectra against an
 //! independent integration with the CIE 1931 2° table from `../shared/data` and Mitsuba 3.9.1's
 //! `MI_CIE_Y_NORMALIZATION` (1/106.7502594, `include/mitsuba/core/spectrum.h`), the binary PLY
-//! layout parsed back, camera and BSDF mapping, warnings, and export of every third-party scene.
+//! layout parsed back, camera (perspective and orthographic) and BSDF mapping, warnings, and export of every third-party scene.
 
 use glam::Vec3;
 use std::collections::HashMap;
@@ -287,6 +287,83 @@ fn camera_film_and_integrator_match_the_options() {
     }
     assert!(x.contains("<string name=\"pixel_format\" value=\"xyz\"/>"));
     assert!(x.contains("<rfilter type=\"box\"/>"));
+}
+
+/// The numbers of attribute `attr` of the first `<tag ...>` element after `anchor`.
+fn attr_numbers(xml: &str, anchor: &str, tag: &str, attr: &str) -> Vec<f64> {
+    let start = xml.find(anchor).expect("anchor");
+    let el = start + xml[start..].find(&format!("<{tag} ")).expect("element");
+    let end = el + xml[el..].find('>').unwrap();
+    let key = format!("{attr}=\"");
+    let a = el + xml[el..end].find(&key).expect("attribute") + key.len();
+    xml[a..a + xml[a..].find('"').unwrap()]
+        .split(',')
+        .map(|v| v.trim().parse().unwrap())
+        .collect()
+}
+
+/// tests/scenes/orthographic.gltf (tools/make_crosscheck_scenes.py): an orthographic camera
+/// with xmag 1.8, ymag 1.2, tilted 30° down, 3.4 units back along the view from
+/// (0.1, −0.35, 0). Mitsuba's `orthographic` film spans x ∈ [−1, 1], y ∈ [−1/a, 1/a] in camera
+/// space (a = width/height; `orthographic_projection`, include/mitsuba/render/sensor.h), so the
+/// to_world scale that keeps unweave's half-height ymag is ymag·a: 1.6 at 64×48, 1.2 at 48×48.
+#[test]
+fn orthographic_camera_exports_as_a_scaled_orthographic_sensor() {
+    let (t, d) = (30f64.to_radians(), 3.4f64);
+    let eye = [0.1, -0.35 + d * t.sin(), d * t.cos()];
+    for (w, h, scale) in [(64usize, 48usize, 1.6f64), (48, 48, 1.2)] {
+        let scene = Scene::load(&Path::new(ROOT).join("tests/scenes/orthographic.gltf")).unwrap();
+        let e = build(
+            &scene,
+            &scene.cameras[0],
+            &ExportOptions {
+                width: w,
+                height: h,
+                ..opts(SpectraMode::Explicit)
+            },
+        );
+        let x = &e.xml;
+        assert!(x.contains("<sensor type=\"orthographic\">"), "{w}×{h}");
+        assert!(
+            !x.contains("name=\"fov\""),
+            "{w}×{h}: an orthographic sensor has no fov"
+        );
+        let sc = attr_numbers(x, "<sensor", "scale", "x");
+        let sy = attr_numbers(x, "<sensor", "scale", "y");
+        let sz = attr_numbers(x, "<sensor", "scale", "z");
+        assert!(
+            (sc[0] - scale).abs() < 1e-6 && (sy[0] - scale).abs() < 1e-6 && sz[0] == 1.0,
+            "{w}×{h}: scale ({}, {}, {}), want ({scale}, {scale}, 1)",
+            sc[0],
+            sy[0],
+            sz[0]
+        );
+        // The scale precedes the look-at (to_world = lookat · scale).
+        assert!(x.find("<scale ").unwrap() < x.find("<lookat ").unwrap());
+        let origin = attr_numbers(x, "<sensor", "lookat", "origin");
+        let target = attr_numbers(x, "<sensor", "lookat", "target");
+        let up = attr_numbers(x, "<sensor", "lookat", "up");
+        let forward = [0.0, -t.sin(), -t.cos()];
+        let want_up = [0.0, t.cos(), -t.sin()];
+        for k in 0..3 {
+            assert!(
+                (origin[k] - eye[k]).abs() < 1e-5,
+                "origin {origin:?}, want {eye:?}"
+            );
+            assert!(
+                (target[k] - origin[k] - forward[k]).abs() < 1e-5,
+                "target {target:?} − origin, want {forward:?}"
+            );
+            assert!(
+                (up[k] - want_up[k]).abs() < 1e-5,
+                "up {up:?}, want {want_up:?}"
+            );
+        }
+        assert!(e.comparable, "{:?}", e.warnings);
+    }
+    // A perspective camera keeps its unscaled look-at.
+    let (_, c) = export("scenes/cornell-box.gltf", SpectraMode::Explicit);
+    assert!(c.xml.contains("<sensor type=\"perspective\">") && !c.xml.contains("<scale "));
 }
 
 #[test]

@@ -8,6 +8,8 @@ buffers, standard library only). Generated files: do not edit, re-run this scrip
                    red/green Lambertian backdrop, under an area light with RGB emission.
   punctual.gltf    point light with illuminant A's SPD and a directional light (RGB) over a floor
                    of ColorChecker patches (built-in measured reflectances), in a white box.
+  orthographic.gltf  the punctual scene seen by an orthographic camera (glTF 2.0 3.10.3) tilted
+                   30 deg down, xmag 1.8, ymag 1.2 (Mitsuba `orthographic` sensor).
 
 Usage: python3 tools/make_crosscheck_scenes.py [OUTDIR]   (default tests/scenes)
 """
@@ -93,6 +95,14 @@ class Builder:
                          "perspective": {"yfov": math.radians(yfov_deg), "aspectRatio": aspect,
                                          "znear": 0.01, "zfar": 100.0}}]
         self.nodes.append({"name": "camera", "camera": 0, "translation": list(eye)})
+
+    def orthographic_camera(self, eye, tilt_down_deg, xmag, ymag):
+        # Rotation about +X by -tilt: the camera's -Z turns toward -Y.
+        h = -math.radians(tilt_down_deg) / 2
+        self.cameras = [{"type": "orthographic", "name": "camera",
+                         "orthographic": {"xmag": xmag, "ymag": ymag, "znear": 0.0, "zfar": 100.0}}]
+        self.nodes.append({"name": "camera", "camera": 0, "translation": list(eye),
+                           "rotation": [math.sin(h), 0.0, 0.0, math.cos(h)]})
 
     def write(self, path, lights=None, extra_nodes=()):
         nodes = self.nodes + list(extra_nodes)
@@ -199,7 +209,7 @@ def dielectric_scene(out):
     b.write(os.path.join(out, "dielectric.gltf"))
 
 
-def punctual_scene(out):
+def punctual_scene(out, orthographic=False):
     b = Builder()
     white = b.material(lambertian("white", (0.8, 0.8, 0.8)))
     patches = ["dark_skin", "light_skin", "blue_sky", "foliage", "orange", "purplish_blue",
@@ -210,7 +220,12 @@ def punctual_scene(out):
         x0, z0 = -0.9 + 0.6 * i, 0.9 - 0.6 * j
         b.quad("patch-" + name, (x0, -0.999, z0), (0.58, 0, 0), (0, 0, -0.58), m)
     box(b, white)
-    b.camera((0.0, 0.0, 3.4), 40.0, 1.0)
+    if orthographic:
+        # 3.4 units back along the view from (0.1, -0.35, 0); the box's open sides show at the edges.
+        t = math.radians(30.0)
+        b.orthographic_camera((0.1, -0.35 + 3.4 * math.sin(t), 3.4 * math.cos(t)), 30.0, 1.8, 1.2)
+    else:
+        b.camera((0.0, 0.0, 3.4), 40.0, 1.0)
     lights = [
         {"name": "point-A", "type": "point", "color": [1.0, 1.0, 1.0], "intensity": 2.0,
          "extensions": {"UNWEAVE_spectral": {"spd": "A"}}},
@@ -225,7 +240,8 @@ def punctual_scene(out):
         {"name": "point-A", "translation": [0.2, 0.6, 0.3], "extensions": {"KHR_lights_punctual": {"light": 0}}},
         {"name": "sun", "rotation": q, "extensions": {"KHR_lights_punctual": {"light": 1}}},
     ]
-    b.write(os.path.join(out, "punctual.gltf"), lights=lights, extra_nodes=extra)
+    name = "orthographic.gltf" if orthographic else "punctual.gltf"
+    b.write(os.path.join(out, name), lights=lights, extra_nodes=extra)
 
 
 def main():
@@ -234,6 +250,7 @@ def main():
     conductor_scene(out)
     dielectric_scene(out)
     punctual_scene(out)
+    punctual_scene(out, orthographic=True)
 
 
 if __name__ == "__main__":

@@ -48,6 +48,8 @@ CI_SCENES = [
     ("tests/scenes/conductor.gltf", ["explicit"], [], "rough GGX gold conductor (eta/k spectra), measured D65 emission"),
     ("tests/scenes/dielectric.gltf", ["explicit", "rgb"], [], "rough (roughness 0.3) and smooth IOR-1.5 dielectric spheres"),
     ("tests/scenes/punctual.gltf", ["explicit"], [], "point light with illuminant A SPD, directional light, ColorChecker reflectances"),
+    ("tests/scenes/orthographic.gltf", ["explicit"], [],
+     "the punctual scene through a tilted orthographic camera, xmag/ymag 1.5 on the square film (Mitsuba `orthographic`)"),
     ("tests/scenes/punctual.gltf", ["explicit"], ["--environment", "20", "--environment-spectrum", "daylight:5000"],
      "the same lit also by a uniform 20 cd/m2 CIE daylight 5000 K environment (Mitsuba `constant`)"),
     ("tests/scenes/conductor.gltf", ["explicit"], ["--environment-map", "{sky}", "--environment-rotation", "30"],
