@@ -795,6 +795,43 @@ fn numeric_arguments_that_hung_or_wasted_a_render() {
     }
 }
 
+/// The default image is 512 wide at the camera's aspect ratio; a camera so narrow that the
+/// height would pass `--res`'s 16384-pixel limit (xmag/ymag = 0.01: 512 × 51200) is refused
+/// before rendering, naming the camera, instead of allocating a 26-megapixel film.
+#[test]
+fn default_resolution_of_a_very_narrow_camera_is_refused() {
+    let scenes = scratch("narrow-scene");
+    let d = scratch("narrow");
+    let mut doc = triangle_doc();
+    doc["cameras"] = json!([{"name": "thin", "type": "orthographic",
+        "orthographic": {"xmag": 0.01, "ymag": 1.0, "znear": 0.0, "zfar": 10.0}}]);
+    doc["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"camera": 0, "translation": [0, 0, 3]}));
+    let last = doc["nodes"].as_array().unwrap().len() - 1;
+    doc["scenes"][0]["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!(last));
+    let scene = scenes.join("thin.gltf");
+    std::fs::write(&scene, doc.to_string()).unwrap();
+    let exr = d.join("out.exr");
+    assert_cli_refused(
+        &d,
+        &[
+            "render",
+            scene.to_str().unwrap(),
+            "--spp",
+            "1",
+            "-q",
+            "-o",
+            exr.to_str().unwrap(),
+        ],
+        "camera `thin`: its aspect ratio 0.01 makes the default image 512x51200 pixels; give --res WxH",
+    );
+}
+
 // -- output locations --
 
 /// Runs `unweave ARGS` and expects success; returns standard error.
