@@ -20,7 +20,7 @@ mod sheen_ext;
 mod spectral_ext;
 mod texture;
 
-pub use camera::Camera;
+pub use camera::{Camera, Projection};
 pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::SUPPORTED_EXTENSIONS;
 pub use material::{
@@ -198,7 +198,13 @@ impl Scene {
             .cameras
             .iter()
             .enumerate()
-            .map(|(i, c)| format!("{i}: {}", c.name))
+            .map(|(i, c)| {
+                let kind = match c.projection {
+                    Projection::Perspective { .. } => "perspective",
+                    Projection::Orthographic { .. } => "orthographic",
+                };
+                format!("{i}: {} ({kind})", c.name)
+            })
             .collect();
         Err(SceneError::new(
             &self.source,
