@@ -48,6 +48,26 @@ pub struct EnvironmentArgs {
     pub environment_rotation: f32,
 }
 
+/// `--variant NAME`: a `KHR_materials_variants` variant of the scene's materials.
+#[derive(Args, Clone, Debug, Default)]
+pub struct VariantArgs {
+    /// Render the scene's `KHR_materials_variants` variant of this name (or index), e.g. a
+    /// product's colourway; primitives without a mapping for it keep their own material
+    /// (default: every primitive's own material, the extension's default).
+    #[arg(long, value_name = "NAME")]
+    pub variant: Option<String>,
+}
+
+impl VariantArgs {
+    /// Applies the variant to `scene` (nothing without `--variant`).
+    pub fn apply(&self, scene: &mut unweave::scene::Scene) -> Result<()> {
+        if let Some(v) = &self.variant {
+            scene.select_variant(v).context("--variant")?;
+        }
+        Ok(())
+    }
+}
+
 impl EnvironmentArgs {
     /// The environment (luminance in cd/m²), or `None` without `--environment` or
     /// `--environment-map`.

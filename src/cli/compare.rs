@@ -1,7 +1,7 @@
 //! `unweave compare`: render a scene spectrally and in RGB (one render per working space) with
 //! the same seed, samples and exposure, and report where and by how much they differ.
 
-use crate::cli::common::{resolution, EnvironmentArgs};
+use crate::cli::common::{resolution, EnvironmentArgs, VariantArgs};
 use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
@@ -68,6 +68,8 @@ pub struct CompareArgs {
     pub quiet: bool,
     #[command(flatten)]
     pub environment: EnvironmentArgs,
+    #[command(flatten)]
+    pub variant: VariantArgs,
 }
 
 /// A file-name-safe form of a light reference (`F11`, `spectra/x.csv` → `x`).
@@ -107,6 +109,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let exposure: Exposure = args.exposure.parse().map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut scene = Scene::load(&args.scene)?;
     scene.environment = args.environment.environment()?;
+    args.variant.apply(&mut scene)?;
     let has_light = !scene.lights.is_empty() || scene.materials.iter().any(|m| m.is_emissive());
     if !has_light {
         return Err(CompareError::NoLights {

@@ -1,7 +1,7 @@
 //! `unweave export-mitsuba`: glTF scene → Mitsuba 3 XML + binary PLY meshes, for the radiometric
 //! cross-check (`docs/crosscheck.md`). The writer is `unweave::io::mitsuba`.
 
-use crate::cli::common::{resolution, EnvironmentArgs};
+use crate::cli::common::{resolution, EnvironmentArgs, VariantArgs};
 use crate::cli::output::note;
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
@@ -52,6 +52,8 @@ pub struct ExportMitsubaArgs {
     pub strict: bool,
     #[command(flatten)]
     pub environment: EnvironmentArgs,
+    #[command(flatten)]
+    pub variant: VariantArgs,
 }
 
 /// Runs `unweave export-mitsuba`.
@@ -64,6 +66,7 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
     }
     let mut scene = Scene::load(&args.scene)?;
     scene.environment = args.environment.environment()?;
+    args.variant.apply(&mut scene)?;
     for w in &scene.warnings {
         note!("warning: {w}");
     }

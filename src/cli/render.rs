@@ -1,6 +1,6 @@
 //! `unweave render`: glTF scene → scene-referred EXR (luminance in cd/m²), with a PNG preview.
 
-use crate::cli::common::{check_writable, resolution, EnvironmentArgs};
+use crate::cli::common::{check_writable, resolution, EnvironmentArgs, VariantArgs};
 use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
@@ -105,6 +105,8 @@ pub struct RenderArgs {
     pub camera: Option<String>,
     #[command(flatten)]
     pub environment: EnvironmentArgs,
+    #[command(flatten)]
+    pub variant: VariantArgs,
     /// Working space of the film and EXR (and of RGB-mode arithmetic): srgb, acescg, rec2020, p3.
     #[arg(long, default_value = "srgb")]
     pub working_space: String,
@@ -240,6 +242,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         ),
     };
     scene.environment = args.environment.environment()?;
+    args.variant.apply(&mut scene)?;
     let load_seconds = t_load.elapsed().as_secs_f64();
     for w in &scene.warnings {
         note!("warning: {w}");
@@ -247,8 +250,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
     let settings_text = format!(
-        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} camera={:?} working={} observer={} bands={} environment={}",
-        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe()
+        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} camera={:?} working={} observer={} bands={} environment={} variant={:?}",
+        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe(), args.variant.variant
     );
     let settings_hash = format!(
         "{:016x}",

@@ -25,6 +25,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     super::sheen_ext::NAME,
     super::anisotropy_ext::NAME,
     "KHR_texture_transform",
+    super::variants_ext::NAME,
     spectral_ext::NAME,
 ];
 
@@ -444,6 +445,10 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         }
     }
 
+    let variants = match gltf.document.extension_value(super::variants_ext::NAME) {
+        Some(ext) => super::variants_ext::variant_names(ext, file)?,
+        None => Vec::new(),
+    };
     // -- node hierarchy --
     let mut builder = Builder {
         file,
@@ -464,6 +469,9 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         misaligned_reported: std::collections::HashSet::new(),
         anisotropic: materials.iter().map(|m| m.anisotropy.is_some()).collect(),
         untangented_reported: false,
+        variant_count: variants.len(),
+        material_count: gltf.document.materials().len(),
+        variant_mappings: Vec::new(),
     };
     let scene = gltf
         .document
@@ -525,6 +533,8 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         cameras,
         warnings,
         stats: builder.stats,
+        variants,
+        variant_mappings: builder.variant_mappings,
     })
 }
 
@@ -995,6 +1005,11 @@ struct Builder<'a> {
     anisotropic: Vec<bool>,
     /// True once a primitive with an anisotropic material but no tangent frame was reported.
     untangented_reported: bool,
+    /// Number of `KHR_materials_variants` variants and of glTF materials (for the mappings).
+    variant_count: usize,
+    material_count: usize,
+    /// The primitive instances with variant mappings.
+    variant_mappings: Vec<super::VariantMapping>,
 }
 
 impl<'a> Builder<'a> {
@@ -1309,6 +1324,17 @@ impl<'a> Builder<'a> {
                 ));
             }
             let material = prim.material().index().unwrap_or(self.default_material) as u32;
+            let variant_choices = match prim.extension_value(super::variants_ext::NAME) {
+                Some(ext) => super::variants_ext::mappings(
+                    ext,
+                    &format!("{pointer}/extensions/{}", super::variants_ext::NAME),
+                    self.file,
+                    self.material_count,
+                    self.variant_count,
+                )?,
+                None => Vec::new(),
+            };
+            let first_triangle = self.triangles.len() as u32;
             // Anisotropy needs a tangent: TANGENT (ignored on flat-shaded primitives, glTF 2.0
             // §3.7.2.1) or one derived from TEXCOORD_0 (see `SurfacePoint::new`).
             let has_tangent = (tangents.is_some() && normals.is_some()) || uvs.is_some();
@@ -1387,6 +1413,12 @@ impl<'a> Builder<'a> {
                 self.triangles.push(tri_idx);
                 self.triangle_materials.push(material);
                 self.stats.triangles += 1;
+            }
+            if !variant_choices.is_empty() {
+                self.variant_mappings.push(super::VariantMapping {
+                    triangles: first_triangle..self.triangles.len() as u32,
+                    choices: variant_choices,
+                });
             }
         }
         Ok(())

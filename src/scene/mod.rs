@@ -19,6 +19,7 @@ mod precheck;
 mod sheen_ext;
 mod spectral_ext;
 mod texture;
+mod variants_ext;
 
 pub use camera::{Camera, Projection};
 pub use environment::{Environment, EnvironmentMap};
@@ -28,6 +29,7 @@ pub use material::{
     MaterialModel, Sheen,
 };
 pub use texture::{srgb_decode, Texels, Texture, TextureRef, Wrap};
+pub use variants_ext::VariantMapping;
 
 use glam::{Vec2, Vec3, Vec4};
 use std::path::{Path, PathBuf};
@@ -136,9 +138,59 @@ pub struct Scene {
     pub warnings: Vec<String>,
     /// Load counters.
     pub stats: LoadStats,
+    /// `KHR_materials_variants`: the file's variant names, in order (empty without).
+    pub variants: Vec<String>,
+    /// The primitive instances with variant mappings (see [`Scene::select_variant`]).
+    pub variant_mappings: Vec<VariantMapping>,
 }
 
 impl Scene {
+    /// Gives every primitive instance the material its `KHR_materials_variants` mapping names for
+    /// `variant` (a name, or an index into [`Scene::variants`]); primitives without a mapping for
+    /// it keep their own material.
+    ///
+    /// # Errors
+    /// A [`SceneError`] listing the variants when the file has none of that name.
+    pub fn select_variant(&mut self, variant: &str) -> Result<(), SceneError> {
+        let at = "/extensions/KHR_materials_variants/variants";
+        let index = self
+            .variants
+            .iter()
+            .position(|v| v == variant)
+            .or_else(|| {
+                variant
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&i| i < self.variants.len())
+            })
+            .ok_or_else(|| {
+                let available = if self.variants.is_empty() {
+                    "the file has no KHR_materials_variants".to_owned()
+                } else {
+                    let names: Vec<String> = self
+                        .variants
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| format!("{i}: {n}"))
+                        .collect();
+                    format!("available: {}", names.join(", "))
+                };
+                SceneError::new(
+                    &self.source,
+                    at,
+                    format!("no variant `{variant}`; {available}"),
+                )
+            })? as u32;
+        for mapping in &self.variant_mappings {
+            if let Some((material, _)) = mapping.choices.iter().find(|(_, v)| v.contains(&index)) {
+                for t in mapping.triangles.clone() {
+                    self.triangle_materials[t as usize] = *material;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Loads a `.gltf` (external or embedded buffers) or `.glb` file.
     ///
     /// # Errors
