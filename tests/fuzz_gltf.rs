@@ -7,7 +7,8 @@
 //! rebuilt with the original BIN chunk.
 //!
 //! Asserted for every case: `Scene::load_from_slice` returns (no panic, caught with
-//! `catch_unwind`), and every error names the source (`fuzz.gltf`) on one line. Exception,
+//! `catch_unwind` — neither here nor inside the loader, which reports one it caught as an
+//! "internal error"), and every error names the source (`fuzz.gltf`) on one line. Exception,
 //! until the loader is fixed: the panics inside the `gltf` crates listed in
 //! [`KNOWN_GLTF_CRATE_PANICS`] (found by this test; reduced in `tests/fuzz_gltf_regressions.rs`)
 //! are counted and printed instead of failing (≈ 0.3 % of cases).
@@ -119,6 +120,11 @@ fn mutate_document(rng: &mut Rng, bytes: &[u8]) -> Option<Vec<u8>> {
 fn load(bytes: &[u8], dir: &Path) -> Outcome {
     match Scene::load_from_slice(bytes, Path::new("fuzz.gltf"), dir) {
         Ok(_) => Outcome::Accepted,
+        // The loader turns a panic into this error (so the process survives); for the test it
+        // is a panic all the same.
+        Err(e) if e.message.contains("internal error") => {
+            panic!("the loader panicked (caught by its catch_unwind): {e}")
+        }
         Err(e) => Outcome::Refused(e.to_string()),
     }
 }
