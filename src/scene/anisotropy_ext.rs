@@ -9,7 +9,7 @@
 //! leaves the lobes isotropic, so it gives `None`. The texture info may carry
 //! `KHR_texture_transform`.
 
-use super::ext_json::{number, texture_info};
+use super::ext_json::ExtObject;
 use super::material::Anisotropy;
 use super::SceneError;
 use serde_json::Value;
@@ -30,52 +30,17 @@ pub fn parse(
     file: &Path,
     texture_count: usize,
 ) -> Result<Option<Anisotropy>, SceneError> {
-    let Some(obj) = ext.as_object() else {
-        return Err(SceneError::new(
-            file,
-            pointer,
-            format!("expected an object, found {ext}"),
-        ));
-    };
-    let strength = match obj.get("anisotropyStrength") {
-        None => 0.0,
-        Some(v) => number(
-            v,
-            &format!("{pointer}/anisotropyStrength"),
-            file,
+    let o = ExtObject::new(ext, pointer, file, texture_count)?;
+    let a = Anisotropy {
+        strength: o.unit("anisotropyStrength", 0.0)?,
+        rotation_rad: o.number(
+            "anisotropyRotation",
             0.0,
-            1.0,
-            "[0, 1]",
-        )?,
-    };
-    let rotation_rad = match obj.get("anisotropyRotation") {
-        None => 0.0,
-        Some(v) => number(
-            v,
-            &format!("{pointer}/anisotropyRotation"),
-            file,
             -f64::from(f32::MAX),
             f64::from(f32::MAX),
             "the finite f32 range",
         )?,
-    };
-    let texture = obj
-        .get("anisotropyTexture")
-        .map(|v| {
-            texture_info(
-                v,
-                &format!("{pointer}/anisotropyTexture"),
-                file,
-                texture_count,
-                false,
-            )
-        })
-        .transpose()?
-        .map(|t| t.0);
-    let a = Anisotropy {
-        strength,
-        rotation_rad,
-        texture,
+        texture: o.texture("anisotropyTexture")?,
     };
     Ok((a.strength > 0.0).then_some(a))
 }

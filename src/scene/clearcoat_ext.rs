@@ -8,9 +8,8 @@
 //! (`normalTextureInfo`). A factor of 0 disables the layer, so it gives `None`. Texture infos may
 //! carry `KHR_texture_transform`.
 
-use super::ext_json::{number, texture_info};
+use super::ext_json::ExtObject;
 use super::material::Clearcoat;
-use super::texture::TextureRef;
 use super::SceneError;
 use serde_json::Value;
 use std::path::Path;
@@ -31,26 +30,13 @@ pub fn parse(
     file: &Path,
     texture_count: usize,
 ) -> Result<Option<Clearcoat>, SceneError> {
-    let err = |at: &str, msg: String| SceneError::new(file, at, msg);
-    let Some(obj) = ext.as_object() else {
-        return Err(err(pointer, format!("expected an object, found {ext}")));
-    };
-    let factor = |key: &str| -> Result<f32, SceneError> {
-        obj.get(key).map_or(Ok(0.0), |v| {
-            number(v, &format!("{pointer}/{key}"), file, 0.0, 1.0, "[0, 1]")
-        })
-    };
-    let texture = |key: &str, normal: bool| -> Result<Option<(TextureRef, f32)>, SceneError> {
-        obj.get(key)
-            .map(|v| texture_info(v, &format!("{pointer}/{key}"), file, texture_count, normal))
-            .transpose()
-    };
+    let o = ExtObject::new(ext, pointer, file, texture_count)?;
     let cc = Clearcoat {
-        factor: factor("clearcoatFactor")?,
-        texture: texture("clearcoatTexture", false)?.map(|t| t.0),
-        roughness: factor("clearcoatRoughnessFactor")?,
-        roughness_texture: texture("clearcoatRoughnessTexture", false)?.map(|t| t.0),
-        normal_texture: texture("clearcoatNormalTexture", true)?,
+        factor: o.unit("clearcoatFactor", 0.0)?,
+        texture: o.texture("clearcoatTexture")?,
+        roughness: o.unit("clearcoatRoughnessFactor", 0.0)?,
+        roughness_texture: o.texture("clearcoatRoughnessTexture")?,
+        normal_texture: o.normal_texture("clearcoatNormalTexture")?,
     };
     Ok((cc.factor > 0.0).then_some(cc))
 }

@@ -6,6 +6,92 @@ use super::SceneError;
 use serde_json::{Map, Value};
 use std::path::Path;
 
+/// A glTF extension object read from its raw JSON: each property by key, every error naming
+/// `pointer/key` in `file`. Shared by the material extensions the `gltf` crate does not expose.
+pub(super) struct ExtObject<'a> {
+    obj: &'a Map<String, Value>,
+    pointer: &'a str,
+    file: &'a Path,
+    texture_count: usize,
+}
+
+impl<'a> ExtObject<'a> {
+    /// `ext` at `pointer` of `file`, whose glTF has `texture_count` textures.
+    pub(super) fn new(
+        ext: &'a Value,
+        pointer: &'a str,
+        file: &'a Path,
+        texture_count: usize,
+    ) -> Result<Self, SceneError> {
+        let obj = ext.as_object().ok_or_else(|| {
+            SceneError::new(file, pointer, format!("expected an object, found {ext}"))
+        })?;
+        Ok(Self {
+            obj,
+            pointer,
+            file,
+            texture_count,
+        })
+    }
+
+    /// The raw value of `key`, if present.
+    pub(super) fn get(&self, key: &str) -> Option<&'a Value> {
+        self.obj.get(key)
+    }
+
+    /// The JSON path of `key`.
+    pub(super) fn at(&self, key: &str) -> String {
+        format!("{}/{key}", self.pointer)
+    }
+
+    /// An error at `key`.
+    pub(super) fn err(&self, key: &str, message: String) -> SceneError {
+        SceneError::new(self.file, &self.at(key), message)
+    }
+
+    /// The number `key` within `lo..=hi` (`range` says so in the error), `default` if absent.
+    pub(super) fn number(
+        &self,
+        key: &str,
+        default: f32,
+        lo: f64,
+        hi: f64,
+        range: &str,
+    ) -> Result<f32, SceneError> {
+        self.get(key).map_or(Ok(default), |v| {
+            number(v, &self.at(key), self.file, lo, hi, range)
+        })
+    }
+
+    /// The number `key` in [0, 1], `default` if absent.
+    pub(super) fn unit(&self, key: &str, default: f32) -> Result<f32, SceneError> {
+        self.number(key, default, 0.0, 1.0, "[0, 1]")
+    }
+
+    /// The `textureInfo` `key`, if present.
+    pub(super) fn texture(&self, key: &str) -> Result<Option<TextureRef>, SceneError> {
+        Ok(self.texture_with_scale(key, false)?.map(|t| t.0))
+    }
+
+    /// The `normalTextureInfo` `key` with its `scale`, if present.
+    pub(super) fn normal_texture(
+        &self,
+        key: &str,
+    ) -> Result<Option<(TextureRef, f32)>, SceneError> {
+        self.texture_with_scale(key, true)
+    }
+
+    fn texture_with_scale(
+        &self,
+        key: &str,
+        normal: bool,
+    ) -> Result<Option<(TextureRef, f32)>, SceneError> {
+        self.get(key)
+            .map(|v| texture_info(v, &self.at(key), self.file, self.texture_count, normal))
+            .transpose()
+    }
+}
+
 /// A JSON number at `at` within `lo..=hi` (`range` says so in the error, e.g. "[0, 1]").
 pub(super) fn number(
     v: &Value,

@@ -42,18 +42,8 @@ fn dispersion(
     pointer: &str,
     ior: &Ior,
 ) -> Result<Ior, SceneError> {
-    let Some(obj) = ext.as_object() else {
-        return Err(SceneError::new(
-            file,
-            pointer,
-            format!("expected an object, found {ext}"),
-        ));
-    };
-    let at = format!("{pointer}/dispersion");
-    let d = match obj.get("dispersion") {
-        None => 0.0,
-        Some(v) => super::ext_json::number(v, &at, file, 0.0, f64::MAX, "[0, ∞)")?,
-    };
+    let o = super::ext_json::ExtObject::new(ext, pointer, file, 0)?;
+    let d = o.number("dispersion", 0.0, 0.0, f64::MAX, "[0, ∞)")?;
     let n_d = match *ior {
         Ior::Constant(n) if d > 0.0 && n < 10.0 => n,
         _ => return Ok(ior.clone()),
@@ -66,9 +56,8 @@ fn dispersion(
     // from KHR_materials_ior).
     let n_blue = law.at(crate::spectrum::LAMBDA_MIN_NM);
     if n_blue > 10.0 {
-        return Err(SceneError::new(
-            file,
-            &at,
+        return Err(o.err(
+            "dispersion",
             format!(
                 "{d} (V_d = {:.3}) makes the IOR {n_blue:.2} at {} nm, above 10; realistic dispersion is 0 to 1 (crown glass 0.33)",
                 20.0 / d,

@@ -8,7 +8,7 @@
 //! `iridescenceThicknessTexture` (`textureInfo`, G channel interpolating minimum → maximum; without
 //! it the thickness is the maximum). A factor of 0 disables the film, so it gives `None`.
 
-use super::ext_json::{number, texture_info};
+use super::ext_json::ExtObject;
 use super::material::Iridescence;
 use super::SceneError;
 use serde_json::Value;
@@ -29,42 +29,16 @@ pub fn parse(
     file: &Path,
     texture_count: usize,
 ) -> Result<Option<Iridescence>, SceneError> {
-    let err = |at: &str, msg: String| SceneError::new(file, at, msg);
-    let Some(obj) = ext.as_object() else {
-        return Err(err(pointer, format!("expected an object, found {ext}")));
-    };
-    let number = |key: &str, default: f32, lo: f64, hi: f64, range: &str| {
-        obj.get(key).map_or(Ok(default), |v| {
-            number(v, &format!("{pointer}/{key}"), file, lo, hi, range)
-        })
-    };
-    let texture = |key: &str| {
-        obj.get(key)
-            .map(|v| texture_info(v, &format!("{pointer}/{key}"), file, texture_count, false))
-            .transpose()
-            .map(|t| t.map(|t| t.0))
-    };
+    let o = ExtObject::new(ext, pointer, file, texture_count)?;
     // A film thicker than 100 µm interferes at no visible wavelength a renderer could resolve.
-    let max_nm = 1e5;
+    let thickness = |key: &str, default: f32| o.number(key, default, 0.0, 1e5, "[0, 100000] nm");
     let ir = Iridescence {
-        factor: number("iridescenceFactor", 0.0, 0.0, 1.0, "[0, 1]")?,
-        texture: texture("iridescenceTexture")?,
-        ior: number("iridescenceIor", 1.3, 1.0, 10.0, "[1, 10]")?,
-        thickness_min_nm: number(
-            "iridescenceThicknessMinimum",
-            100.0,
-            0.0,
-            max_nm,
-            "[0, 100000] nm",
-        )?,
-        thickness_max_nm: number(
-            "iridescenceThicknessMaximum",
-            400.0,
-            0.0,
-            max_nm,
-            "[0, 100000] nm",
-        )?,
-        thickness_texture: texture("iridescenceThicknessTexture")?,
+        factor: o.unit("iridescenceFactor", 0.0)?,
+        texture: o.texture("iridescenceTexture")?,
+        ior: o.number("iridescenceIor", 1.3, 1.0, 10.0, "[1, 10]")?,
+        thickness_min_nm: thickness("iridescenceThicknessMinimum", 100.0)?,
+        thickness_max_nm: thickness("iridescenceThicknessMaximum", 400.0)?,
+        thickness_texture: o.texture("iridescenceThicknessTexture")?,
     };
     Ok((ir.factor > 0.0).then_some(ir))
 }

@@ -7,7 +7,7 @@
 //! [0, 1]), `sheenRoughnessTexture` (`textureInfo`, A channel, linear). A colour factor of zero
 //! disables the layer, so it gives `None`. Texture infos may carry `KHR_texture_transform`.
 
-use super::ext_json::{number, texture_info};
+use super::ext_json::{number, ExtObject};
 use super::material::Sheen;
 use super::SceneError;
 use glam::Vec3;
@@ -29,40 +29,26 @@ pub fn parse(
     file: &Path,
     texture_count: usize,
 ) -> Result<Option<Sheen>, SceneError> {
-    let err = |at: &str, msg: String| SceneError::new(file, at, msg);
-    let Some(obj) = ext.as_object() else {
-        return Err(err(pointer, format!("expected an object, found {ext}")));
-    };
-    let unit = |v: &Value, at: &str| number(v, at, file, 0.0, 1.0, "[0, 1]");
-    let color = match obj.get("sheenColorFactor") {
+    let o = ExtObject::new(ext, pointer, file, texture_count)?;
+    let color = match o.get("sheenColorFactor") {
         None => Vec3::ZERO,
         Some(v) => {
-            let at = format!("{pointer}/sheenColorFactor");
+            let key = "sheenColorFactor";
             let Some(a) = v.as_array().filter(|a| a.len() == 3) else {
-                return Err(err(&at, format!("expected three numbers, found {v}")));
+                return Err(o.err(key, format!("expected three numbers, found {v}")));
             };
             let mut c = [0.0; 3];
             for (i, x) in a.iter().enumerate() {
-                c[i] = unit(x, &format!("{at}/{i}"))?;
+                c[i] = number(x, &format!("{}/{i}", o.at(key)), file, 0.0, 1.0, "[0, 1]")?;
             }
             Vec3::from_array(c)
         }
     };
-    let roughness = match obj.get("sheenRoughnessFactor") {
-        None => 0.0,
-        Some(v) => unit(v, &format!("{pointer}/sheenRoughnessFactor"))?,
-    };
-    let texture = |key: &str| {
-        obj.get(key)
-            .map(|v| texture_info(v, &format!("{pointer}/{key}"), file, texture_count, false))
-            .transpose()
-            .map(|t| t.map(|t| t.0))
-    };
     let sheen = Sheen {
         color,
-        color_texture: texture("sheenColorTexture")?,
-        roughness,
-        roughness_texture: texture("sheenRoughnessTexture")?,
+        color_texture: o.texture("sheenColorTexture")?,
+        roughness: o.unit("sheenRoughnessFactor", 0.0)?,
+        roughness_texture: o.texture("sheenRoughnessTexture")?,
     };
     Ok((sheen.color.max_element() > 0.0).then_some(sheen))
 }
