@@ -398,22 +398,26 @@ fn dispersion_formulas_outside_one_to_ten() {
     load(&doc).unwrap();
 }
 
+/// Adds camera 0 of `kind` ("perspective" or "orthographic") with its projection object, on a
+/// node 3 units up +z that the scene lists.
+fn add_camera(d: &mut Value, kind: &str, projection: Value) {
+    d["cameras"] = json!([{"type": kind, kind: projection}]);
+    d["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"camera": 0, "translation": [0, 0, 3]}));
+    let last = d["nodes"].as_array().unwrap().len() - 1;
+    d["scenes"][0]["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!(last));
+}
+
 /// Perspective cameras follow the schema: 0 < yfov < π, aspectRatio > 0, znear > 0 and
 /// zfar > znear (the last two are unused by a path tracer but make the file invalid glTF).
 #[test]
 fn perspective_camera_values_follow_the_schema() {
-    let with_camera = |d: &mut Value, perspective: Value| {
-        d["cameras"] = json!([{"type": "perspective", "perspective": perspective}]);
-        d["nodes"]
-            .as_array_mut()
-            .unwrap()
-            .push(json!({"camera": 0, "translation": [0, 0, 3]}));
-        let last = d["nodes"].as_array().unwrap().len() - 1;
-        d["scenes"][0]["nodes"]
-            .as_array_mut()
-            .unwrap()
-            .push(json!(last));
-    };
+    let with_camera = |d: &mut Value, projection: Value| add_camera(d, "perspective", projection);
     let p = "/cameras/0/perspective";
     for (perspective, at, what) in [
         (
@@ -465,18 +469,7 @@ fn perspective_camera_values_follow_the_schema() {
 /// NOT") loads as its absolute value with a warning naming the JSON path.
 #[test]
 fn orthographic_camera_values_follow_the_schema() {
-    let with_camera = |d: &mut Value, orthographic: Value| {
-        d["cameras"] = json!([{"type": "orthographic", "orthographic": orthographic}]);
-        d["nodes"]
-            .as_array_mut()
-            .unwrap()
-            .push(json!({"camera": 0, "translation": [0, 0, 3]}));
-        let last = d["nodes"].as_array().unwrap().len() - 1;
-        d["scenes"][0]["nodes"]
-            .as_array_mut()
-            .unwrap()
-            .push(json!(last));
-    };
+    let with_camera = |d: &mut Value, projection: Value| add_camera(d, "orthographic", projection);
     let p = "/cameras/0/orthographic";
     let ortho = |xmag: f64, ymag: f64, znear: f64, zfar: f64| json!({"xmag": xmag, "ymag": ymag, "znear": znear, "zfar": zfar});
     for (orthographic, at, what) in [
