@@ -300,14 +300,20 @@ impl Dielectric {
         }
         let r = self.thin_fresnel(wo_up.dot(wm));
         let reflected = u_lobe < r;
-        let wi = back(if reflected { wr } else { mirror(wr) });
-        let pdf = self.thin_pdf(wo, wi);
+        let lobe = if reflected { r } else { 1.0 - r };
+        // As `thin_pdf` and `thin_eval`, at the sampled microfacet.
+        let pdf = d.d_visible(wo_up, wm) / (4.0 * wo_up.dot(wm)) * lobe;
         if pdf.is_nan() || pdf <= 0.0 {
             return None;
         }
+        let f = d.d(wm) * d.g(wo_up, wr) / (4.0 * wo_up.z) * lobe;
         Some(BsdfSample {
-            wi_local: wi,
-            weight: self.thin_eval(wo, wi) / pdf,
+            wi_local: back(if reflected { wr } else { mirror(wr) }),
+            weight: if reflected {
+                SampledSpectrum::splat(f / pdf)
+            } else {
+                self.tint * (f / pdf)
+            },
             pdf,
             is_delta: false,
             is_transmission: !reflected,
