@@ -12,7 +12,9 @@
 //! other three wavelengths, so each is marginally distributed by the same pdf and the film
 //! estimator Σ L(λᵢ)/(4 p(λᵢ)) is unchanged.
 
-use super::sampled::{visible_wavelength_pdf, SampledWavelengths, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+use super::sampled::{
+    visible_wavelength_pdf, SampledWavelengths, LAMBDA_MAX_NM, LAMBDA_MIN_NM, N_SAMPLES,
+};
 
 /// Number of 1 nm bins over 360–830 nm.
 const BINS: usize = (LAMBDA_MAX_NM - LAMBDA_MIN_NM) as usize;
@@ -98,7 +100,13 @@ impl WavelengthPdf {
     #[inline]
     #[must_use]
     pub fn sample(&self, u: f32) -> (f32, f32) {
-        let b = self.cdf.partition_point(|&c| c <= u).min(BINS - 1);
+        self.in_bin(self.cdf.partition_point(|&c| c <= u), u)
+    }
+
+    /// The wavelength and density for u in bin `b` (the first bin whose upper CDF exceeds u).
+    #[inline(always)]
+    fn in_bin(&self, b: usize, u: f32) -> (f32, f32) {
+        let b = b.min(BINS - 1);
         let lo = if b == 0 { 0.0 } else { self.cdf[b - 1] };
         let p = self.cdf[b] - lo;
         // Kept 1e-3 nm inside the bin: near 830 nm an f32 step is 6e-5 nm, and a wavelength
@@ -112,10 +120,42 @@ impl WavelengthPdf {
     }
 
     /// The four wavelengths of a path: the hero from u, the others from u + i/4 (mod 1).
+    ///
+    /// The four inversions are one branch-free binary search run in lockstep (the same bins as
+    /// [`Self::sample`]'s `partition_point`): four independent chains of loads that the CPU
+    /// overlaps, instead of four searches one after another.
     #[inline]
     #[must_use]
     pub fn sample_wavelengths(&self, u: f32) -> SampledWavelengths {
-        SampledWavelengths::sample_rotated(u, |ui| self.sample(ui))
+        let us: [f32; N_SAMPLES] = std::array::from_fn(|i| {
+            let ui = u + i as f32 / N_SAMPLES as f32;
+            if ui >= 1.0 {
+                ui - 1.0
+            } else {
+                ui
+            }
+        });
+        let cdf: &[f32; BINS] = self.cdf.as_slice().try_into().expect("BINS entries");
+        // Invariant: the count of CDF values ≤ u lies in [base, base + size].
+        let mut base = [0usize; N_SAMPLES];
+        let mut size = BINS;
+        while size > 1 {
+            let half = size / 2;
+            for i in 0..N_SAMPLES {
+                base[i] += usize::from(cdf[base[i] + half] <= us[i]) * half;
+            }
+            size -= half;
+        }
+        let mut lambda = [0.0; N_SAMPLES];
+        let mut pdf = [0.0; N_SAMPLES];
+        for i in 0..N_SAMPLES {
+            let b = base[i] + usize::from(cdf[base[i]] <= us[i]);
+            (lambda[i], pdf[i]) = self.in_bin(b, us[i]);
+        }
+        SampledWavelengths {
+            lambda_nm: glam::Vec4::from_array(lambda),
+            pdf: glam::Vec4::from_array(pdf),
+        }
     }
 }
 
@@ -159,6 +199,27 @@ mod tests {
         // Half of the samples fall on the line (the emission half of the mixture).
         let on_line: u32 = counts[171..173].iter().sum();
         assert!(on_line as f64 > 0.49 * n as f64, "{on_line}");
+    }
+
+    /// The lockstep search of `sample_wavelengths` lands in the same bins as `partition_point`
+    /// in `sample`, bit for bit, including u exactly on a CDF value and at 0.
+    #[test]
+    fn four_lane_search_matches_partition_point() {
+        let d = WavelengthPdf::guided(laser, |_| 1.0);
+        let mut us: Vec<f32> = (0..20_000).map(|i| i as f32 / 20_000.0).collect();
+        us.extend(d.cdf.iter().copied().filter(|&c| c < 1.0));
+        us.extend(d.cdf.iter().map(|&c| f32::from_bits(c.to_bits() - 1)));
+        for &u in &us {
+            let wl = d.sample_wavelengths(u);
+            for i in 0..N_SAMPLES {
+                let mut ui = u + i as f32 / N_SAMPLES as f32;
+                if ui >= 1.0 {
+                    ui -= 1.0;
+                }
+                let (l, p) = d.sample(ui);
+                assert_eq!((wl.lambda_nm[i], wl.pdf[i]), (l, p), "u {u} lane {i}");
+            }
+        }
     }
 
     #[test]
