@@ -164,6 +164,72 @@ fn spectral(doc: &mut Value, key: &str, value: Value) {
     doc["materials"][0]["extensions"]["UNWEAVE_spectral"][key] = value;
 }
 
+/// glTF 2.0 §3.2: `asset.version` and `asset.minVersion` must name glTF 2.x; a file for another
+/// major version is refused rather than read as if it were 2.0.
+#[test]
+fn asset_version_must_be_two() {
+    assert_refused(
+        |d| d["asset"]["version"] = json!("3.0"),
+        &["/asset/version", "glTF 3.x is not supported", "\"3.0\""],
+    );
+    assert_refused(
+        |d| d["asset"]["minVersion"] = json!("3.1"),
+        &["/asset/minVersion", "glTF 3.x"],
+    );
+    assert_refused(
+        |d| d["asset"]["version"] = json!(2.0),
+        &["/asset/version", "version string"],
+    );
+    assert_refused(
+        |d| d["asset"]["version"] = json!("two"),
+        &["/asset/version", "version string"],
+    );
+    let mut doc = triangle_doc();
+    doc["asset"]["version"] = json!("2.1");
+    doc["asset"]["minVersion"] = json!("2.0");
+    assert!(load(&doc).is_ok(), "a later 2.x minor version loads");
+}
+
+/// glTF 2.0 §5.25: a node has either `matrix` or TRS, and its rotation is a unit quaternion (a
+/// zero quaternion collapsed the mesh to a point; a length-2 one scaled it by 4).
+#[test]
+fn node_transforms_follow_the_schema() {
+    let node_of_mesh = |d: &Value| {
+        d["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|n| n.get("mesh").is_some())
+            .unwrap()
+    };
+    assert_refused(
+        |d| {
+            let i = node_of_mesh(d);
+            d["nodes"][i]["matrix"] = json!([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
+            d["nodes"][i]["translation"] = json!([1, 0, 0]);
+        },
+        &["/nodes/", "both `matrix` and"],
+    );
+    for q in [
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 2.0],
+        [0.1, 0.0, 0.0, 0.99],
+    ] {
+        assert_refused(
+            |d| {
+                let i = node_of_mesh(d);
+                d["nodes"][i]["rotation"] = json!(q);
+            },
+            &["/rotation", "unit quaternion"],
+        );
+    }
+    // Rounding in exporters (length within 10⁻³ of 1) is accepted.
+    let mut doc = triangle_doc();
+    let i = node_of_mesh(&doc);
+    doc["nodes"][i]["rotation"] = json!([0.0, 0.707_1, 0.0, 0.707_1]);
+    assert!(load(&doc).is_ok());
+}
+
 /// glTF 2.0 §3.6.2.4: a stride smaller than the element makes elements overlap; the gltf crate
 /// asserted on it (a panic, in release builds too).
 #[test]

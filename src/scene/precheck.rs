@@ -221,6 +221,69 @@ impl Check<'_> {
     fn accessor(&self, i: usize) -> &Value {
         &self.root["accessors"][i]
     }
+
+    /// glTF 2.0 §3.2 / `asset`: `version` (and `minVersion`, when given) name glTF 2.x.
+    fn asset_version(&self) -> Result<(), SceneError> {
+        let asset = self.root.get("asset");
+        for key in ["version", "minVersion"] {
+            let Some(v) = asset.and_then(|a| a.get(key)) else {
+                continue;
+            };
+            let major = v
+                .as_str()
+                .and_then(|t| t.split_once('.'))
+                .and_then(|(major, minor)| {
+                    minor.parse::<u32>().ok()?;
+                    major.parse::<u32>().ok()
+                });
+            match major {
+                Some(2) => {}
+                Some(m) => {
+                    return Err(self.err(
+                        &format!("/asset/{key}"),
+                        format!("glTF {m}.x is not supported (unweave reads glTF 2.x), found {v}"),
+                    ))
+                }
+                None => {
+                    return Err(self.err(
+                        &format!("/asset/{key}"),
+                        format!("expected a version string such as \"2.0\", found {v}"),
+                    ))
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// glTF 2.0 §5.25 (node): `matrix` excludes `translation`/`rotation`/`scale`, and `rotation`
+    /// is a unit quaternion. A quaternion off unit length by more than 10⁻³ would scale the node
+    /// by twice that, so it is refused rather than silently distorting the geometry.
+    fn node_transforms(&self) -> Result<(), SceneError> {
+        for (i, node) in each(self.root, "nodes") {
+            let has = |k: &str| node.get(k).is_some();
+            if has("matrix") && (has("translation") || has("rotation") || has("scale")) {
+                return Err(self.err(
+                    &format!("/nodes/{i}"),
+                    "has both `matrix` and `translation`/`rotation`/`scale`; glTF allows one or the other".into(),
+                ));
+            }
+            if let Some(q) = node.get("rotation").and_then(Value::as_array) {
+                let length = q
+                    .iter()
+                    .filter_map(Value::as_f64)
+                    .map(|x| x * x)
+                    .sum::<f64>()
+                    .sqrt();
+                if q.len() == 4 && (length - 1.0).abs() > 1e-3 {
+                    return Err(self.err(
+                        &format!("/nodes/{i}/rotation"),
+                        format!("must be a unit quaternion (x, y, z, w), found length {length:.6}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 fn each<'a>(root: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Value)> {
@@ -243,6 +306,8 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
             .is_some_and(|a| a.iter().any(|e| e == QUANTIZATION))
     };
     let quantized = lists("extensionsUsed") || lists("extensionsRequired");
+    c.asset_version()?;
+    c.node_transforms()?;
     for (i, a) in each(root, "accessors") {
         let p = format!("/accessors/{i}");
         c.index(
