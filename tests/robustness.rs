@@ -226,7 +226,7 @@ fn node_transforms_follow_the_schema() {
     // Rounding in exporters (length within 10⁻³ of 1) is accepted.
     let mut doc = triangle_doc();
     let i = node_of_mesh(&doc);
-    doc["nodes"][i]["rotation"] = json!([0.0, 0.707_1, 0.0, 0.707_1]);
+    doc["nodes"][i]["rotation"] = json!([0.0, 0.6, 0.0, 0.8004]);
     assert!(load(&doc).is_ok());
 }
 
