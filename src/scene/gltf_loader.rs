@@ -3,9 +3,10 @@
 
 use super::accessor;
 use super::camera::{Camera, Projection};
+use super::images;
 use super::material::{AlphaMode, Attenuation, ColorSpec, Ior, Material};
 use super::spectral_ext::{self, Context};
-use super::texture::{Texels, Texture, TextureRef, Wrap};
+use super::texture::TextureRef;
 use super::{LoadStats, PunctualKind, PunctualLight, Scene, SceneError};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use std::path::Path;
@@ -25,6 +26,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     super::sheen_ext::NAME,
     super::anisotropy_ext::NAME,
     "KHR_texture_transform",
+    super::images::WEBP,
     super::variants_ext::NAME,
     spectral_ext::NAME,
 ];
@@ -116,9 +118,6 @@ fn available_memory_bytes() -> Option<u64> {
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib * 1024)
 }
-
-/// Largest texture accepted, texels.
-const MAX_TEXELS: u64 = 1 << 27;
 
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     let meta = std::fs::metadata(path)
@@ -310,7 +309,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     }
 
     // -- textures --
-    let textures = load_textures(&gltf.document, &buffers, file, base_dir)?;
+    let textures = images::load_textures(&gltf.document, &buffers, file, base_dir)?;
 
     // -- materials --
     let mut ctx = Context {
@@ -524,121 +523,6 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         stats: builder.stats,
         variants,
         variant_mappings: builder.variant_mappings,
-    })
-}
-
-fn load_textures(
-    document: &gltf::Document,
-    buffers: &[gltf::buffer::Data],
-    file: &Path,
-    base_dir: &Path,
-) -> Result<Vec<Texture>, SceneError> {
-    let mut images = Vec::new();
-    for image in document.images() {
-        let pointer = format!("/images/{}", image.index());
-        let data = gltf::image::Data::from_source(image.source(), Some(base_dir), buffers)
-            .map_err(|e| SceneError::new(file, &pointer, format!("cannot load the image: {e}")))?;
-        if data.width as u64 * data.height as u64 > MAX_TEXELS {
-            return Err(SceneError::new(
-                file,
-                &pointer,
-                format!(
-                    "{}×{} texels exceeds the limit of {MAX_TEXELS}",
-                    data.width, data.height
-                ),
-            ));
-        }
-        images.push(data);
-    }
-    let mut textures = Vec::new();
-    for t in document.textures() {
-        let pointer = format!("/textures/{}", t.index());
-        let image = images.get(t.source().index()).ok_or_else(|| {
-            SceneError::new(
-                file,
-                &format!("{pointer}/source"),
-                "refers to a missing image",
-            )
-        })?;
-        let sampler = t.sampler();
-        let wrap = |w: gltf::texture::WrappingMode| match w {
-            gltf::texture::WrappingMode::ClampToEdge => Wrap::Clamp,
-            gltf::texture::WrappingMode::MirroredRepeat => Wrap::Mirror,
-            gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
-        };
-        let texels = convert_texels(image).ok_or_else(|| {
-            SceneError::new(
-                file,
-                &pointer,
-                format!("unsupported pixel format {:?}", image.format),
-            )
-        })?;
-        textures.push(Texture {
-            width: image.width as usize,
-            height: image.height as usize,
-            texels,
-            wrap_u: wrap(sampler.wrap_s()),
-            wrap_v: wrap(sampler.wrap_t()),
-            nearest: matches!(
-                sampler.mag_filter(),
-                Some(gltf::texture::MagFilter::Nearest)
-            ),
-        });
-    }
-    Ok(textures)
-}
-
-fn convert_texels(image: &gltf::image::Data) -> Option<Texels> {
-    use gltf::image::Format;
-    let p = &image.pixels;
-    let n = image.width as usize * image.height as usize;
-    let u16_at = |i: usize| u16::from_le_bytes([p[2 * i], p[2 * i + 1]]);
-    let f32_at =
-        |i: usize| f32::from_le_bytes([p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]]);
-    let channels = match image.format {
-        Format::R8 | Format::R16 => 1,
-        Format::R8G8 | Format::R16G16 => 2,
-        Format::R8G8B8 | Format::R16G16B16 | Format::R32G32B32FLOAT => 3,
-        Format::R8G8B8A8 | Format::R16G16B16A16 | Format::R32G32B32A32FLOAT => 4,
-    };
-    // Grey and grey+alpha expand to RGB (glTF images are RGB(A); PNG greyscale is grey).
-    let expand = |get: &dyn Fn(usize) -> f32, one: f32| -> Vec<[f32; 4]> {
-        (0..n)
-            .map(|i| {
-                let c = |k: usize| get(i * channels + k);
-                match channels {
-                    1 => [c(0), c(0), c(0), one],
-                    2 => [c(0), c(0), c(0), c(1)],
-                    3 => [c(0), c(1), c(2), one],
-                    _ => [c(0), c(1), c(2), c(3)],
-                }
-            })
-            .collect()
-    };
-    if p.len()
-        < n * channels
-            * match image.format {
-                Format::R8 | Format::R8G8 | Format::R8G8B8 | Format::R8G8B8A8 => 1,
-                Format::R16 | Format::R16G16 | Format::R16G16B16 | Format::R16G16B16A16 => 2,
-                _ => 4,
-            }
-    {
-        return None;
-    }
-    Some(match image.format {
-        Format::R8 | Format::R8G8 | Format::R8G8B8 | Format::R8G8B8A8 => Texels::U8(
-            expand(&|i| p[i] as f32, 255.0)
-                .into_iter()
-                .map(|v| v.map(|x| x as u8))
-                .collect(),
-        ),
-        Format::R16 | Format::R16G16 | Format::R16G16B16 | Format::R16G16B16A16 => Texels::U16(
-            expand(&|i| u16_at(i) as f32, 65535.0)
-                .into_iter()
-                .map(|v| v.map(|x| x as u16))
-                .collect(),
-        ),
-        _ => Texels::F32(expand(&|i| f32_at(i), 1.0)),
     })
 }
 

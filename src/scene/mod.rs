@@ -13,6 +13,7 @@ mod clearcoat_ext;
 mod environment;
 mod ext_json;
 mod gltf_loader;
+mod images;
 mod iridescence_ext;
 mod material;
 mod precheck;

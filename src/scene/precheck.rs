@@ -349,6 +349,12 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
     }
     for (i, t) in each(root, "textures") {
         c.index(t.get("source"), &format!("/textures/{i}/source"), "images")?;
+        let webp = super::images::WEBP;
+        c.index(
+            t.pointer(&format!("/extensions/{webp}/source")),
+            &format!("/textures/{i}/extensions/{webp}/source"),
+            "images",
+        )?;
         c.index(
             t.get("sampler"),
             &format!("/textures/{i}/sampler"),

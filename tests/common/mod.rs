@@ -188,6 +188,42 @@ impl GltfBuilder {
         self.textures.len() - 1
     }
 
+    /// A lossless 8-bit RGB WebP image of `width` × `height` texels (row-major, top row first)
+    /// embedded as a data URI, and an `EXT_texture_webp` texture using it with nearest-neighbour
+    /// filtering, whose core `source` is `fallback` when given. Returns the texture index.
+    pub fn webp_texture(
+        &mut self,
+        width: usize,
+        height: usize,
+        rgb: &[u8],
+        fallback: Option<usize>,
+    ) -> usize {
+        let mut bytes = Vec::new();
+        image::codecs::webp::WebPEncoder::new_lossless(&mut bytes)
+            .encode(
+                rgb,
+                width as u32,
+                height as u32,
+                image::ExtendedColorType::Rgb8,
+            )
+            .unwrap();
+        use unweave::io::base64::encode as b64;
+        self.images
+            .push(json!({"uri": format!("data:image/webp;base64,{}", b64(&bytes))}));
+        let mut t = json!({"sampler": 0, "extensions": {"EXT_texture_webp": {"source": self.images.len() - 1}}});
+        if let Some(source) = fallback {
+            t["source"] = json!(source);
+        }
+        self.textures.push(t);
+        self.use_ext("EXT_texture_webp");
+        self.textures.len() - 1
+    }
+
+    /// The image index of texture `texture`'s core `source`.
+    pub fn texture_source(&self, texture: usize) -> usize {
+        self.textures[texture]["source"].as_u64().unwrap() as usize
+    }
+
     /// An axis-aligned square of half-size `h` centred at `c`, facing +`normal_axis` (0, 1, 2) or
     /// its negative when `negative`.
     pub fn square(
