@@ -479,6 +479,8 @@ fn metal_rough(metallic: f32, alpha: f32, transmission: f32) -> Bsdf {
         thin_film: None,
         sheen: None,
         anisotropy: 0.0,
+        diffuse_transmission: 0.0,
+        diffuse_transmission_color: SampledSpectrum::ONE,
     })
 }
 
@@ -506,6 +508,8 @@ fn coated(
         thin_film: None,
         sheen: None,
         anisotropy: 0.0,
+        diffuse_transmission: 0.0,
+        diffuse_transmission_color: SampledSpectrum::ONE,
     })
 }
 
@@ -610,6 +614,8 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
             thin_film: None,
             sheen: None,
             anisotropy: 0.0,
+            diffuse_transmission: 0.0,
+            diffuse_transmission_color: SampledSpectrum::ONE,
         }),
         wo_at(0.6),
     ));
@@ -792,8 +798,73 @@ fn cases() -> Vec<(&'static str, String, Bsdf, Vec3)> {
         anisotropic(0.5, 0.1, 0.0, 0.8, Some(Clearcoat::new(1.0, 0.3, Vec3::Z))),
         wo_at(0.9),
     ));
+    // KHR_materials_diffuse_transmission: the lambertian transmission at two strengths, over a
+    // dielectric and a partly metallic base, seen from the front and the back (two-sided); then
+    // with a thin-walled and a volume transmission (from outside and from inside, where the
+    // lambertian lobe leads out), and under a sheen and a coat.
+    for dt in [0.5, 1.0] {
+        for m in [0.0, 0.3] {
+            for theta in [0.5, 2.4] {
+                v.push((
+                    "metal_rough_diffuse_transmission",
+                    format!("glTF diffuse transmission={dt} metallic={m} α=0.3 θo={theta}"),
+                    diffuse_transmitting(m, 0.3, 0.0, false, dt, None),
+                    wo_at(theta),
+                ));
+            }
+        }
+    }
+    for (thin, theta) in [(true, 0.5), (true, 2.6), (false, 0.5), (false, 2.6)] {
+        v.push((
+            "metal_rough_diffuse_transmission",
+            format!("glTF diffuse transmission=0.5 transmission=0.5 thin={thin} α=0.2 θo={theta}"),
+            diffuse_transmitting(0.0, 0.2, 0.5, thin, 0.5, None),
+            wo_at(theta),
+        ));
+    }
+    v.push((
+        "metal_rough_diffuse_transmission",
+        "glTF diffuse transmission=0.7 metallic=0.2 under sheen and clearcoat=1 θo=1.0".to_string(),
+        diffuse_transmitting(
+            0.2,
+            0.3,
+            0.0,
+            false,
+            0.7,
+            Some(Clearcoat::new(1.0, 0.3, Vec3::Z)),
+        ),
+        wo_at(1.0),
+    ));
     v
 }
+
+/// `KHR_materials_diffuse_transmission` of factor `dt` and colour (0.3, 0.9, 0.6, 0.8) over the
+/// glTF material (and, with a coat, a sheen too); `thin` makes the transmission a thin wall.
+fn diffuse_transmitting(
+    metallic: f32,
+    alpha: f32,
+    transmission: f32,
+    thin: bool,
+    dt: f32,
+    coat: Option<Clearcoat>,
+) -> Bsdf {
+    let sheen = coat.map(|_| Sheen::new(SampledSpectrum::new(0.5, 0.4, 0.3, 0.2), 0.5));
+    Bsdf::metal_rough(&MetalRoughParams {
+        base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
+        metallic,
+        roughness: alpha.sqrt(),
+        transmission,
+        thin_walled: thin,
+        clearcoat: coat,
+        sheen,
+        diffuse_transmission: dt,
+        diffuse_transmission_color: DT_COLOR,
+        ..MetalRoughParams::default()
+    })
+}
+
+/// The diffuse transmission colour of the test materials, per lane.
+const DT_COLOR: SampledSpectrum = SampledSpectrum(glam::Vec4::new(0.3, 0.9, 0.6, 0.8));
 
 /// ωo at polar angle θ and azimuth φ (rad) from the frame's s axis.
 fn wo_at_azimuth(theta: f64, phi: f64) -> Vec3 {
@@ -895,6 +966,11 @@ fn chi2_gltf_sheen() {
 #[test]
 fn chi2_gltf_anisotropy() {
     run_family("metal_rough_anisotropy");
+}
+
+#[test]
+fn chi2_gltf_diffuse_transmission() {
+    run_family("metal_rough_diffuse_transmission");
 }
 
 #[test]
@@ -1138,6 +1214,135 @@ fn anisotropic_eval_matches_the_extension_formulas() {
     });
     assert_eq!(iso, zero);
     assert_ne!(iso, anisotropic(0.5, 0.2, 0.5, 0.01, None));
+}
+
+#[test]
+fn diffuse_transmission_eval_matches_the_extension_formulas() {
+    // KHR_materials_diffuse_transmission ("Material Structure Updates" and the non-normative
+    // Lambert implementation), in glTF 2.0 Appendix B.3.5's fresnel_mix with f0 = 0.04:
+    //   same side:      f = (1 − m) [(1 − F) ((1 − dt) baseColor/π) + F V D] + m F_metal V D
+    //   opposite sides: f = (1 − m) (1 − F) dt color/π
+    // with F = Schlick(0.04, v·h), h = normalize(v + l) on the same side and, on opposite sides,
+    // h = normalize(v + l mirrored into v's hemisphere) (the thin-wall convention). Both sides
+    // of the sheet act alike (the material is two-sided), and f is reciprocal.
+    let base = [0.9f64, 0.6, 0.3, 0.0];
+    let mut rng = Rng::new(hash("diffuse transmission formulas"));
+    let mut checked = [0usize; 2];
+    for (metallic, alpha, dt) in [(0.0, 0.3, 0.5), (0.3, 0.1, 1.0), (0.0, 1.0, 0.25)] {
+        let bsdf = diffuse_transmitting(metallic, alpha, 0.0, false, dt, None);
+        for _ in 0..20_000 {
+            let (wo, wi) = (random_dir(&mut rng), random_dir(&mut rng));
+            if wo.z.abs() < 0.05 || wi.z.abs() < 0.05 {
+                continue;
+            }
+            // ωo's side is "up": both mirrored together when ωo is below.
+            let s = wo.z.signum() as f64;
+            let v = [wo.x as f64, wo.y as f64, wo.z as f64 * s];
+            let l = [wi.x as f64, wi.y as f64, wi.z as f64 * s];
+            let opposite = l[2] < 0.0;
+            let lr = [l[0], l[1], l[2].abs()];
+            let h = {
+                let h = [v[0] + lr[0], v[1] + lr[1], v[2] + lr[2]];
+                let n = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+                [h[0] / n, h[1] / n, h[2] / n]
+            };
+            let v_h = v[0] * h[0] + v[1] * h[1] + v[2] * h[2];
+            let schlick = |f0: f64| f0 + (1.0 - f0) * (1.0 - v_h).powi(5);
+            let dv = spec_anisotropic_dv(alpha as f64, 0.0, v, lr);
+            let f = bsdf.eval(wo, wi);
+            let f_rev = bsdf.eval(wi, wo);
+            for lane in 0..4 {
+                let brdf = if opposite {
+                    (1.0 - metallic as f64)
+                        * (1.0 - schlick(0.04))
+                        * dt as f64
+                        * DT_COLOR[lane] as f64
+                        / PI
+                } else {
+                    let fr = schlick(0.04);
+                    let diel = (1.0 - fr) * (1.0 - dt as f64) * base[lane] / PI + fr * dv;
+                    (1.0 - metallic as f64) * diel + metallic as f64 * schlick(base[lane]) * dv
+                };
+                let want = brdf * l[2].abs();
+                let got = f[lane] as f64;
+                assert!(
+                    (got - want).abs() <= 2e-4 * want.abs() + 1e-7,
+                    "metallic {metallic} α {alpha} dt {dt}: ωo {wo:?} ωi {wi:?} lane {lane}: {got} vs {want}"
+                );
+                // Reciprocity: f(ωo, ωi) = f(ωi, ωo) (no change of medium).
+                let (a, b) = (
+                    got / wi.z.abs() as f64,
+                    f_rev[lane] as f64 / wo.z.abs() as f64,
+                );
+                assert!(
+                    (a - b).abs() <= 1e-3 * a.abs().max(b.abs()) + 1e-7,
+                    "not reciprocal: ωo {wo:?} ωi {wi:?} lane {lane}: {a} vs {b}"
+                );
+                checked[usize::from(opposite)] += 1;
+            }
+        }
+    }
+    assert!(checked[0] > 50_000 && checked[1] > 50_000, "{checked:?}");
+    // Factor 0 is the material without the extension, bit for bit.
+    assert_eq!(
+        diffuse_transmitting(0.3, 0.2, 0.5, true, 0.0, None),
+        metal_rough_thin(0.3, 0.2, 0.5)
+    );
+    assert!(!metal_rough_thin(0.3, 0.2, 0.0).has_transmission());
+    assert!(diffuse_transmitting(0.3, 0.2, 0.0, true, 0.4, None).has_transmission());
+}
+
+/// [`diffuse_transmitting`]'s material without the extension.
+fn metal_rough_thin(metallic: f32, alpha: f32, transmission: f32) -> Bsdf {
+    Bsdf::metal_rough(&MetalRoughParams {
+        base_color: SampledSpectrum::new(0.9, 0.6, 0.3, 0.0),
+        metallic,
+        roughness: alpha.sqrt(),
+        transmission,
+        thin_walled: true,
+        ..MetalRoughParams::default()
+    })
+}
+
+#[test]
+fn white_diffuse_transmission_splits_the_energy_and_keeps_it() {
+    // With baseColor = diffuseTransmissionColor = 1 and no specular layer
+    // (KHR_materials_specular factor 0), the base is mix(Lambert BRDF, Lambert BTDF, dt):
+    // it reflects 1 − dt and transmits dt of the light, 1 in all, from either side and at any
+    // angle (∫ cos θ/π dω = 1 over a hemisphere).
+    for dt in [0.5f32, 1.0] {
+        let bsdf = Bsdf::metal_rough(&MetalRoughParams {
+            base_color: SampledSpectrum::ONE,
+            metallic: 0.0,
+            roughness: 1.0,
+            specular_factor: 0.0,
+            diffuse_transmission: dt,
+            diffuse_transmission_color: SampledSpectrum::ONE,
+            ..MetalRoughParams::default()
+        });
+        for theta in [0.0, 0.7, 1.4, PI - 0.7] {
+            let wo = wo_at(theta);
+            let side = |transmitted: bool| {
+                integrate_sphere(|wi| {
+                    if (wi.z * wo.z < 0.0) == transmitted {
+                        bsdf.eval(wo, wi)[0] as f64
+                    } else {
+                        0.0
+                    }
+                })
+            };
+            let (r, t) = (side(false), side(true));
+            println!("dt {dt} θo {theta}: reflected {r:.5}, transmitted {t:.5}");
+            assert!(
+                (r - (1.0 - dt as f64)).abs() < 1e-3,
+                "dt {dt} θ {theta}: reflected {r}"
+            );
+            assert!(
+                (t - dt as f64).abs() < 1e-3,
+                "dt {dt} θ {theta}: transmitted {t}"
+            );
+        }
+    }
 }
 
 fn albedo(bsdf: &Bsdf, wo: Vec3, eta_scale: f32) -> [f64; 4] {

@@ -1,6 +1,6 @@
 //! The glTF 2.0 metallic-roughness BRDF (glTF 2.0 specification, Appendix B "BRDF
-//! Implementation", B.2–B.3), with `KHR_materials_ior`, `KHR_materials_specular` and
-//! `KHR_materials_transmission`.
+//! Implementation", B.2–B.3), with `KHR_materials_ior`, `KHR_materials_specular`,
+//! `KHR_materials_transmission` and `KHR_materials_diffuse_transmission`.
 //!
 //! With α = roughness², `V = G2 / (4 |n·l| |n·v|)` (height-correlated Smith, B.3.2),
 //! `specular_brdf = V · D` (GGX, B.3.2), `diffuse_brdf = baseColor / π` (B.3.3) and the Schlick
@@ -59,13 +59,34 @@
 //! `V_GGX_anisotropic` are Heitz 2014 eqs. 85–86 with the height-correlated G2). The lobe
 //! selection estimates do not depend on α and stay as they are.
 //!
+//! `KHR_materials_diffuse_transmission` (Khronos, `extensions/2.0/Khronos/
+//! KHR_materials_diffuse_transmission/README.md`, "Material Structure Updates") splits the
+//! dielectric base's diffuse lobe: `fresnel_mix(base = mix(diffuse_brdf(baseColor),
+//! diffuse_btdf(diffuseTransmissionColor), dt), layer = specular_brdf)`, with `diffuse_btdf =
+//! color/π` on the side opposite ωo. The specular layer's `1 − specular · Fr` weights the
+//! transmitted lobe too, Fr taken at the half vector of ωo and ωi mirrored into ωo's
+//! hemisphere (the thin-wall convention of [`Dielectric::thin`]; the pair is reciprocal).
+//! `KHR_materials_transmission` takes precedence, as the extension's "Combining" section
+//! states: `f = (1 − metallic) · [(1 − transmission) · dielectric_with_dt + transmission ·
+//! btdf] + metallic · metal_brdf`. The lambertian transmission does not refract (η′ = 1) and
+//! the material stays two-sided: light arriving from behind a sheet is transmitted to the
+//! viewer. With a `KHR_materials_volume` the transmitted ray is the same lambertian direction
+//! and simply enters the closed mesh: the integrator applies the volume's attenuation on the
+//! way to the next (back-face) hit, and inside, the two-sided surface transmits light back out
+//! by the same lobe. Where `KHR_materials_transmission` makes the surface an interface (ωo
+//! inside is not mirrored), the lambertian lobe from inside leads out through it, weighted as
+//! from outside.
+//!
 //! Sampling (from outside): one of three strategies is picked with probabilities proportional
 //! to estimated albedos at cos θo — diffuse (cosine-weighted), specular reflection (GGX
 //! visible normals, shared by the metal, dielectric and transmission-interface reflections), and
 //! refraction (visible normal + Snell); with a coat, a fourth strategy samples the coat's
 //! visible normals with probability `w / (w + (1 − w) · base estimate)`, and with a sheen a fifth
 //! samples the hemisphere uniformly, with the sheen's share `max(sheenColor) E(ωo)` of what the
-//! coat leaves. `pdf` is the full mixture density (one-sample MIS),
+//! coat leaves. A diffuse transmission adds a cosine-weighted strategy on the far side, in
+//! proportion to its estimated albedo; from inside an interface it is mixed with the interface's
+//! sampling in proportion to `(1 − m)(1 − transmission) · dt · average(color)` against
+//! `(1 − m) · transmission`. `pdf` is the full mixture density (one-sample MIS),
 //! and the sample weight is `eval / pdf`, so it is exactly what the integrator's MIS needs.
 
 use super::clearcoat::Clearcoat;
@@ -113,6 +134,12 @@ pub struct MetalRoughParams {
     /// `KHR_materials_anisotropy` strength at the point, in [0, 1] (default 0): α along the
     /// frame's `s` axis (the anisotropy direction) is `mix(α, 1, strength²)`, along `t` it is α.
     pub anisotropy: f32,
+    /// `KHR_materials_diffuse_transmission` `diffuseTransmissionFactor × texture A`, in [0, 1]
+    /// (default 0): the share of the diffuse lobe transmitted to the other side.
+    pub diffuse_transmission: f32,
+    /// `diffuseTransmissionColorFactor × diffuseTransmissionColorTexture` (linear), per lane
+    /// (default 1).
+    pub diffuse_transmission_color: SampledSpectrum,
 }
 
 impl Default for MetalRoughParams {
@@ -131,6 +158,8 @@ impl Default for MetalRoughParams {
             thin_film: None,
             sheen: None,
             anisotropy: 0.0,
+            diffuse_transmission: 0.0,
+            diffuse_transmission_color: SampledSpectrum::ONE,
         }
     }
 }
@@ -153,6 +182,12 @@ pub struct MetalRough {
     thin_film: Option<ThinFilm>,
     /// The sheen, `None` when absent or black.
     sheen: Option<Sheen>,
+    /// `KHR_materials_diffuse_transmission` factor dt, in [0, 1]: the diffuse reflection is
+    /// weighted by 1 − dt.
+    diffuse_transmission: f32,
+    /// dt · diffuseTransmissionColor, per lane: the lambertian transmission's albedo (one
+    /// spectrum for weight and colour keeps the BSDF small).
+    dt_albedo: SampledSpectrum,
 }
 
 /// Selection probabilities of the three sampling strategies (sum 1).
@@ -161,6 +196,9 @@ struct LobeProbabilities {
     coat: f32,
     sheen: f32,
     diffuse: f32,
+    /// The lambertian transmission (`KHR_materials_diffuse_transmission`); sampled after the
+    /// diffuse reflection, so at 0 the thresholds are bit for bit those without it.
+    diffuse_transmission: f32,
     specular: f32,
     transmission: f32,
 }
@@ -177,6 +215,11 @@ impl MetalRough {
         let ior = if p.ior > 0.0 { p.ior } else { 1.5 };
         let f0 = fresnel::f0_from_ior(ior);
         let f0_dielectric = (p.specular_color * f0).clamp(0.0, 1.0);
+        let dt = if p.diffuse_transmission > 0.0 {
+            p.diffuse_transmission.min(1.0)
+        } else {
+            0.0
+        };
         Self {
             base_color: p.base_color.clamp(0.0, 1.0),
             metallic: p.metallic.clamp(0.0, 1.0),
@@ -194,6 +237,12 @@ impl MetalRough {
             coat: p.clearcoat.filter(|c| c.layer_weight(Vec3::Z) > 0.0),
             thin_film: p.thin_film.filter(|t| t.factor > 0.0),
             sheen: p.sheen.filter(Sheen::is_active),
+            diffuse_transmission: dt,
+            dt_albedo: if dt > 0.0 {
+                p.diffuse_transmission_color.clamp(0.0, 1.0) * dt
+            } else {
+                SampledSpectrum::ZERO
+            },
         }
     }
 
@@ -209,6 +258,14 @@ impl MetalRough {
     #[must_use]
     pub fn is_dispersive(&self) -> bool {
         self.interface.dispersive && self.has_transmission()
+    }
+
+    /// True when the dielectric base transmits diffusely (`KHR_materials_diffuse_transmission`
+    /// with a factor above 0 on a material that is not all metal or all transmission).
+    #[inline]
+    #[must_use]
+    pub fn has_diffuse_transmission(&self) -> bool {
+        self.diffuse_transmission > 0.0 && self.metallic < 1.0 && self.transmission < 1.0
     }
 
     /// Weight of the transmission interface, (1 − metallic) · transmission.
@@ -286,6 +343,9 @@ impl MetalRough {
             SampledSpectrum::ZERO
         };
         if wo.z < 0.0 || wi.z < 0.0 {
+            if self.diffuse_transmission > 0.0 && wo.z * wi.z < 0.0 {
+                f += self.eval_diffuse_transmission(wo, wi);
+            }
             return f;
         }
         let Some(h) = half_vector_reflection(wo, wi) else {
@@ -302,10 +362,30 @@ impl MetalRough {
         let w_opaque = (1.0 - m) * (1.0 - self.transmission);
         if w_opaque > 0.0 {
             let fr = self.fresnel(self.f0_dielectric, v_dot_h) * self.specular_factor;
-            let diffuse = (SampledSpectrum::ONE - fr) * self.base_color * (FRAC_1_PI * wi.z);
+            // mix(diffuse_brdf, diffuse_btdf, dt): the reflected share is 1 − dt.
+            let diffuse = (SampledSpectrum::ONE - fr)
+                * self.base_color
+                * ((1.0 - self.diffuse_transmission) * FRAC_1_PI * wi.z);
             f += (diffuse + fr * spec) * w_opaque;
         }
         f
+    }
+
+    /// The lambertian transmission's `f · |cos θi|` for ωo and ωi on opposite sides (in the
+    /// flipped frame: ωo above, or below only for an interface seen from inside):
+    /// `(1 − m)(1 − transmission) · (1 − specular · Fr) · dt · color/π · |cos θi|`, with Fr at
+    /// the half vector of the direction above and the mirror image of the one below (the
+    /// specular layer sits on the outside; the pair is reciprocal).
+    #[inline(never)]
+    fn eval_diffuse_transmission(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
+        let w_opaque = (1.0 - self.metallic) * (1.0 - self.transmission);
+        if w_opaque <= 0.0 {
+            return SampledSpectrum::ZERO;
+        }
+        let (up, down) = if wo.z > 0.0 { (wo, wi) } else { (wi, wo) };
+        let h = half_vector_reflection(up, Vec3::new(down.x, down.y, -down.z)).unwrap_or(Vec3::Z);
+        let fr = self.fresnel(self.f0_dielectric, up.dot(h).abs()) * self.specular_factor;
+        (SampledSpectrum::ONE - fr) * self.dt_albedo * (w_opaque * FRAC_1_PI * wi.z.abs())
     }
 
     /// The specular layers' Fresnel term: Schlick, or under an iridescent film its mix with the
@@ -327,7 +407,19 @@ impl MetalRough {
         let w_opaque = (1.0 - m) * (1.0 - self.transmission);
         let w_t = self.interface_weight();
         let fr = fresnel::schlick(self.f0_dielectric, c) * self.specular_factor;
-        let diffuse = w_opaque * ((SampledSpectrum::ONE - fr) * self.base_color).average();
+        let (diffuse, diffuse_transmission) = if self.diffuse_transmission > 0.0 {
+            let dt = self.diffuse_transmission;
+            let t = w_opaque * (SampledSpectrum::ONE - fr);
+            (
+                (t * self.base_color).average() * (1.0 - dt),
+                (t * self.dt_albedo).average(),
+            )
+        } else {
+            (
+                w_opaque * ((SampledSpectrum::ONE - fr) * self.base_color).average(),
+                0.0,
+            )
+        };
         let r_interface = fresnel::dielectric(c, self.interface.eta);
         let mut specular = w_opaque * fr.average() + w_t * r_interface;
         if m > 0.0 {
@@ -339,9 +431,15 @@ impl MetalRough {
         } else {
             0.0
         };
-        let base_sum = diffuse + specular + transmission;
+        let base_sum = diffuse + specular + transmission + diffuse_transmission;
         if let Some(sh) = &self.sheen {
-            let base = [diffuse, specular, transmission, base_sum];
+            let base = [
+                diffuse,
+                specular,
+                transmission,
+                diffuse_transmission,
+                base_sum,
+            ];
             return sheened_probabilities(sh.weight(c), coat, base);
         }
         if base_sum.is_nan() || base_sum <= 0.0 {
@@ -349,6 +447,7 @@ impl MetalRough {
                 coat: if coat > 0.0 { 1.0 } else { 0.0 },
                 sheen: 0.0,
                 diffuse: 0.0,
+                diffuse_transmission: 0.0,
                 specular: if coat > 0.0 { 0.0 } else { 1.0 },
                 transmission: 0.0,
             };
@@ -360,6 +459,7 @@ impl MetalRough {
             coat: coat / sum,
             sheen: 0.0,
             diffuse: diffuse * scale / sum,
+            diffuse_transmission: diffuse_transmission * scale / sum,
             specular: specular * scale / sum,
             transmission: transmission * scale / sum,
         }
@@ -388,7 +488,13 @@ impl MetalRough {
             return 0.0;
         }
         if wo.z < 0.0 {
-            // Inside a transmissive material: the interface alone.
+            // Inside a transmissive material: the interface, and with a diffuse transmission
+            // the lambertian lobe out through the wall.
+            let p_dt = self.inside_dt_probability();
+            if p_dt > 0.0 {
+                let lambert = if wi.z > 0.0 { wi.z * FRAC_1_PI } else { 0.0 };
+                return (1.0 - p_dt) * self.interface.pdf(wo, wi) + p_dt * lambert;
+            }
             return self.interface.pdf(wo, wi);
         }
         let p = self.lobe_probabilities(wo, self.coat_weight(wo_s));
@@ -401,18 +507,68 @@ impl MetalRough {
                 None => base,
                 Some(c) => base + p.coat * c.pdf(wo_s, wi_s),
             }
-        } else if p.transmission > 0.0 {
-            p.transmission
-                * if self.interface.thin {
-                    // The reflection's microfacet sample, mirrored through the wall.
-                    self.distribution
-                        .pdf_reflection(wo, Vec3::new(wi.x, wi.y, -wi.z))
-                } else {
-                    self.distribution.pdf_refraction(wo, wi, self.interface.eta)
-                }
+        } else {
+            // p.diffuse_transmission is 0 without the extension: the sum is then exactly the
+            // transmission's.
+            let lambert = p.diffuse_transmission * (-wi.z) * FRAC_1_PI;
+            if p.transmission > 0.0 {
+                lambert
+                    + p.transmission
+                        * if self.interface.thin {
+                            // The reflection's microfacet sample, mirrored through the wall.
+                            self.distribution
+                                .pdf_reflection(wo, Vec3::new(wi.x, wi.y, -wi.z))
+                        } else {
+                            self.distribution.pdf_refraction(wo, wi, self.interface.eta)
+                        }
+            } else {
+                lambert
+            }
+        }
+    }
+
+    /// Probability of sampling the lambertian transmission from inside a transmissive
+    /// interface (its estimated albedo against the interface's weight); 0 without it.
+    #[inline]
+    fn inside_dt_probability(&self) -> f32 {
+        if !self.has_diffuse_transmission() {
+            return 0.0;
+        }
+        let dt = (1.0 - self.metallic) * (1.0 - self.transmission) * self.dt_albedo.average();
+        let sum = dt + self.interface_weight();
+        if sum > 0.0 {
+            dt / sum
         } else {
             0.0
         }
+    }
+
+    /// Sampling from inside a transmissive interface with a diffuse transmission: the
+    /// lambertian lobe out with probability `p_dt`, else the interface; weight = eval/pdf of
+    /// the mixture.
+    #[inline(never)]
+    fn sample_inside_dt(&self, wo: Vec3, u_lobe: f32, u: Vec2, p_dt: f32) -> Option<BsdfSample> {
+        let (wi, eta) = if u_lobe < p_dt {
+            (sample_cosine_hemisphere(u), 1.0)
+        } else {
+            let bs = self
+                .interface
+                .sample(wo, (u_lobe - p_dt) / (1.0 - p_dt), u)?;
+            (bs.wi_local, bs.eta)
+        };
+        let pdf = self.pdf(wo, wi);
+        if pdf.is_nan() || pdf <= 0.0 {
+            return None;
+        }
+        let is_transmission = wi.z > 0.0;
+        Some(BsdfSample {
+            wi_local: wi,
+            weight: self.eval(wo, wi) / pdf,
+            pdf,
+            is_delta: false,
+            is_transmission,
+            eta: if is_transmission { eta } else { 1.0 },
+        })
     }
 
     /// Picks a strategy with `u_lobe`, samples ωi with `u`; weight = eval/pdf of the mixture.
@@ -425,6 +581,10 @@ impl MetalRough {
             return None;
         }
         if wo_f.z < 0.0 {
+            let p_dt = self.inside_dt_probability();
+            if p_dt > 0.0 {
+                return self.sample_inside_dt(wo_f, u_lobe, u, p_dt);
+            }
             let mut bs = self.interface.sample(wo_f, u_lobe, u)?;
             bs.weight *= self.interface_weight();
             if let (Some(c), true) = (&self.coat, bs.wi_local.z > 0.0) {
@@ -437,6 +597,8 @@ impl MetalRough {
         }
         let wo_s = wo * s;
         let p = self.lobe_probabilities(wo_f, self.coat_weight(wo_s));
+        // Only the refraction strategy crosses into the volume (η′ ≠ 1).
+        let mut refracted = false;
         let wi_f = if u_lobe < p.coat {
             // The coat samples in ωo's orientation (s ωo); back to the flipped frame, where
             // z keeps its sign (z_f = s · (s z_s)).
@@ -450,7 +612,10 @@ impl MetalRough {
             Sheen::sample(u)
         } else if u_lobe < p.coat + p.sheen + p.diffuse {
             sample_cosine_hemisphere(u)
-        } else if u_lobe < p.coat + p.sheen + p.diffuse + p.specular {
+        } else if u_lobe < p.coat + p.sheen + p.diffuse + p.diffuse_transmission {
+            let w = sample_cosine_hemisphere(u);
+            Vec3::new(w.x, w.y, -w.z)
+        } else if u_lobe < p.coat + p.sheen + p.diffuse + p.diffuse_transmission + p.specular {
             let wm = self.distribution.sample_wm(wo_f, u);
             let wi = reflect(wo_f, wm);
             if wi.z <= 0.0 {
@@ -466,6 +631,7 @@ impl MetalRough {
             Vec3::new(wr.x, wr.y, -wr.z)
         } else {
             let wm = self.distribution.sample_wm(wo_f, u);
+            refracted = true;
             refract(wo_f, wm, self.interface.eta)?.0
         };
         let wi = Vec3::new(wi_f.x, wi_f.y, wi_f.z * s);
@@ -481,7 +647,7 @@ impl MetalRough {
             pdf,
             is_delta: false,
             is_transmission,
-            eta: if is_transmission && !self.interface.thin {
+            eta: if is_transmission && refracted && !self.interface.thin {
                 self.interface.eta
             } else {
                 1.0
@@ -492,10 +658,11 @@ impl MetalRough {
 
 /// Strategy probabilities under a sheen (kept out of [`MetalRough::lobe_probabilities`], whose
 /// size decides its inlining): the coat takes `coat`, the sheen its share `sheen` (max(sheenColor)
-/// E(ωo)) of the rest, the base estimates `[diffuse, specular, transmission, sum]` what is left.
+/// E(ωo)) of the rest, the base estimates `[diffuse, specular, transmission,
+/// diffuse transmission, sum]` what is left.
 #[inline(never)]
-fn sheened_probabilities(sheen: f32, coat: f32, base: [f32; 4]) -> LobeProbabilities {
-    let [diffuse, specular, transmission, base_sum] = base;
+fn sheened_probabilities(sheen: f32, coat: f32, base: [f32; 5]) -> LobeProbabilities {
+    let [diffuse, specular, transmission, diffuse_transmission, base_sum] = base;
     let sheen = sheen.min(1.0) * (1.0 - coat);
     if base_sum.is_nan() || base_sum <= 0.0 {
         let layers = coat + sheen;
@@ -503,6 +670,7 @@ fn sheened_probabilities(sheen: f32, coat: f32, base: [f32; 4]) -> LobeProbabili
             coat: if layers > 0.0 { coat / layers } else { 0.0 },
             sheen: if layers > 0.0 { sheen / layers } else { 0.0 },
             diffuse: 0.0,
+            diffuse_transmission: 0.0,
             specular: if layers > 0.0 { 0.0 } else { 1.0 },
             transmission: 0.0,
         };
@@ -513,6 +681,7 @@ fn sheened_probabilities(sheen: f32, coat: f32, base: [f32; 4]) -> LobeProbabili
         coat: coat / sum,
         sheen: sheen / sum,
         diffuse: diffuse * scale / sum,
+        diffuse_transmission: diffuse_transmission * scale / sum,
         specular: specular * scale / sum,
         transmission: transmission * scale / sum,
     }

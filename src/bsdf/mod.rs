@@ -33,7 +33,7 @@
 //!
 //! [`Diffuse`] (Lambert), [`Conductor`] (smooth / rough, complex IOR), [`Dielectric`] (smooth /
 //! rough, Walter et al. 2007), [`MetalRough`] (glTF 2.0 Appendix B with `KHR_materials_ior`,
-//! `_specular`, `_transmission`, with a [`Clearcoat`] layer for `KHR_materials_clearcoat` and a [`ThinFilm`] for `KHR_materials_iridescence`, a [`Sheen`] for `KHR_materials_sheen`), on top of [`microfacet`] (Trowbridge–Reitz/GGX, height-correlated
+//! `_specular`, `_transmission`, `_diffuse_transmission`, with a [`Clearcoat`] layer for `KHR_materials_clearcoat` and a [`ThinFilm`] for `KHR_materials_iridescence`, a [`Sheen`] for `KHR_materials_sheen`), on top of [`microfacet`] (Trowbridge–Reitz/GGX, height-correlated
 //! Smith, visible-normal sampling after Heitz 2018 / Dupuy & Benyoub 2023) and [`fresnel`].
 
 mod clearcoat;
@@ -192,14 +192,15 @@ impl Bsdf {
         }
     }
 
-    /// True when the BSDF can send light through the surface.
+    /// True when the BSDF can send light through the surface (by refraction, a thin wall or
+    /// a lambertian transmission).
     #[inline]
     #[must_use]
     pub fn has_transmission(&self) -> bool {
         match self {
             Self::Diffuse(_) | Self::Conductor(_) => false,
             Self::Dielectric(_) => true,
-            Self::MetalRough(b) => b.has_transmission(),
+            Self::MetalRough(b) => b.has_transmission() || b.has_diffuse_transmission(),
         }
     }
 

@@ -19,6 +19,9 @@ pub struct PreparedMaterial<C: Carrier> {
     pub specular_color: C::Color,
     /// `KHR_materials_sheen` sheenColorFactor (metallic-roughness only).
     pub sheen_color: Option<C::Color>,
+    /// `KHR_materials_diffuse_transmission` diffuseTransmissionColorFactor (metallic-roughness
+    /// only).
+    pub diffuse_transmission_color: Option<C::Color>,
 }
 
 impl<C: Carrier> PreparedMaterial<C> {
@@ -46,6 +49,10 @@ impl<C: Carrier> PreparedMaterial<C> {
                 .sheen
                 .as_ref()
                 .map(|s| C::reflectance(ctx, &crate::scene::ColorSpec::rgb(s.color))),
+            diffuse_transmission_color: m
+                .diffuse_transmission
+                .as_ref()
+                .map(|d| C::reflectance(ctx, &crate::scene::ColorSpec::rgb(d.color))),
         }
     }
 }
@@ -279,6 +286,13 @@ pub fn shade<C: Carrier>(
         }
         MaterialModel::MetalRough => {
             let specular_color = C::eval(&pm.specular_color, wl);
+            let (dt_factor, dt_color) =
+                match (&m.diffuse_transmission, &pm.diffuse_transmission_color) {
+                    (Some(dt), Some(color)) => {
+                        diffuse_transmission::<C>(scene, ctx, dt, color, sp, wl)
+                    }
+                    _ => (0.0, SampledSpectrum::ONE),
+                };
             Bsdf::metal_rough(&MetalRoughParams {
                 base_color: base,
                 metallic,
@@ -312,6 +326,8 @@ pub fn shade<C: Carrier>(
                     _ => None,
                 },
                 anisotropy: anisotropy.map_or(0.0, |(strength, _)| strength),
+                diffuse_transmission: dt_factor,
+                diffuse_transmission_color: dt_color,
             })
         }
     };
@@ -424,6 +440,33 @@ fn sheen<C: Carrier>(
         roughness *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).w;
     }
     Sheen::new(c, roughness)
+}
+
+/// `KHR_materials_diffuse_transmission` at `sp`: diffuseTransmissionFactor ×
+/// diffuseTransmissionTexture.a, and diffuseTransmissionColorFactor ×
+/// diffuseTransmissionColorTexture.rgb (sRGB-encoded, a colour: uplifted per lane like the base
+/// colour).
+#[inline(never)]
+fn diffuse_transmission<C: Carrier>(
+    scene: &Scene,
+    ctx: &ColorContext,
+    dt: &crate::scene::DiffuseTransmission,
+    color: &C::Color,
+    sp: &SurfacePoint,
+    wl: &SampledWavelengths,
+) -> (f32, SampledSpectrum) {
+    let mut factor = dt.factor;
+    if let Some(t) = &dt.texture {
+        factor *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).w;
+    }
+    let mut c = C::eval(color, wl);
+    if let Some(t) = &dt.color_texture {
+        let rgb = scene.textures[t.texture]
+            .lookup(t, sp.uv_for(t), true)
+            .xyz();
+        c *= C::reflectance_texel(ctx, rgb, wl);
+    }
+    (factor, c)
 }
 
 /// The interpolated shading normal of `sp`, perturbed by the tangent-space normal map `normal`

@@ -24,6 +24,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     super::iridescence_ext::NAME,
     super::sheen_ext::NAME,
     super::anisotropy_ext::NAME,
+    super::diffuse_transmission_ext::NAME,
     "KHR_texture_transform",
     super::variants_ext::NAME,
     spectral_ext::NAME,
@@ -910,6 +911,10 @@ fn load_material(
     if let Some((ext, at)) = layer(super::anisotropy_ext::NAME) {
         mat.anisotropy = super::anisotropy_ext::parse(ext, &at, ctx.file, texture_count)?;
     }
+    if let Some((ext, at)) = layer(super::diffuse_transmission_ext::NAME) {
+        mat.diffuse_transmission =
+            super::diffuse_transmission_ext::parse(ext, &at, ctx.file, texture_count)?;
+    }
     mat.double_sided = m.double_sided();
     mat.alpha = match m.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
@@ -959,6 +964,10 @@ fn load_material(
                 ),
                 (mat.sheen.take().is_some(), super::sheen_ext::NAME),
                 (mat.anisotropy.take().is_some(), super::anisotropy_ext::NAME),
+                (
+                    mat.diffuse_transmission.take().is_some(),
+                    super::diffuse_transmission_ext::NAME,
+                ),
             ];
             for (_, name) in layers.iter().filter(|(present, _)| *present) {
                 ctx.warnings.push(format!(

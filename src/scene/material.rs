@@ -211,6 +211,22 @@ pub struct Anisotropy {
     pub texture: Option<TextureRef>,
 }
 
+/// `KHR_materials_diffuse_transmission`: the dielectric base's diffuse lobe becomes
+/// `mix(diffuse_brdf(baseColor), diffuse_btdf(color), factor)`, a lambertian transmission to the
+/// other side. Present only when `diffuseTransmissionFactor` > 0 (at 0 nothing is transmitted).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiffuseTransmission {
+    /// `diffuseTransmissionFactor`, in (0, 1]; multiplied by the A channel of `texture`.
+    pub factor: f32,
+    /// `diffuseTransmissionTexture` (linear, A channel).
+    pub texture: Option<TextureRef>,
+    /// `diffuseTransmissionColorFactor` (linear Rec.709), components in [0, 1]; multiplied by
+    /// `color_texture`.
+    pub color: Vec3,
+    /// `diffuseTransmissionColorTexture` (sRGB-encoded, RGB channels).
+    pub color_texture: Option<TextureRef>,
+}
+
 /// Alpha handling (glTF 2.0 §3.9.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AlphaMode {
@@ -271,6 +287,8 @@ pub struct Material {
     pub sheen: Option<Sheen>,
     /// `KHR_materials_anisotropy` (metallic-roughness model only), if enabled.
     pub anisotropy: Option<Anisotropy>,
+    /// `KHR_materials_diffuse_transmission` (metallic-roughness model only), if enabled.
+    pub diffuse_transmission: Option<DiffuseTransmission>,
     /// glTF `doubleSided`.
     pub double_sided: bool,
     /// Alpha mode.
@@ -304,6 +322,7 @@ impl Material {
             iridescence: None,
             sheen: None,
             anisotropy: None,
+            diffuse_transmission: None,
             double_sided: false,
             alpha: AlphaMode::Opaque,
         }

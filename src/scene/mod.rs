@@ -10,6 +10,7 @@ mod accessor;
 mod anisotropy_ext;
 mod camera;
 mod clearcoat_ext;
+mod diffuse_transmission_ext;
 mod environment;
 mod ext_json;
 mod gltf_loader;
@@ -25,8 +26,8 @@ pub use camera::{Camera, Projection};
 pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::SUPPORTED_EXTENSIONS;
 pub use material::{
-    AlphaMode, Anisotropy, Attenuation, Clearcoat, ColorSpec, Ior, Iridescence, Material,
-    MaterialModel, Sheen,
+    AlphaMode, Anisotropy, Attenuation, Clearcoat, ColorSpec, DiffuseTransmission, Ior,
+    Iridescence, Material, MaterialModel, Sheen,
 };
 pub use texture::{srgb_decode, Texels, Texture, TextureRef, Wrap};
 pub use variants_ext::VariantMapping;
