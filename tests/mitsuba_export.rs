@@ -3,6 +3,8 @@
 //! `MI_CIE_Y_NORMALIZATION` (1/106.7502594, `include/mitsuba/core/spectrum.h`), the binary PLY
 //! layout parsed back, camera (perspective and orthographic) and BSDF mapping, warnings, and export of every third-party scene.
 
+mod common;
+
 use glam::Vec3;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -445,6 +447,55 @@ fn approximations_and_unsupported_features_are_reported() {
         e.xml
             .contains("<float name=\"cutoff_angle\" value=\"22.918312\"/>"),
         "outer 0.4 rad"
+    );
+}
+
+#[test]
+fn diffuse_transmission_exports_as_principledthin_diff_trans_or_is_reported_left_out() {
+    // KHR_materials_diffuse_transmission: a thin-walled non-metal → principledthin with
+    // diff_trans = 2 × diffuseTransmissionFactor (Mitsuba's 0–2 scale); a partly metallic one →
+    // principled, which has no diffuse transmission: reported as left out. Both approximations.
+    let mut g = common::GltfBuilder::default();
+    g.use_ext("KHR_materials_diffuse_transmission");
+    for (name, metallic) in [("leaf", 0.0), ("brushed", 0.5)] {
+        g.materials.push(serde_json::json!({
+            "name": name,
+            "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.6, 0.1, 1.0], "metallicFactor": metallic, "roughnessFactor": 0.5},
+            "extensions": {"KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 0.25, "diffuseTransmissionColorFactor": [1.0, 0.9, 0.2]}}
+        }));
+        let m = g.materials.len() - 1;
+        g.square([metallic * 4.0, 0.0, 0.0], 1.0, 1, false, m);
+    }
+    g.camera([0.0, 5.0, 0.0], common::LOOK_DOWN, 0.8);
+    let scene = g.scene();
+    let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
+    assert!(!e.comparable);
+    assert!(
+        e.xml.contains("<bsdf type=\"principledthin\">"),
+        "{}",
+        e.xml
+    );
+    assert_eq!(
+        e.xml
+            .matches("<float name=\"diff_trans\" value=\"0.5\"/>")
+            .count(),
+        1
+    );
+    assert!(e.xml.contains("<bsdf type=\"principled\">"));
+    let warned = |who: &str, what: &str| {
+        e.warnings
+            .iter()
+            .any(|w| w.contains(who) && w.contains(what))
+    };
+    assert!(
+        warned("`leaf`", "diff_trans = 2 × diffuseTransmissionFactor"),
+        "{:?}",
+        e.warnings
+    );
+    assert!(
+        warned("`brushed`", "KHR_materials_diffuse_transmission left out"),
+        "{:?}",
+        e.warnings
     );
 }
 

@@ -391,23 +391,51 @@ impl Writer<'_> {
                     "; KHR_materials_anisotropy left out (isotropic roughness; principled's `anisotropic` follows the mesh's UV parametrisation, not the extension's direction and strength)"
                 } else {
                     ""
+                } + if m.diffuse_transmission.is_some() {
+                    "; KHR_materials_diffuse_transmission left out (principled has no diffuse transmission; only principledthin, for thin-walled non-metals, does)"
+                } else {
+                    ""
                 };
                 self.approximations.push(m.name.clone());
-                if m.transmission > 0.0 && m.thin_walled && m.metallic == 0.0 {
+                if (m.transmission > 0.0 || m.diffuse_transmission.is_some())
+                    && m.thin_walled
+                    && m.metallic == 0.0
+                {
                     // A thin wall: Mitsuba's `principledthin` (two-sided by itself; no
-                    // metallic or clear-coat parameters).
+                    // metallic or clear-coat parameters). KHR_materials_diffuse_transmission →
+                    // its `diff_trans`, the share of the diffuse energy transmitted on a 0–2
+                    // scale (2 = all): 2 × diffuseTransmissionFactor.
+                    let diff_trans =
+                        m.diffuse_transmission
+                            .as_ref()
+                            .map_or_else(String::new, |d| {
+                                format!(
+                                    "\n        <float name=\"diff_trans\" value=\"{}\"/>",
+                                    2.0 * d.factor
+                                )
+                            });
                     let note = format!(
-                        "material `{}`: thin-walled glTF transmission (no KHR_materials_volume thickness) approximated by Mitsuba `principledthin`{}",
+                        "material `{}`: thin-walled glTF {} (no KHR_materials_volume thickness) approximated by Mitsuba `principledthin`{}{}",
                         m.name,
+                        if m.transmission > 0.0 {
+                            "transmission"
+                        } else {
+                            "diffuse transmission"
+                        },
                         if m.clearcoat.is_some() || m.iridescence.is_some() {
                             "; its clear coat / iridescence left out"
+                        } else {
+                            ""
+                        },
+                        if m.diffuse_transmission.is_some() {
+                            "; KHR_materials_diffuse_transmission as principledthin's diff_trans = 2 × diffuseTransmissionFactor, transmitting Disney-diffuse light of base_color (diffuseTransmissionColor and the textures ignored)"
                         } else {
                             ""
                         }
                     );
                     self.not_comparable(note.clone());
                     return format!(
-                        "<!-- approximation: {} -->\n      <bsdf type=\"principledthin\">\n        {}\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>{sheen}\n      </bsdf>",
+                        "<!-- approximation: {} -->\n      <bsdf type=\"principledthin\">\n        {}\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>{diff_trans}{sheen}\n      </bsdf>",
                         comment(&note),
                         self.reflectance("base_color", &m.base_color),
                         m.roughness.max(1e-3),
