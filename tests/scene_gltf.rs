@@ -237,12 +237,14 @@ fn unsupported_required_extension_is_named() {
 fn optional_unsupported_extension_is_a_warning() {
     let mut doc = triangle_doc();
     doc["extensionsUsed"] = json!([
+        "KHR_materials_volume_scatter",
         "KHR_materials_diffuse_transmission",
         "KHR_materials_anisotropy",
         "KHR_materials_clearcoat",
         "KHR_materials_sheen"
     ]);
     doc["materials"][0]["extensions"] = json!({
+        "KHR_materials_volume_scatter": { "multiscatterColor": [0.5, 0.5, 0.5] },
         "KHR_materials_diffuse_transmission": { "diffuseTransmissionFactor": 0.5 },
         "KHR_materials_anisotropy": { "anisotropyStrength": 0.5 }
     });
@@ -251,8 +253,7 @@ fn optional_unsupported_extension_is_a_warning() {
     assert!(
         s.warnings
             .iter()
-            .any(|w| w.contains("`KHR_materials_diffuse_transmission`")
-                && w.contains("not supported")),
+            .any(|w| w.contains("`KHR_materials_volume_scatter`") && w.contains("not supported")),
         "{:?}",
         s.warnings
     );
@@ -260,7 +261,8 @@ fn optional_unsupported_extension_is_a_warning() {
         !s.warnings.iter().any(|w| w.contains("not supported")
             && (w.contains("KHR_materials_clearcoat")
                 || w.contains("KHR_materials_sheen")
-                || w.contains("KHR_materials_anisotropy"))),
+                || w.contains("KHR_materials_anisotropy")
+                || w.contains("KHR_materials_diffuse_transmission"))),
         "{:?}",
         s.warnings
     );
