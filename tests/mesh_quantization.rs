@@ -802,17 +802,7 @@ fn quantized_plane_renders_the_lambertian_closed_form_spectral() {
 // -- malformed accessors: one line naming the accessor, never a panic --
 
 fn load_err(doc: &str) -> String {
-    let r = std::panic::catch_unwind(|| {
-        Scene::load_from_slice(doc.as_bytes(), Path::new("q.gltf"), Path::new("."))
-    });
-    let e = match r {
-        Err(_) => panic!("the loader panicked"),
-        Ok(Ok(_)) => panic!("accepted"),
-        Ok(Err(e)) => e.to_string(),
-    };
-    assert!(e.starts_with("q.gltf: "), "{e}");
-    assert!(!e.contains('\n'), "not one line: {e}");
-    e
+    load_error(doc, "q.gltf")
 }
 
 /// The quantized quad (encoding 0, separate views) as JSON, edited by `edit`, must fail with

@@ -7,7 +7,7 @@ use super::material::{AlphaMode, Attenuation, ColorSpec, Ior, Material};
 use super::spectral_ext::{self, Context};
 use super::texture::{Texels, Texture, TextureRef, Wrap};
 use super::{LoadStats, PunctualKind, PunctualLight, Scene, SceneError};
-use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use std::path::Path;
 
 /// Extensions this renderer implements; any other in `extensionsRequired` is an error.
@@ -224,8 +224,10 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         (bytes, std::borrow::Cow::Borrowed(bytes))
     };
     let bytes: &[u8] = &bytes;
+    let mut unapplied_targets = Vec::new();
     if let Ok(root) = serde_json::from_slice::<serde_json::Value>(json) {
         super::precheck::check(&root, file)?;
+        unapplied_targets = super::precheck::unapplied_target_attributes(&root);
     }
     let gltf = match parse_and_validate(bytes) {
         Ok(g) => g,
@@ -266,6 +268,23 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
                 file.display()
             ));
         }
+    }
+    let animations = gltf.document.animations().len();
+    if animations > 0 {
+        warnings.push(format!(
+            "{}: /animations: {animations} animation{} not played; the static pose of the node transforms and morph weights is rendered",
+            file.display(),
+            if animations == 1 { " is" } else { "s are" }
+        ));
+    }
+    if let Some(first) = unapplied_targets.first() {
+        warnings.push(format!(
+            "{}: {first}: morphed {} not applied (only POSITION, NORMAL and TANGENT are; {} such target attribute{} in the file)",
+            file.display(),
+            first.rsplit('/').next().unwrap_or_default(),
+            unapplied_targets.len(),
+            if unapplied_targets.len() == 1 { "" } else { "s" }
+        ));
     }
 
     // -- buffers --
@@ -461,6 +480,12 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         variant_count: variants.len(),
         material_count: gltf.document.materials().len(),
         variant_mappings: Vec::new(),
+        node_globals: if gltf.document.skins().len() > 0 {
+            node_global_transforms(&gltf.document)
+        } else {
+            Vec::new()
+        },
+        unnormalised_weights: super::deform::UnnormalisedWeights::default(),
     };
     let scene = gltf
         .document
@@ -486,6 +511,14 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         }
     }
     warnings.extend(builder.warnings);
+    if let Some((pointer, v, sum)) = &builder.unnormalised_weights.first {
+        warnings.push(format!(
+            "{}: {pointer}: the joint weights of vertex {v} sum to {sum}, not 1 (glTF 2.0 §3.7.3.3); the {} vertices whose sums deviate by more than {} were renormalised",
+            file.display(),
+            builder.unnormalised_weights.count,
+            super::deform::WEIGHT_SUM_TOLERANCE
+        ));
+    }
     if builder.stats.degenerate_triangles > 0 {
         warnings.push(format!(
             "{}: skipped {} degenerate (zero-area) triangles",
@@ -999,6 +1032,10 @@ struct Builder<'a> {
     material_count: usize,
     /// The primitive instances with variant mappings.
     variant_mappings: Vec<super::VariantMapping>,
+    /// Every node's global transform (for skin joints; empty when the file has no skins).
+    node_globals: Vec<Option<Mat4>>,
+    /// Skinned vertices whose joint weights were renormalised.
+    unnormalised_weights: super::deform::UnnormalisedWeights,
 }
 
 impl<'a> Builder<'a> {
@@ -1110,7 +1147,7 @@ impl<'a> Builder<'a> {
         }
         let world = parent * local;
         if let Some(mesh) = node.mesh() {
-            self.add_mesh(&mesh, world)?;
+            self.add_mesh(&mesh, node, world)?;
         }
         if let Some(light) = node.light() {
             if let Some(def) = light_defs.get(light.index()) {
@@ -1172,9 +1209,23 @@ impl<'a> Builder<'a> {
         ))
     }
 
-    fn add_mesh(&mut self, mesh: &gltf::Mesh<'_>, world: Mat4) -> Result<(), SceneError> {
-        let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
-        let flips = Mat3::from_mat4(world).determinant() < 0.0;
+    /// The triangles of `mesh` instanced by `node` (global transform `world`), posed by the
+    /// node's morph weights and skin (see `deform`).
+    fn add_mesh(
+        &mut self,
+        mesh: &gltf::Mesh<'_>,
+        node: &gltf::Node<'_>,
+        world: Mat4,
+    ) -> Result<(), SceneError> {
+        let morph_weights = super::deform::morph_weights(node, mesh);
+        // glTF 2.0 §3.7.3.2: a skinned mesh follows its joints; the node's transform is ignored.
+        let joints = match node.skin() {
+            Some(skin) => Some((
+                super::deform::joint_matrices(&skin, &self.node_globals, self.buffers())?,
+                format!("/skins/{}", skin.index()),
+            )),
+            None => None,
+        };
         for prim in mesh.primitives() {
             let pointer = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
             let mode = prim.mode();
@@ -1212,7 +1263,7 @@ impl<'a> Builder<'a> {
                     "has no POSITION attribute",
                 )
             })?;
-            let positions: Vec<Vec3> = self
+            let mut positions: Vec<Vec3> = self
                 .read_attribute::<3>(&prim, gltf::Semantic::Positions, "POSITION")?
                 .unwrap_or_default()
                 .into_iter()
@@ -1254,7 +1305,7 @@ impl<'a> Builder<'a> {
             }
             let vec3s = |v: Vec<[f32; 3]>| v.into_iter().map(Vec3::from_array).collect();
             let vec2s = |v: Vec<[f32; 2]>| v.into_iter().map(Vec2::from_array).collect();
-            let normals: Option<Vec<Vec3>> = self
+            let mut normals: Option<Vec<Vec3>> = self
                 .read_attribute::<3>(&prim, gltf::Semantic::Normals, "NORMAL")?
                 .map(vec3s);
             let uvs: Option<Vec<Vec2>> = self
@@ -1263,7 +1314,7 @@ impl<'a> Builder<'a> {
             let uvs1: Option<Vec<Vec2>> = self
                 .read_attribute::<2>(&prim, gltf::Semantic::TexCoords(1), "TEXCOORD_1")?
                 .map(vec2s);
-            let tangents: Option<Vec<Vec4>> = self
+            let mut tangents: Option<Vec<Vec4>> = self
                 .read_attribute::<4>(&prim, gltf::Semantic::Tangents, "TANGENT")?
                 .map(|t| t.into_iter().map(Vec4::from_array).collect());
             for (set, uv) in [(0, &uvs), (1, &uvs1)] {
@@ -1338,19 +1389,57 @@ impl<'a> Builder<'a> {
                     super::anisotropy_ext::NAME,
                 ));
             }
+            // -- pose: morph targets, then the skin or the node transform --
+            if !morph_weights.is_empty() {
+                super::deform::apply_morph(
+                    &prim,
+                    &morph_weights,
+                    buffers,
+                    &mut positions,
+                    normals.as_deref_mut(),
+                    tangents.as_deref_mut(),
+                )?;
+            }
+            let placement = match &joints {
+                Some((joints, skin_pointer)) => super::deform::Placement::Skinned(
+                    super::deform::vertex_matrices(
+                        &prim,
+                        &pointer,
+                        skin_pointer,
+                        joints,
+                        n,
+                        buffers,
+                        &mut self.unnormalised_weights,
+                    )?
+                    .into_iter()
+                    .map(super::deform::Frame::new)
+                    .collect(),
+                ),
+                None => super::deform::Placement::Rigid(super::deform::Frame::new(world)),
+            };
             let world_pos: Vec<Vec3> = positions
                 .iter()
-                .map(|p| world.transform_point3(*p))
+                .enumerate()
+                .map(|(v, p)| placement.frame(v).matrix.transform_point3(*p))
                 .collect();
+            if let Some(v) = world_pos.iter().position(|p| !p.is_finite()) {
+                return Err(self.err(
+                    &pointer,
+                    format!(
+                        "vertex {v} is not finite once posed ({}; its morph weights, joints or node transform overflow)",
+                        world_pos[v]
+                    ),
+                ));
+            }
             // Without normals, glTF says flat shading: give each triangle its own vertices.
             let flat = normals.is_none();
             let base = self.positions.len() as u32;
             if !flat {
                 let normals = normals.as_ref().expect("not flat");
                 self.positions.extend_from_slice(&world_pos);
-                for nrm in normals {
+                for (v, nrm) in normals.iter().enumerate() {
                     // Zero or non-finite normals stay zero; the hit falls back to the face normal.
-                    let w = (normal_matrix * *nrm).normalize_or_zero();
+                    let w = (placement.frame(v).normal * *nrm).normalize_or_zero();
                     self.normals
                         .push(if w.is_finite() { w } else { Vec3::ZERO });
                 }
@@ -1362,9 +1451,13 @@ impl<'a> Builder<'a> {
                         .unwrap_or_else(|| vec![Vec2::ZERO; n]),
                 );
                 match &tangents {
-                    Some(t) => self.tangents.extend(t.iter().map(|t| {
-                        let d = world.transform_vector3(t.truncate()).normalize_or_zero();
-                        d.extend(if flips { -t.w } else { t.w })
+                    Some(t) => self.tangents.extend(t.iter().enumerate().map(|(v, t)| {
+                        let frame = placement.frame(v);
+                        let d = frame
+                            .matrix
+                            .transform_vector3(t.truncate())
+                            .normalize_or_zero();
+                        d.extend(if frame.mirrors { -t.w } else { t.w })
                     })),
                     None => self.tangents.extend(std::iter::repeat_n(Vec4::ZERO, n)),
                 }
@@ -1377,6 +1470,7 @@ impl<'a> Builder<'a> {
                     self.stats.degenerate_triangles += 1;
                     continue;
                 }
+                let flips = placement.mirrors(a, b, c);
                 let tri_idx = if flat {
                     let ng = (pb - pa).cross(pc - pa).normalize();
                     let ng = if flips { -ng } else { ng };
@@ -1412,6 +1506,38 @@ impl<'a> Builder<'a> {
         }
         Ok(())
     }
+}
+
+/// The global transform of every node of `document` (the product of its ancestors' local
+/// transforms), None for a node whose chain is cyclic, deeper than [`MAX_NODE_DEPTH`] or not
+/// finite. A node listed as the child of several (invalid glTF) takes its first parent.
+fn node_global_transforms(document: &gltf::Document) -> Vec<Option<Mat4>> {
+    let n = document.nodes().len();
+    let mut parent = vec![None; n];
+    for node in document.nodes() {
+        for c in node.children() {
+            parent[c.index()].get_or_insert(node.index());
+        }
+    }
+    let local: Vec<Mat4> = document
+        .nodes()
+        .map(|n| Mat4::from_cols_array_2d(&n.transform().matrix()))
+        .collect();
+    (0..n)
+        .map(|i| {
+            let (mut m, mut at) = (local[i], i);
+            for _ in 0..=MAX_NODE_DEPTH {
+                match parent[at] {
+                    None => return m.is_finite().then_some(m),
+                    Some(p) => {
+                        m = local[p] * m;
+                        at = p;
+                    }
+                }
+            }
+            None
+        })
+        .collect()
 }
 
 /// The triangle-list indices of a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN primitive

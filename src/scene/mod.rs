@@ -10,6 +10,7 @@ mod accessor;
 mod anisotropy_ext;
 mod camera;
 mod clearcoat_ext;
+mod deform;
 mod environment;
 mod ext_json;
 mod gltf_loader;

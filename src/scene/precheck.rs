@@ -58,8 +58,56 @@ fn attribute_types(name: &str, quantized: bool) -> Option<Vec<(&'static str, u64
             ("VEC2", UNSIGNED_SHORT, true),
         ],
         (n, true) if n.starts_with("TEXCOORD_") => integers("VEC2", &[false, true]),
+        // §3.7.3.3; KHR_mesh_quantization does not extend them.
+        (n, _) if n.starts_with("JOINTS_") => {
+            vec![
+                ("VEC4", UNSIGNED_BYTE, false),
+                ("VEC4", UNSIGNED_SHORT, false),
+            ]
+        }
+        (n, _) if n.starts_with("WEIGHTS_") => vec![
+            ("VEC4", FLOAT, false),
+            ("VEC4", UNSIGNED_BYTE, true),
+            ("VEC4", UNSIGNED_SHORT, true),
+        ],
         _ => return None,
     })
+}
+
+/// The glTF 2.0 section that lists the types of attribute `name`.
+fn attribute_section(name: &str) -> &'static str {
+    if name.starts_with("JOINTS_") || name.starts_with("WEIGHTS_") {
+        "§3.7.3.3"
+    } else {
+        "§3.7.2.1"
+    }
+}
+
+/// The (type, componentType, normalized) a morph target displacement the renderer applies may
+/// have: glTF 2.0 §3.7.2.2, or with `quantized` the "Extending Morph Target Attributes" table of
+/// `KHR_mesh_quantization`. None for target attributes the renderer does not apply.
+fn target_types(name: &str, quantized: bool) -> Option<Vec<(&'static str, u64, bool)>> {
+    let mut v = vec![("VEC3", FLOAT, false)];
+    match name {
+        "POSITION" | "NORMAL" | "TANGENT" if quantized => {
+            v.extend([("VEC3", BYTE, true), ("VEC3", SHORT, true)]);
+            if name == "POSITION" {
+                v.extend([("VEC3", BYTE, false), ("VEC3", SHORT, false)]);
+            }
+        }
+        "POSITION" | "NORMAL" | "TANGENT" => {}
+        _ => return None,
+    }
+    Some(v)
+}
+
+/// `(type, componentType, normalized)` as glTF names it, e.g. `VEC3 normalized BYTE`.
+fn type_name(ty: &str, ct: u64, normalized: bool) -> String {
+    format!(
+        "{ty} {}{}",
+        if normalized { "normalized " } else { "" },
+        component_name(ct)
+    )
 }
 
 /// The JSON chunk of a GLB, after checking its header and chunk lengths (glTF 2.0 §4.4).
@@ -221,6 +269,159 @@ impl Check<'_> {
     fn accessor(&self, i: usize) -> &Value {
         &self.root["accessors"][i]
     }
+
+    /// `count` of accessor `i`.
+    fn count(&self, i: usize) -> u64 {
+        self.accessor(i)["count"].as_u64().unwrap_or(0)
+    }
+
+    /// The `targets` of primitive `prim` (at `p`): each attribute an accessor index, each
+    /// displacement the renderer applies of a type glTF 2.0 §3.7.2.2 (or `KHR_mesh_quantization`)
+    /// allows, for an attribute the primitive has, with as many elements. Returns their number.
+    fn targets(&self, prim: &Value, p: &str, quantized: bool) -> Result<usize, SceneError> {
+        let Some(targets) = prim.get("targets") else {
+            return Ok(0);
+        };
+        let Some(targets) = targets.as_array() else {
+            return Err(self.err(
+                &format!("{p}/targets"),
+                "must be an array of morph targets".into(),
+            ));
+        };
+        let attributes = prim.get("attributes").and_then(Value::as_object);
+        let base = |name: &str| {
+            attributes
+                .and_then(|a| a.get(name))
+                .and_then(Value::as_u64)
+                .map(|i| i as usize)
+                .filter(|&i| i < self.len("accessors"))
+        };
+        for (t, target) in targets.iter().enumerate() {
+            let tp = format!("{p}/targets/{t}");
+            let Some(target) = target.as_object() else {
+                return Err(self.err(
+                    &tp,
+                    "must be an object mapping attributes to accessors".into(),
+                ));
+            };
+            for (name, v) in target {
+                let ap = format!("{tp}/{name}");
+                let Some(i) = self.index(Some(v), &ap, "accessors")? else {
+                    continue;
+                };
+                let Some(allowed) = target_types(name, quantized) else {
+                    continue;
+                };
+                let Some(original) = base(name) else {
+                    return Err(self.err(
+                        &ap,
+                        format!(
+                            "the primitive has no {name} attribute to displace (glTF 2.0 §3.7.2.2)"
+                        ),
+                    ));
+                };
+                let a = self.accessor(i);
+                let (ct, ty, normalized) = (
+                    a["componentType"].as_u64().unwrap_or(0),
+                    a["type"].as_str().unwrap_or(""),
+                    a["normalized"].as_bool().unwrap_or(false),
+                );
+                if !allowed.contains(&(ty, ct, normalized)) {
+                    let expected: Vec<String> = allowed
+                        .iter()
+                        .map(|&(t, ct, n)| type_name(t, ct, n))
+                        .collect();
+                    return Err(self.err(
+                        &ap,
+                        format!(
+                            "`/accessors/{i}` is {}; a {name} displacement must be one of {} (glTF 2.0 §3.7.2.2{})",
+                            type_name(ty, ct, normalized),
+                            expected.join(", "),
+                            if quantized { ", KHR_mesh_quantization" } else { "" }
+                        ),
+                    ));
+                }
+                let (have, want) = (self.count(i), self.count(original));
+                if have != want {
+                    return Err(self.err(
+                        &ap,
+                        format!(
+                            "`/accessors/{i}` has {have} elements but the primitive's {name} has {want}"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(targets.len())
+    }
+
+    /// `weights` (at `p`), when present, must hold one number per morph target.
+    fn weights(
+        &self,
+        weights: Option<&Value>,
+        p: &str,
+        targets: usize,
+        whose: &str,
+    ) -> Result<(), SceneError> {
+        let Some(w) = weights else { return Ok(()) };
+        match w.as_array().filter(|a| a.iter().all(Value::is_number)) {
+            None => Err(self.err(p, format!("is {w}, not an array of numbers"))),
+            Some(a) if a.len() != targets => Err(self.err(
+                p,
+                format!(
+                    "has {} weights but the mesh has {targets} morph targets{whose}; one weight per target is expected (glTF 2.0 §3.7.2.2)",
+                    a.len()
+                ),
+            )),
+            Some(_) => Ok(()),
+        }
+    }
+
+    /// Skin `i`: at least one joint, each a node; `inverseBindMatrices`, when present, a FLOAT
+    /// MAT4 accessor with an element per joint (glTF 2.0 §3.7.3.1).
+    fn skin(&self, s: &Value, i: usize) -> Result<(), SceneError> {
+        let p = format!("/skins/{i}");
+        let joints = s.get("joints").and_then(Value::as_array);
+        let n = joints.map_or(0, Vec::len);
+        if n == 0 {
+            return Err(self.err(
+                &format!("{p}/joints"),
+                "must list at least one joint node".into(),
+            ));
+        }
+        for (k, j) in joints.into_iter().flatten().enumerate() {
+            self.index(Some(j), &format!("{p}/joints/{k}"), "nodes")?;
+        }
+        self.index(s.get("skeleton"), &format!("{p}/skeleton"), "nodes")?;
+        let ibm = format!("{p}/inverseBindMatrices");
+        if let Some(a) = self.index(s.get("inverseBindMatrices"), &ibm, "accessors")? {
+            let acc = self.accessor(a);
+            let (ct, ty, normalized) = (
+                acc["componentType"].as_u64().unwrap_or(0),
+                acc["type"].as_str().unwrap_or(""),
+                acc["normalized"].as_bool().unwrap_or(false),
+            );
+            if (ty, ct, normalized) != ("MAT4", FLOAT, false) {
+                return Err(self.err(
+                    &ibm,
+                    format!(
+                        "`/accessors/{a}` is {}; inverse bind matrices must be MAT4 FLOAT (glTF 2.0 §3.7.3.1)",
+                        type_name(ty, ct, normalized)
+                    ),
+                ));
+            }
+            let count = self.count(a);
+            if count < n as u64 {
+                return Err(self.err(
+                    &ibm,
+                    format!(
+                        "`/accessors/{a}` has {count} matrices for {n} joints; at least one per joint is required (glTF 2.0 §3.7.3.1)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 fn each<'a>(root: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Value)> {
@@ -229,6 +430,37 @@ fn each<'a>(root: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Valu
         .into_iter()
         .flatten()
         .enumerate()
+}
+
+/// JSON pointers of the morph target attributes the renderer does not apply (glTF 2.0 §3.7.2.2:
+/// clients MAY support morphed TEXCOORD_n and COLOR_n), in document order.
+#[must_use]
+pub fn unapplied_target_attributes(root: &Value) -> Vec<String> {
+    let mut out = Vec::new();
+    for (m, mesh) in each(root, "meshes") {
+        for (k, prim) in mesh
+            .get("primitives")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
+            for (t, target) in prim
+                .get("targets")
+                .and_then(Value::as_array)
+                .into_iter()
+                .flatten()
+                .enumerate()
+            {
+                for name in target.as_object().into_iter().flat_map(|o| o.keys()) {
+                    if target_types(name, true).is_none() {
+                        out.push(format!("/meshes/{m}/primitives/{k}/targets/{t}/{name}"));
+                    }
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Checks references and accessor types that the `gltf` crate would otherwise panic on.
@@ -290,7 +522,10 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
             "samplers",
         )?;
     }
+    // Morph targets per mesh (every primitive has as many), for the nodes' `weights`.
+    let mut mesh_targets = Vec::new();
     for (m, mesh) in each(root, "meshes") {
+        let mut target_counts = Vec::new();
         for (k, prim) in mesh
             .get("primitives")
             .and_then(Value::as_array)
@@ -359,18 +594,55 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
                     return Err(c.err(
                         &ap,
                         format!(
-                            "`/accessors/{i}` is {found}; {name} must be one of {} (glTF 2.0 §3.7.2.1{}){hint}",
+                            "`/accessors/{i}` is {found}; {name} must be one of {} (glTF 2.0 {}{}){hint}",
                             expected.join(", "),
-                            if quantized { ", KHR_mesh_quantization" } else { "" }
+                            attribute_section(name),
+                            if quantized && attribute_section(name) == "§3.7.2.1" {
+                                ", KHR_mesh_quantization"
+                            } else {
+                                ""
+                            }
                         ),
                     ));
                 }
             }
+            let targets = c.targets(prim, &p, quantized)?;
+            match target_counts.first() {
+                Some(&first) if first != targets => {
+                    return Err(c.err(
+                        &format!("{p}/targets"),
+                        format!(
+                            "{targets} morph targets, but primitive 0 of the mesh has {first}; every primitive of a mesh must have the same number (glTF 2.0 §3.7.2.2)"
+                        ),
+                    ));
+                }
+                _ => target_counts.push(targets),
+            }
         }
+        let targets = target_counts.first().copied().unwrap_or(0);
+        c.weights(
+            mesh.get("weights"),
+            &format!("/meshes/{m}/weights"),
+            targets,
+            "",
+        )?;
+        mesh_targets.push(targets);
+    }
+    for (i, s) in each(root, "skins") {
+        c.skin(s, i)?;
     }
     for (i, n) in each(root, "nodes") {
         let p = format!("/nodes/{i}");
-        c.index(n.get("mesh"), &format!("{p}/mesh"), "meshes")?;
+        let mesh = c.index(n.get("mesh"), &format!("{p}/mesh"), "meshes")?;
+        c.index(n.get("skin"), &format!("{p}/skin"), "skins")?;
+        if let Some(m) = mesh {
+            c.weights(
+                n.get("weights"),
+                &format!("{p}/weights"),
+                mesh_targets[m],
+                &format!(" (those of /meshes/{m})"),
+            )?;
+        }
         c.index(n.get("camera"), &format!("{p}/camera"), "cameras")?;
         for (k, ch) in n
             .get("children")

@@ -26,6 +26,9 @@ pub struct GltfBuilder {
     textures: Vec<Value>,
     pub extensions_used: Vec<&'static str>,
     pub extensions_required: Vec<&'static str>,
+    /// glTF `skins` and `animations`, as JSON (written when non-empty).
+    pub skins: Vec<Value>,
+    pub animations: Vec<Value>,
 }
 
 impl GltfBuilder {
@@ -78,11 +81,41 @@ impl GltfBuilder {
     }
 
     /// A mesh of the one `primitive` (glTF JSON) and a node instancing it, with the node's other
-    /// properties (`translation`, `scale`, …) from `node`.
-    pub fn raw_mesh(&mut self, primitive: Value, mut node: Value) {
+    /// properties (`translation`, `scale`, …) from `node`. Returns the node's index.
+    pub fn raw_mesh(&mut self, primitive: Value, mut node: Value) -> usize {
         self.meshes.push(json!({"primitives": [primitive]}));
         node["mesh"] = json!(self.meshes.len() - 1);
+        self.raw_node(node)
+    }
+
+    /// A node given as its glTF JSON; returns its index. Nodes that no other node lists in its
+    /// `children` are the scene's roots.
+    pub fn raw_node(&mut self, node: Value) -> usize {
         self.nodes.push(node);
+        self.nodes.len() - 1
+    }
+
+    /// The little-endian `values` as a new buffer view (no `target`) and an accessor of glTF
+    /// `kind` (`"VEC3"`, `"MAT4"`, …) and FLOAT components over it; returns the accessor.
+    pub fn float_accessor(&mut self, values: &[f32], kind: &str) -> usize {
+        let components = match kind {
+            "SCALAR" => 1,
+            "VEC2" => 2,
+            "VEC3" => 3,
+            "VEC4" | "MAT2" => 4,
+            "MAT3" => 9,
+            "MAT4" => 16,
+            other => panic!("unknown accessor type {other}"),
+        };
+        assert_eq!(
+            values.len() % components,
+            0,
+            "{kind}: {} values",
+            values.len()
+        );
+        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let view = self.raw_view(&bytes, None);
+        self.raw_accessor(json!({"bufferView": view, "componentType": 5126, "count": values.len() / components, "type": kind}))
     }
 
     /// A triangle mesh (world-space positions, counter-clockwise front faces) with a material.
@@ -366,10 +399,19 @@ impl GltfBuilder {
 
     pub fn to_json(&self) -> String {
         use unweave::io::base64::encode as b64;
+        let mut is_child = vec![false; self.nodes.len()];
+        for n in &self.nodes {
+            for c in n["children"].as_array().into_iter().flatten() {
+                if let Some(slot) = c.as_u64().and_then(|c| is_child.get_mut(c as usize)) {
+                    *slot = true;
+                }
+            }
+        }
+        let roots: Vec<usize> = (0..self.nodes.len()).filter(|&i| !is_child[i]).collect();
         let mut doc = json!({
             "asset": {"version": "2.0"},
             "scene": 0,
-            "scenes": [{"nodes": (0..self.nodes.len()).collect::<Vec<_>>()}],
+            "scenes": [{"nodes": roots}],
             "nodes": self.nodes,
             "meshes": self.meshes,
             "materials": self.materials,
@@ -383,6 +425,12 @@ impl GltfBuilder {
         }
         if !self.cameras.is_empty() {
             doc["cameras"] = json!(self.cameras);
+        }
+        if !self.skins.is_empty() {
+            doc["skins"] = json!(self.skins);
+        }
+        if !self.animations.is_empty() {
+            doc["animations"] = json!(self.animations);
         }
         if !self.textures.is_empty() {
             doc["images"] = json!(self.images);
@@ -487,4 +535,21 @@ pub fn luminances(out: &RenderOutput) -> Vec<f64> {
 pub fn mean_luminance(out: &RenderOutput) -> f64 {
     let k = glam::Vec3::new(0.212_639, 0.715_169, 0.072_192);
     out.rgb.iter().map(|c| c.dot(k) as f64).sum::<f64>() / out.rgb.len() as f64
+}
+
+/// The error of loading glTF text `doc` as file `name`, which must be refused (not accepted, not
+/// a panic) with one line starting with the file name.
+#[track_caller]
+pub fn load_error(doc: &str, name: &str) -> String {
+    let r = std::panic::catch_unwind(|| {
+        Scene::load_from_slice(doc.as_bytes(), Path::new(name), Path::new("."))
+    });
+    let e = match r {
+        Err(_) => panic!("the loader panicked"),
+        Ok(Ok(_)) => panic!("accepted"),
+        Ok(Err(e)) => e.to_string(),
+    };
+    assert!(e.starts_with(&format!("{name}: ")), "{e}");
+    assert!(!e.contains('\n'), "not one line: {e}");
+    e
 }
