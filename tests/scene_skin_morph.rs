@@ -323,6 +323,11 @@ struct Skinned {
     mesh_parent: Option<Value>,
     /// Morph targets (position deltas) and mesh weights.
     morph: Option<([[f32; 3]; 3], f32)>,
+    /// One of the 32 inverse bind matrix floats replaced: (index, value).
+    ibm_patch: Option<(usize, f32)>,
+    /// Every vertex's NORMAL and TANGENT xyz (handedness +1).
+    normal: [f32; 3],
+    tangent: [f32; 3],
 }
 
 impl Default for Skinned {
@@ -340,6 +345,9 @@ impl Default for Skinned {
             mesh_node: json!({}),
             mesh_parent: None,
             morph: None,
+            ibm_patch: None,
+            normal: [1.0, 0.0, 0.0],
+            tangent: [0.0, 1.0, 0.0],
         }
     }
 }
@@ -351,8 +359,9 @@ fn skin_doc(o: &Skinned) -> (Value, usize) {
     let mut g = GltfBuilder::default();
     let m = g.lambertian([0.5; 3], None, None);
     let pa = positions_accessor(&mut g, &SP);
-    let na = g.float_accessor(&[1.0, 0.0, 0.0].repeat(3), "VEC3");
-    let ta = g.float_accessor(&[0.0, 1.0, 0.0, 1.0].repeat(3), "VEC4");
+    let na = g.float_accessor(&o.normal.repeat(3), "VEC3");
+    let [tx, ty, tz] = o.tangent;
+    let ta = g.float_accessor(&[tx, ty, tz, 1.0].repeat(3), "VEC4");
     let ja = byte_accessor(&mut g, o.joints.as_flattened(), 3, "VEC4", 5121);
     let wa = match &o.weights {
         Weights::Float(w) => g.float_accessor(w.as_flattened(), "VEC4"),
@@ -380,6 +389,9 @@ fn skin_doc(o: &Skinned) -> (Value, usize) {
         for t in [[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]] {
             cols.extend([1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
             cols.extend([t[0], t[1], t[2], 1.0]);
+        }
+        if let Some((i, v)) = o.ibm_patch {
+            cols[i] = v;
         }
         skin["inverseBindMatrices"] = json!(g.float_accessor(&cols, "MAT4"));
     }
@@ -441,6 +453,67 @@ fn two_joint_skin_blends_the_joint_matrices() {
     let s = load(&doc.to_string());
     check_pose(&s, 0.5);
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+}
+
+#[test]
+fn normals_follow_the_inverse_transpose_of_the_blend_and_tangents_the_blend() {
+    // v2's blend ½I + ½R_z(90°) = [[½,−½,0],[½,½,0],[0,0,1]]: its xy block is s·R_z(45°) with
+    // s² = ½, so the inverse transpose is R_z(45°)/s in xy and 1 in z. Normal (1,0,1)/√2 →
+    // (½/s², ½/s², 1) ∝ (1, 1, 1); tangent (0,1,1)/√2 → M·t ∝ (−½, ½, 1). (The blend itself
+    // would turn the normal to (½, ½, 1), its inverse transpose the tangent to (−1, 1, 1).)
+    let (doc, _) = skin_doc(&Skinned {
+        normal: [FRAC_1_SQRT_2, 0.0, FRAC_1_SQRT_2],
+        tangent: [0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2],
+        ..Skinned::default()
+    });
+    let s = load(&doc.to_string());
+    let r3 = 1.0 / 3f32.sqrt();
+    let r6 = 1.0 / 6f32.sqrt();
+    // v0: J_A has no rotation; v1: R_z(90°) maps (x, y, z) to (−y, x, z).
+    let n = [
+        Vec3::new(FRAC_1_SQRT_2, 0.0, FRAC_1_SQRT_2),
+        Vec3::new(0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2),
+        Vec3::new(r3, r3, r3),
+    ];
+    close3(&s.normals, &n, 1e-6, "normal");
+    let t = [
+        Vec3::new(0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2),
+        Vec3::new(-FRAC_1_SQRT_2, 0.0, FRAC_1_SQRT_2),
+        Vec3::new(-r6, r6, 2.0 * r6),
+    ];
+    let tangents: Vec<Vec3> = s.tangents.iter().map(|t| t.truncate()).collect();
+    close3(&tangents, &t, 1e-6, "tangent");
+}
+
+#[test]
+fn a_mirroring_joint_keeps_flat_faces_outward() {
+    // glTF 2.0 §3.7.4: a transform of negative determinant makes the winding clockwise. The
+    // triangle P (no NORMAL, counter-clockwise about +Z) bound to a joint scaled (−1, 1, 1)
+    // becomes (0,0,0), (−1,0,0), (0,1,0); its front face still points along +Z, the mirror
+    // image of +Z in x.
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.5; 3], None, None);
+    let pa = positions_accessor(&mut g, &P);
+    let ja = byte_accessor(&mut g, &[0u8; 12], 3, "VEC4", 5121);
+    let wa = g.float_accessor(&[1.0, 0.0, 0.0, 0.0].repeat(3), "VEC4");
+    let joint = g.raw_node(json!({"scale": [-1.0, 1.0, 1.0]}));
+    g.skins.push(json!({"joints": [joint]}));
+    g.raw_mesh(
+        json!({"attributes": {"POSITION": pa, "JOINTS_0": ja, "WEIGHTS_0": wa}, "material": m}),
+        json!({"skin": 0}),
+    );
+    let s = g.scene();
+    close3(&s.normals, &[Vec3::Z; 3], 1e-6, "flat normal");
+    let [a, b, c] = s.triangles[0].map(|i| s.positions[i as usize]);
+    let face = (b - a).cross(c - a).normalize();
+    assert!((face - Vec3::Z).length() < 1e-6, "winding gives {face}");
+    let mut corners: Vec<[i32; 3]> = s
+        .positions
+        .iter()
+        .map(|p| p.to_array().map(|x| x as i32))
+        .collect();
+    corners.sort_unstable();
+    assert_eq!(corners, [[-1, 0, 0], [0, 0, 0], [0, 1, 0]]);
 }
 
 #[test]
@@ -617,4 +690,239 @@ fn a_quad_moved_by_its_joint_renders_where_the_joint_put_it() {
         }
     }
     assert_eq!(hits, 16);
+}
+
+// -- malformed input: one line naming the JSON path, never a panic --
+
+/// `doc` loads; edited by `edit` it must be refused with every fragment of `expected`.
+#[track_caller]
+fn refused(doc: &Value, edit: impl FnOnce(&mut Value), expected: &[&str]) {
+    load(&doc.to_string());
+    let mut doc = doc.clone();
+    edit(&mut doc);
+    let e = load_error(&doc.to_string(), NAME);
+    for x in expected {
+        assert!(e.contains(x), "expected `{x}` in: {e}");
+    }
+    println!("{e}");
+}
+
+#[test]
+fn malformed_morph_targets_are_refused_with_their_location() {
+    // Accessors: 0 POSITION, 1 NORMAL, 2 TANGENT, 3 the target's POSITION displacements.
+    let doc = morph_doc(false, Some(&[0.5]), json!({}), |g| {
+        position_targets(g, &[D0])
+    });
+    // glTF 2.0 §3.7.2.2: one weight per target, on the mesh and on the node.
+    refused(
+        &doc,
+        |d| d["meshes"][0]["weights"] = json!([0.5, 0.5]),
+        &["sm.gltf: /meshes/0/weights: has 2 weights but the mesh has 1 morph target;"],
+    );
+    refused(
+        &doc,
+        |d| d["nodes"][0]["weights"] = json!([]),
+        &["/nodes/0/weights: has 0 weights but the mesh has 1 morph target (those of /meshes/0)"],
+    );
+    refused(
+        &doc,
+        |d| d["nodes"][0]["weights"] = json!(["half"]),
+        &["/nodes/0/weights: is [\"half\"], not an array of numbers"],
+    );
+    // "All primitives MUST have the same number of morph targets."
+    refused(
+        &doc,
+        |d| {
+            let mut second = d["meshes"][0]["primitives"][0].clone();
+            second.as_object_mut().unwrap().remove("targets");
+            d["meshes"][0]["primitives"]
+                .as_array_mut()
+                .unwrap()
+                .push(second);
+        },
+        &["/meshes/0/primitives/1/targets: 0 morph targets, but primitive 0 of the mesh has 1;"],
+    );
+    // The accessor types of the §3.7.2.2 table, its count, its attribute.
+    refused(
+        &doc,
+        |d| d["accessors"][3]["type"] = json!("VEC2"),
+        &[
+            "/meshes/0/primitives/0/targets/0/POSITION: `/accessors/3` is VEC2 FLOAT",
+            "must be one of VEC3 FLOAT",
+        ],
+    );
+    refused(
+        &doc,
+        |d| d["accessors"][3]["count"] = json!(2),
+        &["/meshes/0/primitives/0/targets/0/POSITION: `/accessors/3` has 2 elements but the primitive's POSITION has 3"],
+    );
+    refused(
+        &doc,
+        |d| {
+            let a = d["meshes"][0]["primitives"][0]["attributes"]
+                .as_object_mut()
+                .unwrap();
+            a.remove("NORMAL");
+            a.remove("TANGENT");
+            d["meshes"][0]["primitives"][0]["targets"][0]["NORMAL"] = json!(1);
+        },
+        &["/meshes/0/primitives/0/targets/0/NORMAL: the primitive has no NORMAL attribute to displace"],
+    );
+    refused(
+        &doc,
+        |d| d["meshes"][0]["primitives"][0]["targets"][0]["POSITION"] = json!(99),
+        &["/meshes/0/primitives/0/targets/0/POSITION: 99 is not an index into `accessors`"],
+    );
+    refused(
+        &doc,
+        |d| d["meshes"][0]["primitives"][0]["targets"] = json!({"POSITION": 3}),
+        &["/meshes/0/primitives/0/targets: must be an array"],
+    );
+    // A weight that carries the vertices past the f32 range: refused, not rendered as inf/NaN.
+    refused(
+        &doc,
+        |d| d["meshes"][0]["weights"] = json!([3e38]),
+        &["/meshes/0/primitives/0: vertex 2 is not finite once posed"],
+    );
+}
+
+#[test]
+fn malformed_skins_are_refused_with_their_location() {
+    // Accessors: 0 POSITION, 1 NORMAL, 2 TANGENT, 3 JOINTS_0, 4 WEIGHTS_0, 5 inverse bind
+    // matrices; nodes: 0 joint B, 1 joint A, 2 the mesh node.
+    let (doc, mesh_node) = skin_doc(&Skinned::default());
+    assert_eq!(mesh_node, 2);
+    // §3.7.3.3: "All joint values MUST be within the range of joints in the skin."
+    refused(
+        &doc,
+        |d| d["skins"][0]["joints"] = json!([1]),
+        &["/meshes/0/primitives/0/attributes/JOINTS_0: vertex 1 names joint 1, but /skins/0 has 1 joint"],
+    );
+    // §3.7.3.1: MAT4 FLOAT inverse bind matrices, at least one per joint, fourth row (0,0,0,1).
+    refused(
+        &doc,
+        |d| d["accessors"][5]["count"] = json!(1),
+        &["/skins/0/inverseBindMatrices: `/accessors/5` has 1 matrix for 2 joints"],
+    );
+    refused(
+        &doc,
+        |d| d["accessors"][5]["type"] = json!("MAT3"),
+        &["/skins/0/inverseBindMatrices: `/accessors/5` is MAT3 FLOAT; inverse bind matrices must be MAT4 FLOAT"],
+    );
+    refused(
+        &doc,
+        |d| d["accessors"][5]["componentType"] = json!(5122),
+        &["/skins/0/inverseBindMatrices: `/accessors/5` is MAT4 SHORT"],
+    );
+    refused(
+        &doc,
+        |d| d["skins"][0]["inverseBindMatrices"] = json!(3),
+        &["/skins/0/inverseBindMatrices: `/accessors/3` is VEC4 UNSIGNED_BYTE"],
+    );
+    // Element 3 of matrix 1 (column 0, row 3) set to 1: its fourth row reads (1, 0, 0, 1).
+    let (bad_row, _) = skin_doc(&Skinned {
+        ibm_patch: Some((16 + 3, 1.0)),
+        ..Skinned::default()
+    });
+    let e = load_error(&bad_row.to_string(), NAME);
+    assert!(
+        e.contains(
+            "/accessors/5: inverse bind matrix 1 has the fourth row [1, 0, 0, 1], not (0, 0, 0, 1)"
+        ),
+        "{e}"
+    );
+    // §3.7.3.3 attribute types: JOINTS_n VEC4 UNSIGNED_BYTE/SHORT, WEIGHTS_n VEC4 FLOAT or
+    // normalized UNSIGNED_BYTE/SHORT.
+    refused(
+        &doc,
+        |d| d["accessors"][3]["componentType"] = json!(5126),
+        &[
+            "/meshes/0/primitives/0/attributes/JOINTS_0: `/accessors/3` is VEC4 of FLOAT",
+            "(glTF 2.0 §3.7.3.3)",
+        ],
+    );
+    refused(
+        &doc,
+        |d| d["accessors"][4]["type"] = json!("VEC3"),
+        &["/meshes/0/primitives/0/attributes/WEIGHTS_0: `/accessors/4` is VEC3 of FLOAT"],
+    );
+    // The skin's references.
+    refused(
+        &doc,
+        |d| d["skins"][0]["joints"] = json!([]),
+        &["/skins/0/joints: must list at least one joint node"],
+    );
+    refused(
+        &doc,
+        |d| d["skins"][0]["joints"][1] = json!(9),
+        &["/skins/0/joints/1: 9 is not an index into `nodes`"],
+    );
+    refused(
+        &doc,
+        |d| d["nodes"][2]["skin"] = json!(1),
+        &["/nodes/2/skin: 1 is not an index into `skins`"],
+    );
+    // A skinned primitive needs its joints and weights, in pairs.
+    refused(
+        &doc,
+        |d| {
+            let a = d["meshes"][0]["primitives"][0]["attributes"]
+                .as_object_mut()
+                .unwrap();
+            a.remove("JOINTS_0");
+            a.remove("WEIGHTS_0");
+        },
+        &["/meshes/0/primitives/0/attributes: has no JOINTS_0 and WEIGHTS_0, but its node is skinned by /skins/0"],
+    );
+    refused(
+        &doc,
+        |d| {
+            d["meshes"][0]["primitives"][0]["attributes"]
+                .as_object_mut()
+                .unwrap()
+                .remove("WEIGHTS_0");
+        },
+        &["/meshes/0/primitives/0/attributes: has JOINTS_0 but no WEIGHTS_0"],
+    );
+    // Weights: not negative, not all zero.
+    let (negative, _) = skin_doc(&Skinned {
+        weights: Weights::Float([
+            [1.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0],
+            [1.5, -0.5, 0.0, 0.0],
+        ]),
+        ..Skinned::default()
+    });
+    let e = load_error(&negative.to_string(), NAME);
+    assert!(
+        e.contains("/accessors/4: WEIGHTS_0 of vertex 2 has the weight -0.5; joint weights must not be negative"),
+        "{e}"
+    );
+    let (zero, _) = skin_doc(&Skinned {
+        weights: Weights::Float([[1.0, 0.0, 0.0, 0.0], [0.0; 4], [0.5, 0.5, 0.0, 0.0]]),
+        ..Skinned::default()
+    });
+    let e = load_error(&zero.to_string(), NAME);
+    assert!(
+        e.contains("/accessors/4: the joint weights of vertex 1 sum to 0"),
+        "{e}"
+    );
+    // Joint transforms past the f32 range: a joint's global transform, and a joint matrix.
+    refused(
+        &doc,
+        |d| {
+            d["nodes"][0]["translation"] = json!([3e38, 0.0, 0.0]);
+            d["nodes"][1]["translation"] = json!([3e38, 0.0, 0.0]);
+        },
+        &["/skins/0/joints/1: node 0 has no finite global transform"],
+    );
+    let (huge, _) = skin_doc(&Skinned {
+        ibm_patch: Some((0, 3e38)),
+        ..Skinned::default()
+    });
+    refused(
+        &huge,
+        |d| d["nodes"][1]["scale"] = json!([10.0, 1.0, 1.0]),
+        &["/meshes/0/primitives/0: vertex 0 is not finite once posed"],
+    );
 }

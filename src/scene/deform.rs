@@ -245,8 +245,8 @@ pub fn vertex_matrices(
                     return Err(err(
                         &format!("{pointer}/attributes/JOINTS_{set}"),
                         format!(
-                            "vertex {v} names joint {j}, but {skin_pointer} has {} joints (glTF 2.0 §3.7.3.3)",
-                            joints.len()
+                            "vertex {v} names joint {j}, but {skin_pointer} has {} (glTF 2.0 §3.7.3.3)",
+                            super::precheck::counted(joints.len(), "joint")
                         ),
                     ));
                 };

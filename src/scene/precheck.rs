@@ -18,6 +18,15 @@ const BYTE: u64 = 5120;
 const SHORT: u64 = 5122;
 const QUANTIZATION: &str = super::gltf_loader::MESH_QUANTIZATION;
 
+/// `n` and `noun`, plural unless n = 1 (`2 weights`, `1 joint`, `3 matrices`).
+pub(super) fn counted(n: usize, noun: &str) -> String {
+    match (n, noun) {
+        (1, _) => format!("1 {noun}"),
+        (_, "matrix") => format!("{n} matrices"),
+        _ => format!("{n} {noun}s"),
+    }
+}
+
 /// glTF's name of a component type.
 fn component_name(ct: u64) -> String {
     match ct {
@@ -369,8 +378,9 @@ impl Check<'_> {
             Some(a) if a.len() != targets => Err(self.err(
                 p,
                 format!(
-                    "has {} weights but the mesh has {targets} morph targets{whose}; one weight per target is expected (glTF 2.0 §3.7.2.2)",
-                    a.len()
+                    "has {} but the mesh has {}{whose}; one weight per target is expected (glTF 2.0 §3.7.2.2)",
+                    counted(a.len(), "weight"),
+                    counted(targets, "morph target")
                 ),
             )),
             Some(_) => Ok(()),
@@ -415,7 +425,9 @@ impl Check<'_> {
                 return Err(self.err(
                     &ibm,
                     format!(
-                        "`/accessors/{a}` has {count} matrices for {n} joints; at least one per joint is required (glTF 2.0 §3.7.3.1)"
+                        "`/accessors/{a}` has {} for {}; at least one per joint is required (glTF 2.0 §3.7.3.1)",
+                        counted(count as usize, "matrix"),
+                        counted(n, "joint")
                     ),
                 ));
             }
@@ -612,7 +624,8 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
                     return Err(c.err(
                         &format!("{p}/targets"),
                         format!(
-                            "{targets} morph targets, but primitive 0 of the mesh has {first}; every primitive of a mesh must have the same number (glTF 2.0 §3.7.2.2)"
+                            "{}, but primitive 0 of the mesh has {first}; every primitive of a mesh must have the same number (glTF 2.0 §3.7.2.2)",
+                            counted(targets, "morph target")
                         ),
                     ));
                 }
