@@ -46,6 +46,9 @@ fn seeds() -> Vec<(PathBuf, Vec<u8>)> {
         format!("{OWN}/tests/scenes/conductor.gltf"),
         // KHR_mesh_quantization (16-bit positions, 8-bit normals), as gltfpack writes it.
         format!("{OWN}/tests/scenes/CornellBox-gltfpack.glb"),
+        // Morph target, two-joint skin with inverse bind matrices, an animation
+        // (tests/scene_skin_morph.rs writes it).
+        format!("{OWN}/tests/scenes/skin-morph.gltf"),
     ];
     files
         .iter()

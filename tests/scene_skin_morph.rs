@@ -15,6 +15,7 @@
 //!   distance from its film plane.
 
 mod common;
+mod fuzz_common;
 
 use common::*;
 use glam::{Vec3, Vec4};
@@ -136,6 +137,17 @@ fn node_weights_override_mesh_weights_and_absent_weights_are_zero() {
     // Neither node nor mesh weights: the base mesh (§3.7.4 "non-morphed state").
     let doc = morph_doc(false, None, json!({}), |g| position_targets(g, &[D0]));
     close3(&load(&doc.to_string()).positions, &v3(P), 0.0, "position");
+}
+
+#[test]
+fn displacements_apply_before_the_node_transform() {
+    // §3.7.2.2: displacements go "before any transformation matrices". Node: scale (2, 1, 1),
+    // then translation (0, 0, 5): P + D0 = (0,0,1), (2,0,0), (0,½,2) → (0,0,6), (4,0,5),
+    // (0,½,7). (Deltas added after the transform would put v1 at (3, 0, 5).)
+    let node = json!({"weights": [1.0], "scale": [2.0, 1.0, 1.0], "translation": [0.0, 0.0, 5.0]});
+    let doc = morph_doc(false, None, node, |g| position_targets(g, &[D0]));
+    let want = v3([[0.0, 0.0, 6.0], [4.0, 0.0, 5.0], [0.0, 0.5, 7.0]]);
+    close3(&load(&doc.to_string()).positions, &want, 1e-6, "position");
 }
 
 #[test]
@@ -328,6 +340,8 @@ struct Skinned {
     /// Every vertex's NORMAL and TANGENT xyz (handedness +1).
     normal: [f32; 3],
     tangent: [f32; 3],
+    /// Animate joint A (see [`add_animation`]).
+    animate: bool,
 }
 
 impl Default for Skinned {
@@ -348,6 +362,7 @@ impl Default for Skinned {
             ibm_patch: None,
             normal: [1.0, 0.0, 0.0],
             tangent: [0.0, 1.0, 0.0],
+            animate: false,
         }
     }
 }
@@ -396,6 +411,9 @@ fn skin_doc(o: &Skinned) -> (Value, usize) {
         skin["inverseBindMatrices"] = json!(g.float_accessor(&cols, "MAT4"));
     }
     g.skins.push(skin);
+    if o.animate {
+        add_animation(&mut g, a);
+    }
     let mut node = o.mesh_node.clone();
     node["skin"] = json!(0);
     let mesh_node = g.raw_mesh(prim, node);
@@ -924,5 +942,86 @@ fn malformed_skins_are_refused_with_their_location() {
         &huge,
         |d| d["nodes"][1]["scale"] = json!([10.0, 1.0, 1.0]),
         &["/meshes/0/primitives/0: vertex 0 is not finite once posed"],
+    );
+}
+
+// -- fuzz seed --
+
+const SEED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/skin-morph.gltf");
+
+/// The skinned, morphed and animated triangle that `tests/fuzz_gltf.rs` mutates: the committed
+/// file is what this builder writes (`UNWEAVE_WRITE_SEEDS=1` rewrites it), and it loads to the
+/// pose worked out by hand in [`morph_targets_apply_before_skinning`].
+#[test]
+fn fuzz_seed_is_current() {
+    let (mut doc, _) = skin_doc(&Skinned {
+        joints: [[1, 0, 0, 0]; 3],
+        weights: Weights::Float([[1.0, 0.0, 0.0, 0.0]; 3]),
+        morph: Some(([[0.0; 3], [0.0, 1.0, 0.0], [0.0; 3]], 1.0)),
+        animate: true,
+        ..Skinned::default()
+    });
+    doc["asset"]["generator"] = json!(
+        "tests/scene_skin_morph.rs fuzz_seed_is_current (UNWEAVE_WRITE_SEEDS=1); do not edit"
+    );
+    let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
+    if std::env::var_os("UNWEAVE_WRITE_SEEDS").is_some() {
+        std::fs::write(SEED, &text).unwrap();
+    }
+    let committed = std::fs::read_to_string(SEED).unwrap_or_default();
+    assert!(
+        committed == text,
+        "{SEED} is stale: rerun with UNWEAVE_WRITE_SEEDS=1"
+    );
+    let s = Scene::load(Path::new(SEED)).unwrap();
+    let want = [
+        Vec3::new(0.0, -1.0, 2.0),
+        Vec3::new(0.0, 0.0, 2.0),
+        Vec3::new(0.0, 0.0, 3.0),
+    ];
+    close3(&s.positions, &want, 1e-6, "position");
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("/animations: 1 animation is not played")),
+        "{:?}",
+        s.warnings
+    );
+}
+
+/// The seed's JSON mutated 1–3 times per case (hostile values, deleted members, copied subtrees:
+/// joints, weights, targets and matrices included) always loads or fails with one line naming
+/// the file, never panics (the harness of `tests/fuzz_gltf.rs`, which spreads its cases over
+/// every seed; this one spends them all on skins and morph targets).
+#[test]
+fn mutated_skin_and_morph_seed_never_panics() {
+    use fuzz_common::{case_count, mutate_json, names_source, run_cases, Outcome};
+    let seed: Value = serde_json::from_str(&std::fs::read_to_string(SEED).unwrap()).unwrap();
+    let (accepted, refused) = run_cases(
+        "skin-morph",
+        case_count(3000),
+        |rng, _| {
+            let mut doc = seed.clone();
+            for _ in 0..1 + rng.below(3) {
+                mutate_json(rng, &mut doc);
+            }
+            (
+                doc.to_string().into_bytes(),
+                "json mutation of skin-morph.gltf".into(),
+            )
+        },
+        |bytes| match Scene::load_from_slice(bytes, Path::new(NAME), Path::new(".")) {
+            Ok(_) => Outcome::Accepted,
+            Err(e) if e.message.contains("internal error") => {
+                panic!("the loader panicked (caught by its catch_unwind): {e}")
+            }
+            Err(e) => Outcome::Refused(e.to_string()),
+        },
+        names_source(NAME),
+        &[],
+    );
+    assert!(
+        accepted > 100 && refused > 300,
+        "{accepted} accepted, {refused} refused"
     );
 }
