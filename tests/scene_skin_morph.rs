@@ -232,6 +232,29 @@ fn flat_normals_follow_the_morphed_triangle() {
 }
 
 #[test]
+fn degeneracy_is_judged_on_the_morphed_triangle() {
+    // Weight 1 moves v2 onto v0: the posed triangle has zero area and is skipped and counted;
+    // weight 0 leaves the base triangle, which renders.
+    let collapse = [[0.0; 3], [0.0; 3], [0.0, -1.0, 0.0]];
+    for (w, triangles) in [(1.0, 0), (0.0, 1)] {
+        let doc = morph_doc(true, Some(&[w]), json!({}), |g| {
+            position_targets(g, &[collapse])
+        });
+        let s = load(&doc.to_string());
+        assert_eq!(s.triangles.len(), triangles, "weight {w}");
+        assert_eq!(s.stats.degenerate_triangles, 1 - triangles, "weight {w}");
+        assert_eq!(
+            s.warnings
+                .iter()
+                .any(|m| m.contains("skipped 1 degenerate")),
+            triangles == 0,
+            "{:?}",
+            s.warnings
+        );
+    }
+}
+
+#[test]
 fn quantized_target_displacements_decode_like_attributes() {
     // KHR_mesh_quantization "Extending Morph Target Attributes": POSITION deltas may be
     // normalized BYTE, decoded max(c/127, −1); elements padded to 4 bytes.
