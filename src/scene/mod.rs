@@ -10,6 +10,7 @@ mod accessor;
 mod anisotropy_ext;
 mod camera;
 mod clearcoat_ext;
+mod deform;
 mod diffuse_transmission_ext;
 mod environment;
 mod ext_json;
