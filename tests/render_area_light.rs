@@ -1,0 +1,135 @@
+//! An emissive square above a Lambertian floor: the floor's radiance at every pixel against the
+//! analytic irradiance of a parallel rectangle (the point-to-rectangle configuration factor,
+//! e.g. Howell's catalogue of configuration factors, case B-3; superposed over the four
+//! rectangles that meet below the point). This checks the area light's emitter sampling, the
+//! BSDF-sampled hits on it and their MIS weights together, close to the light where its
+//! solid-angle density varies most, and outside its footprint where it is seen at grazing angles.
+
+mod common;
+
+use common::*;
+use unweave::spectrum::carrier::{Carrier, Rgb, Spectral};
+
+/// Height of the emitter above the floor.
+const H: f64 = 0.5;
+/// Half-size of the emitter.
+const A: f64 = 0.5;
+/// Emitter luminance, cd/m².
+const L_CD_M2: f64 = 100.0;
+/// Floor albedo.
+const RHO: f64 = 0.5;
+/// Half-size of the floor region the orthographic camera sees.
+const VIEW: f64 = 1.25;
+
+/// Configuration factor from a differential area to a parallel rectangle [0, x] × [0, y] at
+/// height H, one corner right above it; odd in x and in y, so that it superposes with signs.
+fn corner_factor(x: f64, y: f64) -> f64 {
+    let (a, b) = (x / H, y / H);
+    let (ra, rb) = ((1.0 + a * a).sqrt(), (1.0 + b * b).sqrt());
+    (a / ra * (b / ra).atan() + b / rb * (a / rb).atan()) / (2.0 * std::f64::consts::PI)
+}
+
+/// Irradiance factor E/(π L) at floor point (x, z) below the emitter [−A, A]².
+fn rectangle_factor(x: f64, z: f64) -> f64 {
+    let f = |u: f64, v: f64| corner_factor(u - x, v - z);
+    f(A, A) - f(-A, A) - f(A, -A) + f(-A, -A)
+}
+
+fn scene(double_sided: bool) -> GltfBuilder {
+    let mut g = GltfBuilder::default();
+    let floor = g.lambertian([RHO as f32; 3], None, None);
+    let lamp = g.lambertian([0.0; 3], Some(([1.0; 3], L_CD_M2 as f32)), None);
+    g.materials[lamp]["doubleSided"] = serde_json::json!(double_sided);
+    g.square([0.0, 0.0, 0.0], 20.0, 1, false, floor);
+    // Faces −Y, toward the floor.
+    g.square([0.0, H as f32, 0.0], A as f32, 1, true, lamp);
+    // Between floor and lamp, looking down: the lamp is behind the camera's image plane.
+    g.camera_orthographic(
+        [0.0, (0.5 * H) as f32, 0.0],
+        LOOK_DOWN,
+        VIEW as f32,
+        VIEW as f32,
+    );
+    g
+}
+
+fn floor_under_a_lamp<C: Carrier>(double_sided: bool) {
+    let res = 16;
+    let out = render_scene::<C>(
+        &scene(double_sided).scene(),
+        &Options {
+            res,
+            spp: 1024,
+            // Direct light only: the lamp is black and the floor sees nothing else.
+            max_depth: 2,
+            ..Options::default()
+        },
+    );
+    let y = luminances(&out);
+    // Blocks of 4 × 4 pixels: sums of the rendered and of the expected luminance.
+    let blocks = res / 4;
+    let mut got = vec![0.0f64; blocks * blocks];
+    let mut want = vec![0.0f64; blocks * blocks];
+    for row in 0..res {
+        for col in 0..res {
+            // The pixel's footprint on the floor (image right = +X, image down = +Z), averaged
+            // over 8 × 8 points as the box filter averages it.
+            let n = 8;
+            let mut expected = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    let x = ((col as f64 + (i as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0)
+                        * VIEW;
+                    let z = ((row as f64 + (j as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0)
+                        * VIEW;
+                    expected += RHO * L_CD_M2 * rectangle_factor(x, z) / (n * n) as f64;
+                }
+            }
+            let b = (row / 4) * blocks + col / 4;
+            got[b] += y[row * res + col];
+            want[b] += expected;
+        }
+    }
+    // The blocks' mean luminance spans 1.5 (corners, the lamp seen at grazing angles) to
+    // 17.7 cd/m² (below it); per pixel 1024 samples leave 1–5 % noise, per block ≤ 1.3 % (all
+    // three tests).
+    for (b, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert!((g / w - 1.0).abs() < 0.03, "block {b}: {g} vs {w}");
+    }
+    let (total_got, total_want) = (got.iter().sum::<f64>(), want.iter().sum::<f64>());
+    assert!(
+        (total_got / total_want - 1.0).abs() < 5e-3,
+        "mean {} vs {}",
+        total_got / (res * res) as f64,
+        total_want / (res * res) as f64
+    );
+}
+
+#[test]
+fn floor_under_a_square_lamp_matches_the_configuration_factor_rgb() {
+    floor_under_a_lamp::<Rgb>(false);
+}
+
+#[test]
+fn floor_under_a_square_lamp_matches_the_configuration_factor_spectral() {
+    floor_under_a_lamp::<Spectral>(false);
+}
+
+/// A double-sided lamp lights the floor exactly as a one-sided one facing it (its back faces
+/// the empty sky).
+#[test]
+fn double_sided_lamp_lights_the_floor_the_same() {
+    floor_under_a_lamp::<Rgb>(true);
+}
+
+/// The factor itself, against its two limits: an unbounded emitter gives E = π L (factor 1),
+/// and a small far one the point-source law A · cos θ_e · cos θ_r / (π d²).
+#[test]
+fn configuration_factor_limits() {
+    assert!((4.0 * corner_factor(1e7, 1e7) - 1.0).abs() < 1e-6);
+    let (x, z) = (30.0, 0.0);
+    let d2 = x * x + H * H;
+    let cos = H / d2.sqrt();
+    let point = (2.0 * A) * (2.0 * A) * cos * cos / (std::f64::consts::PI * d2);
+    assert!((rectangle_factor(x, z) / point - 1.0).abs() < 1e-2);
+}
