@@ -251,6 +251,7 @@ fn furnace<C: Carrier>(rho: f32) {
             max_depth: 1000,
             rr_depth: 5,
             seed: 3,
+            ..Options::default()
         },
     );
     within(

@@ -8,6 +8,7 @@
 mod common;
 
 use common::*;
+use unweave::light::TriangleSampling;
 use unweave::spectrum::carrier::{Carrier, Rgb, Spectral};
 
 /// Height of the emitter above the floor.
@@ -53,7 +54,9 @@ fn scene(double_sided: bool) -> GltfBuilder {
     g
 }
 
-fn floor_under_a_lamp<C: Carrier>(double_sided: bool) {
+/// Renders the floor with `strategy`, checks it against the configuration factor and returns
+/// the RMS of the pixels' relative errors.
+fn floor_under_a_lamp<C: Carrier>(double_sided: bool, strategy: TriangleSampling) -> f64 {
     let res = 16;
     let out = render_scene::<C>(
         &scene(double_sided).scene(),
@@ -62,6 +65,7 @@ fn floor_under_a_lamp<C: Carrier>(double_sided: bool) {
             spp: 1024,
             // Direct light only: the lamp is black and the floor sees nothing else.
             max_depth: 2,
+            light_sampling: strategy,
             ..Options::default()
         },
     );
@@ -70,6 +74,7 @@ fn floor_under_a_lamp<C: Carrier>(double_sided: bool) {
     let blocks = res / 4;
     let mut got = vec![0.0f64; blocks * blocks];
     let mut want = vec![0.0f64; blocks * blocks];
+    let mut squared_relative_errors = 0.0;
     for row in 0..res {
         for col in 0..res {
             // The pixel's footprint on the floor (image right = +X, image down = +Z), averaged
@@ -86,6 +91,7 @@ fn floor_under_a_lamp<C: Carrier>(double_sided: bool) {
                 }
             }
             let b = (row / 4) * blocks + col / 4;
+            squared_relative_errors += (y[row * res + col] / expected - 1.0).powi(2);
             got[b] += y[row * res + col];
             want[b] += expected;
         }
@@ -103,23 +109,39 @@ fn floor_under_a_lamp<C: Carrier>(double_sided: bool) {
         total_got / (res * res) as f64,
         total_want / (res * res) as f64
     );
+    (squared_relative_errors / (res * res) as f64).sqrt()
 }
 
 #[test]
 fn floor_under_a_square_lamp_matches_the_configuration_factor_rgb() {
-    floor_under_a_lamp::<Rgb>(false);
+    floor_under_a_lamp::<Rgb>(false, TriangleSampling::Area);
 }
 
 #[test]
 fn floor_under_a_square_lamp_matches_the_configuration_factor_spectral() {
-    floor_under_a_lamp::<Spectral>(false);
+    floor_under_a_lamp::<Spectral>(false, TriangleSampling::Area);
 }
 
 /// A double-sided lamp lights the floor exactly as a one-sided one facing it (its back faces
 /// the empty sky).
 #[test]
 fn double_sided_lamp_lights_the_floor_the_same() {
-    floor_under_a_lamp::<Rgb>(true);
+    floor_under_a_lamp::<Rgb>(true, TriangleSampling::Area);
+}
+
+/// Solid-angle sampling is unbiased too (spectral, one- and double-sided), and near the lamp it
+/// is what it is for: the pixels' RMS error at equal samples falls to under half of area
+/// sampling's (measured 0.53 % against 1.74 %).
+#[test]
+fn solid_angle_sampling_agrees_and_is_less_noisy() {
+    floor_under_a_lamp::<Spectral>(false, TriangleSampling::SolidAngle);
+    floor_under_a_lamp::<Rgb>(true, TriangleSampling::SolidAngle);
+    let by_area = floor_under_a_lamp::<Rgb>(false, TriangleSampling::Area);
+    let by_solid_angle = floor_under_a_lamp::<Rgb>(false, TriangleSampling::SolidAngle);
+    assert!(
+        by_solid_angle < 0.5 * by_area,
+        "RMS relative error {by_solid_angle} (solid angle) vs {by_area} (area)"
+    );
 }
 
 /// The factor itself, against its two limits: an unbounded emitter gives E = π L (factor 1),

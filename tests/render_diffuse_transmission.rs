@@ -168,6 +168,7 @@ fn white_furnace<C: Carrier>(mode: &str, tol: f64) {
         max_depth: 200,
         rr_depth: 200,
         seed: 3,
+        ..Options::default()
     };
     let out = render_scene::<C>(&furnace(translucent([1.0; 3], 0.5, [1.0; 3])), &o);
     within(

@@ -317,6 +317,7 @@ fn deep() -> Options {
         max_depth: 1000,
         rr_depth: 1000,
         seed: 2,
+        ..Options::default()
     }
 }
 

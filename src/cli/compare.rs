@@ -323,6 +323,7 @@ fn compare_one(
         rr_depth: 5,
         filter: PixelFilter::Box,
         sampler: unweave::integrator::SamplerKind::default(),
+        light_sampling: unweave::light::TriangleSampling::default(),
     };
     let observer = Observer::cie1931_2();
     let total = (width * height) as u64 * args.spp * (1 + spaces.len() as u64);

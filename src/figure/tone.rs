@@ -230,6 +230,7 @@ pub fn render_hdr(
         rr_depth: 5,
         filter: PixelFilter::Box,
         sampler: crate::integrator::SamplerKind::default(),
+        light_sampling: crate::light::TriangleSampling::default(),
     };
     let out = render::<Spectral>(
         &scene,

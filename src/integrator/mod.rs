@@ -5,7 +5,8 @@
 //!   emission only, 2 adds direct lighting, and so on; Russian roulette starts at `rr_depth`
 //!   (default 5, as Mitsuba) with survival probability min(max(throughput · η²), 0.95).
 //! - Emitter sampling picks a light in proportion to power and samples area lights uniformly by
-//!   area and the environment by its own sampler (uniform over the sphere, or a map by texel
+//!   area or, near them, in the solid angle they subtend ([`RenderSettings::light_sampling`]) and
+//!   the environment by its own sampler (uniform over the sphere, or a map by texel
 //!   luminance, [`crate::light::environment`]); BSDF-sampled hits on emitters
 //!   and BSDF-sampled rays that escape to the environment are weighted by the power heuristic
 //!   (Veach 1997, §9.2).
@@ -23,7 +24,8 @@ pub use surface::PreparedMaterial;
 use crate::accel::Accel;
 use crate::film::{PixelFilter, PixelSum};
 use crate::light::{
-    area_pdf_solid_angle, sample_triangle_barycentrics, spot_falloff, LightRef, Lights,
+    area_pdf_solid_angle, sample_triangle_barycentrics, solid_angle_strategy, spherical_triangle,
+    spot_falloff, LightRef, Lights, TriangleSampling,
 };
 use crate::scene::{Camera, ColorSpec, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext, RenderMode};
@@ -58,6 +60,8 @@ pub struct RenderSettings {
     pub filter: PixelFilter,
     /// Sample sequence.
     pub sampler: SamplerKind,
+    /// How next-event estimation samples triangle lights.
+    pub light_sampling: TriangleSampling,
 }
 
 /// What a render produces, in the working space with luminance in cd/m².
@@ -200,6 +204,14 @@ impl<C: Carrier> Context<'_, C> {
         let Some((light, pmf)) = self.lights.area_light_of(sp.triangle) else {
             return 0.0;
         };
+        let strategy = self.settings.light_sampling;
+        if strategy == TriangleSampling::SolidAngle {
+            let tri = self.scene.triangles[sp.triangle as usize];
+            let v = tri.map(|i| self.scene.positions[i as usize]);
+            if let Some(omega) = solid_angle_strategy(strategy, from, v, light.area) {
+                return pmf / omega;
+            }
+        }
         let d = sp.p - from;
         area_pdf_solid_angle(
             pmf,
@@ -398,7 +410,12 @@ impl<C: Carrier> Context<'_, C> {
                 let a = self.lights.area[i];
                 let tri = scene.triangles[a.triangle as usize];
                 let [p0, p1, p2] = tri.map(|v| scene.positions[v as usize]);
-                let (b1, b2) = sample_triangle_barycentrics(u_point);
+                let by_solid_angle =
+                    solid_angle_strategy(self.settings.light_sampling, sp.p, [p0, p1, p2], a.area);
+                let (b1, b2) = match by_solid_angle {
+                    Some(omega) => spherical_triangle::sample(sp.p, [p0, p1, p2], omega, u_point)?,
+                    None => sample_triangle_barycentrics(u_point),
+                };
                 let q = (1.0 - b1 - b2) * p0 + b1 * p1 + b2 * p2;
                 let d = q - sp.p;
                 let dist2 = d.length_squared();
@@ -413,7 +430,10 @@ impl<C: Carrier> Context<'_, C> {
                 if cos_l <= 0.0 && !m.double_sided {
                     return None;
                 }
-                let pdf_light = area_pdf_solid_angle(pmf, a.area, dist2, cos_l);
+                let pdf_light = match by_solid_angle {
+                    Some(omega) => pmf / omega,
+                    None => area_pdf_solid_angle(pmf, a.area, dist2, cos_l),
+                };
                 if pdf_light == 0.0 {
                     return None;
                 }

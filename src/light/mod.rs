@@ -9,8 +9,11 @@
 //! ignored: falloff is the physical inverse square. Emissive surfaces emit their luminance in
 //! cd/m² from the front face (both faces when the material is double-sided).
 //!
-//! Area lights are sampled uniformly by area on the chosen triangle (pdf converted to solid
-//! angle at the receiver) and combined with BSDF sampling by MIS (Veach 1997, power heuristic).
+//! An area light's triangle is sampled uniformly by area (pdf converted to solid angle at the
+//! receiver) or, with [`TriangleSampling::SolidAngle`], uniformly in the solid angle it subtends
+//! ([`spherical_triangle`], Arvo 1995) where the receiver is near it; either is combined with BSDF
+//! sampling by MIS (Veach 1997, power heuristic), whose pdf follows the same choice
+//! ([`triangle_light_pdf`]).
 //!
 //! The environment (radiance from every direction that leaves the scene, luminance in cd/m²;
 //! uniform or a latitude-longitude map, [`environment`]) is sampled uniformly over the sphere
@@ -22,6 +25,7 @@
 
 pub mod distribution;
 pub mod environment;
+pub mod spherical_triangle;
 
 pub use environment::EnvironmentLight;
 
@@ -288,6 +292,57 @@ pub fn area_pdf_solid_angle(pmf: f32, area: f32, dist2: f32, cos_light: f32) -> 
     } else {
         pmf * dist2 / (area * c)
     }
+}
+
+/// How next-event estimation samples a point on a triangle light.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TriangleSampling {
+    /// Uniformly by area (as Mitsuba 3 does): the cheapest, and as good as solid-angle sampling
+    /// where the light is small as seen from the receiver.
+    #[default]
+    Area,
+    /// Uniformly in the solid angle the triangle subtends (Arvo 1995) where the receiver is near
+    /// it (within [`SOLID_ANGLE_NEAR`] × its area, squared distance), by area elsewhere: far less
+    /// noise beside large or close lights (a third of the error on the floor under a lamp), at
+    /// the cost of a `sin_cos`, an `atan2` and a few normalisations per light sample there.
+    SolidAngle,
+}
+
+/// With [`TriangleSampling::SolidAngle`]: squared distance from the receiver to a triangle
+/// light's centroid, in units of the light's area, beyond which the light is still sampled by
+/// area. There it subtends less than about 1/16 sr and area sampling's density varies over it by
+/// less than about ±25 %, too little to pay for the spherical construction (on the floor under a
+/// lamp of `tests/render_area_light.rs` this threshold and none at all give the same noise).
+const SOLID_ANGLE_NEAR: f32 = 16.0;
+
+/// The solid angle Ω (sr) that the triangle light `v` (area `area`) subtends at the receiver
+/// `from` when `strategy` samples it there by solid angle ([`spherical_triangle::sample`], density
+/// 1/Ω); `None` when it is sampled by area (density d²/(A |cos θ_l|)). Both the light sample and
+/// the MIS weight of a BSDF-sampled hit on the light follow this one decision.
+#[inline]
+#[must_use]
+pub fn solid_angle_strategy(
+    strategy: TriangleSampling,
+    from: Vec3,
+    v: [Vec3; 3],
+    area: f32,
+) -> Option<f32> {
+    if strategy == TriangleSampling::Area {
+        return None;
+    }
+    let centroid = (v[0] + v[1] + v[2]) * (1.0 / 3.0);
+    if (centroid - from).length_squared() > SOLID_ANGLE_NEAR * area {
+        return None;
+    }
+    near_solid_angle(from, v)
+}
+
+/// Ω of a near triangle light when [`spherical_triangle::use_solid_angle`] accepts it. Out of
+/// line: the path loop's common case keeps its code as compact as without it.
+#[inline(never)]
+fn near_solid_angle(from: Vec3, v: [Vec3; 3]) -> Option<f32> {
+    let omega = spherical_triangle::solid_angle_sr(from, v);
+    spherical_triangle::use_solid_angle(omega).then_some(omega)
 }
 
 /// Uniform direction on the unit sphere from u ∈ [0,1)² (pdf 1/4π; pbrt-v4 `SampleUniformSphere`).

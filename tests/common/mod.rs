@@ -510,6 +510,7 @@ pub struct Options {
     pub max_depth: u32,
     pub rr_depth: u32,
     pub seed: u64,
+    pub light_sampling: unweave::light::TriangleSampling,
 }
 
 impl Default for Options {
@@ -520,6 +521,7 @@ impl Default for Options {
             max_depth: 8,
             rr_depth: 5,
             seed: 1,
+            light_sampling: unweave::light::TriangleSampling::Area,
         }
     }
 }
@@ -548,6 +550,7 @@ pub fn render_scene_sized<C: Carrier>(
         rr_depth: o.rr_depth,
         filter: PixelFilter::Box,
         sampler: unweave::integrator::SamplerKind::default(),
+        light_sampling: o.light_sampling,
     };
     let camera = scene.camera(None).unwrap().clone();
     render::<C>(

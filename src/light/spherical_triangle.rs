@@ -1,0 +1,241 @@
+//! Uniform sampling of the solid angle a triangle subtends (Arvo 1995, "Stratified Sampling of
+//! Spherical Triangles", SIGGRAPH, §2–3; in the form of pbrt-v4, Pharr, Jakob & Humphreys 2023,
+//! §6.5.4 `SampleSphericalTriangle`).
+//!
+//! Sampling an area light uniformly by area gives a solid-angle density d²/(A |cos θ_l|), which
+//! varies over the light as the distance and the light's foreshortening vary; near a light (the
+//! ceiling beside a Cornell box lamp, a wall lit at grazing incidence) that variation is large and
+//! so is the estimator's variance. Sampling the spherical triangle uniformly makes the density the
+//! constant 1/Ω, so only the BSDF, the receiver's cosine and visibility are left to vary.
+//!
+//! The solid angle Ω is Van Oosterom & Strackee's formula (1983, "The Solid Angle of a Plane
+//! Triangle", IEEE Trans. Biomed. Eng. 30(2)): tan(Ω/2) = a·(b×c) / (1 + a·b + b·c + c·a) for the
+//! unit directions a, b, c to the vertices. As pbrt-v4 does, triangles subtending less than
+//! [`MIN_SOLID_ANGLE_SR`] (where the f32 spherical arithmetic loses precision, and area sampling is
+//! as good) or more than [`MAX_SOLID_ANGLE_SR`] (nearly a hemisphere, where the construction is
+//! ill-conditioned) are sampled by area instead; [`use_solid_angle`] decides, and the sampling pdf
+//! and the pdf for MIS must both follow its decision.
+
+use glam::{Vec2, Vec3};
+use std::f32::consts::PI;
+
+/// Below this solid angle (sr) a triangle is sampled by area (pbrt-v4's `MinSphericalSampleArea`).
+pub const MIN_SOLID_ANGLE_SR: f32 = 3e-4;
+/// Above this solid angle (sr) a triangle is sampled by area (pbrt-v4's `MaxSphericalSampleArea`).
+pub const MAX_SOLID_ANGLE_SR: f32 = 6.22;
+
+/// True when a triangle subtending `solid_angle_sr` is sampled by solid angle.
+#[inline]
+#[must_use]
+pub fn use_solid_angle(solid_angle_sr: f32) -> bool {
+    (MIN_SOLID_ANGLE_SR..=MAX_SOLID_ANGLE_SR).contains(&solid_angle_sr)
+}
+
+/// Solid angle (sr) subtended by the triangle `v` seen from `p` (0 when degenerate or when `p`
+/// lies in its plane).
+#[inline]
+#[must_use]
+pub fn solid_angle_sr(p: Vec3, v: [Vec3; 3]) -> f32 {
+    let [a, b, c] = v.map(|q| (q - p).normalize_or_zero());
+    let numerator = a.dot(b.cross(c));
+    let denominator = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+    (2.0 * numerator.atan2(denominator)).abs()
+}
+
+/// `v` made orthogonal to the unit vector `w`, normalised.
+#[inline]
+fn orthogonal_unit(v: Vec3, w: Vec3) -> Vec3 {
+    (v - v.dot(w) * w).normalize_or_zero()
+}
+
+/// A point of the triangle `v` whose direction from `p` is uniformly distributed over the
+/// spherical triangle, from u ∈ [0, 1)²: its barycentrics (b1, b2) of vertices 1 and 2.
+/// `solid_angle_sr` is the triangle's [`solid_angle_sr`] from `p`, and the density is its
+/// inverse per steradian. `None` when the triangle is degenerate as seen from `p`.
+///
+/// Arvo's construction needs the spherical triangle's area (Ω) and its angle α at the first
+/// vertex; α's cosine and sine come from the unit normals of the great circles through it (the
+/// cosine by a dot product, the sine as the length of their cross product), so that the only
+/// trigonometry left is one `sin_cos` (Ω's `atan2` is shared with the caller).
+#[must_use]
+pub fn sample(p: Vec3, v: [Vec3; 3], solid_angle_sr: f32, u: Vec2) -> Option<(f32, f32)> {
+    let [a, b, c] = v.map(|q| (q - p).normalize_or_zero());
+    let (n_ab, n_ca) = (a.cross(b), c.cross(a));
+    if n_ab.length_squared() == 0.0 || n_ca.length_squared() == 0.0 {
+        return None;
+    }
+    let (n_ab, n_ca) = (n_ab.normalize(), -n_ca.normalize());
+    // The interior angle at a, between the great circles a–b and a–c.
+    let cos_alpha = n_ab.dot(n_ca).clamp(-1.0, 1.0);
+    let sin_alpha = n_ab.cross(n_ca).length().min(1.0);
+    if sin_alpha == 0.0 {
+        return None;
+    }
+    // The sub-triangle a b c′ with c′ on the arc a–c has area u.x · Ω (Arvo's A′), plus π.
+    let (sin_ap, cos_ap) = (PI + u.x * solid_angle_sr).sin_cos();
+    let sin_phi = sin_ap * cos_alpha - cos_ap * sin_alpha;
+    let cos_phi = cos_ap * cos_alpha + sin_ap * sin_alpha;
+    let k1 = cos_phi + cos_alpha;
+    let k2 = sin_phi - sin_alpha * a.dot(b);
+    let cos_bp = ((k2 + (k2 * cos_phi - k1 * sin_phi) * cos_alpha)
+        / ((k2 * sin_phi + k1 * cos_phi) * sin_alpha))
+        .clamp(-1.0, 1.0);
+    let sin_bp = (1.0 - cos_bp * cos_bp).max(0.0).sqrt();
+    let c_prime = cos_bp * a + sin_bp * orthogonal_unit(c, a);
+    // Uniform in solid angle along the arc from b towards c′ (Arvo's z).
+    let cos_theta = 1.0 - u.y * (1.0 - c_prime.dot(b));
+    let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+    let w = cos_theta * b + sin_theta * orthogonal_unit(c_prime, b);
+    if !w.is_finite() {
+        return None;
+    }
+    // Where p + t·w meets the triangle's plane (Möller–Trumbore), clamped onto the triangle.
+    let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+    let s1 = w.cross(e2);
+    let divisor = s1.dot(e1);
+    if divisor == 0.0 {
+        return Some((1.0 / 3.0, 1.0 / 3.0));
+    }
+    let s = p - v[0];
+    let mut b1 = (s.dot(s1) / divisor).clamp(0.0, 1.0);
+    let mut b2 = (w.dot(s.cross(e1)) / divisor).clamp(0.0, 1.0);
+    let sum = b1 + b2;
+    if sum > 1.0 {
+        b1 /= sum;
+        b2 /= sum;
+    }
+    Some((b1, b2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Ω of the octant triangle seen from its corner is π/2 (an eighth of the sphere); a small
+    /// far triangle subtends A cos θ / d²; from its plane (outside it), 0.
+    #[test]
+    fn solid_angle_of_known_triangles() {
+        let octant = [Vec3::X, Vec3::Y, Vec3::Z];
+        assert!((solid_angle_sr(Vec3::ZERO, octant) - PI / 2.0).abs() < 1e-6);
+        // Orientation does not matter.
+        let reversed = [Vec3::Z, Vec3::Y, Vec3::X];
+        assert!((solid_angle_sr(Vec3::ZERO, reversed) - PI / 2.0).abs() < 1e-6);
+        let d = 100.0f32;
+        let tri = [
+            Vec3::new(0.0, 0.0, d),
+            Vec3::new(1.0, 0.0, d),
+            Vec3::new(0.0, 1.0, d),
+        ];
+        let omega = solid_angle_sr(Vec3::ZERO, tri);
+        assert!((omega / (0.5 / (d * d)) - 1.0).abs() < 2e-2, "{omega}");
+        assert!(solid_angle_sr(Vec3::new(2.0, 2.0, d), tri).abs() < 1e-6);
+    }
+
+    /// Directions sampled uniformly over the spherical triangle: every sample lands on the
+    /// triangle, and the estimator Ω · mean f(ω) of ∫ f dω agrees with a fine quadrature of
+    /// ∫ f(ω(q)) cos θ_q / r² dA over the triangle's area, for several f, triangles and viewpoints.
+    #[test]
+    fn samples_are_uniform_in_solid_angle() {
+        let triangles = [
+            [
+                Vec3::new(-0.5, -0.4, 1.0),
+                Vec3::new(0.7, -0.2, 1.2),
+                Vec3::new(0.1, 0.6, 0.9),
+            ],
+            // Large and close: Ω ≈ 1.7 sr.
+            [
+                Vec3::new(-1.0, -1.0, 0.3),
+                Vec3::new(1.5, -0.8, 0.4),
+                Vec3::new(-0.2, 1.3, 0.2),
+            ],
+            // Seen at grazing incidence.
+            [
+                Vec3::new(0.2, -0.3, 0.05),
+                Vec3::new(2.0, 0.1, 0.3),
+                Vec3::new(0.4, 0.5, 0.08),
+            ],
+        ];
+        let tests: [&dyn Fn(Vec3) -> f64; 3] = [&|_| 1.0, &|w| f64::from(w.x * w.x + 0.1), &|w| {
+            f64::from((3.0 * w.y).exp())
+        }];
+        for tri in triangles {
+            let p = Vec3::ZERO;
+            let omega = solid_angle_sr(p, tri);
+            assert!(use_solid_angle(omega), "{omega}");
+            let n = 512;
+            let mut sums = [0.0f64; 3];
+            for i in 0..n {
+                for j in 0..n {
+                    let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                    let (b1, b2) = sample(p, tri, omega, u).expect("sample");
+                    assert!(b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 + 1e-6);
+                    let q = (1.0 - b1 - b2) * tri[0] + b1 * tri[1] + b2 * tri[2];
+                    let w = (q - p).normalize();
+                    for (s, f) in sums.iter_mut().zip(tests) {
+                        *s += f(w);
+                    }
+                }
+            }
+            // Reference: midpoint rule over a fine barycentric grid (sub-triangles).
+            let normal = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+            let area = 0.5 * f64::from(normal.length());
+            let normal = normal.normalize();
+            let m = 600;
+            let mut reference = [0.0f64; 3];
+            for i in 0..m {
+                for j in 0..m - i {
+                    // Upward and downward sub-triangles, by their centroids.
+                    let mut centroids = vec![(i as f32 + 1.0 / 3.0, j as f32 + 1.0 / 3.0)];
+                    if i + j + 1 < m {
+                        centroids.push((i as f32 + 2.0 / 3.0, j as f32 + 2.0 / 3.0));
+                    }
+                    for (x, y) in centroids {
+                        let (b1, b2) = (x / m as f32, y / m as f32);
+                        let q = (1.0 - b1 - b2) * tri[0] + b1 * tri[1] + b2 * tri[2];
+                        let d = q - p;
+                        let r2 = f64::from(d.length_squared());
+                        let w = d.normalize();
+                        let jacobian = f64::from(normal.dot(w).abs()) / r2;
+                        let da = area / (m * m) as f64;
+                        for (s, f) in reference.iter_mut().zip(tests) {
+                            *s += f(w) * jacobian * da;
+                        }
+                    }
+                }
+            }
+            assert!(
+                (reference[0] / f64::from(omega) - 1.0).abs() < 1e-3,
+                "Ω {omega} vs quadrature {}",
+                reference[0]
+            );
+            for k in 0..3 {
+                let estimate = f64::from(omega) * sums[k] / (n * n) as f64;
+                assert!(
+                    (estimate / reference[k] - 1.0).abs() < 2e-3,
+                    "f{k}: {estimate} vs {}",
+                    reference[k]
+                );
+            }
+        }
+    }
+
+    /// The map is measure-preserving in u.x, not merely unbiased on average: u.x ∈ [0, ½) covers
+    /// the sub-triangle a b c′(½), which subtends exactly Ω/2.
+    #[test]
+    fn half_of_u_covers_half_the_solid_angle() {
+        let tri = [
+            Vec3::new(-0.5, -0.4, 1.0),
+            Vec3::new(0.7, -0.2, 1.2),
+            Vec3::new(0.1, 0.6, 0.9),
+        ];
+        let p = Vec3::new(0.05, 0.02, -0.1);
+        let omega = solid_angle_sr(p, tri);
+        let corners = |ux: f32| {
+            let (b1, b2) = sample(p, tri, omega, Vec2::new(ux, 0.999_999)).unwrap();
+            (1.0 - b1 - b2) * tri[0] + b1 * tri[1] + b2 * tri[2]
+        };
+        let c_half = corners(0.5);
+        let half = solid_angle_sr(p, [tri[0], tri[1], c_half]);
+        assert!((half / omega - 0.5).abs() < 2e-3, "{half} vs {omega}");
+    }
+}
