@@ -499,8 +499,10 @@ impl Check<'_> {
     }
 }
 
-fn each<'a>(root: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Value)> {
-    root.get(key)
+/// The elements of the array `object[key]`, numbered (none when absent or not an array).
+fn each<'a>(object: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Value)> {
+    object
+        .get(key)
         .and_then(Value::as_array)
         .into_iter()
         .flatten()
@@ -513,20 +515,8 @@ fn each<'a>(root: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Valu
 pub fn unapplied_target_attributes(root: &Value) -> Vec<String> {
     let mut out = Vec::new();
     for (m, mesh) in each(root, "meshes") {
-        for (k, prim) in mesh
-            .get("primitives")
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-            .enumerate()
-        {
-            for (t, target) in prim
-                .get("targets")
-                .and_then(Value::as_array)
-                .into_iter()
-                .flatten()
-                .enumerate()
-            {
+        for (k, prim) in each(mesh, "primitives") {
+            for (t, target) in each(prim, "targets") {
                 for name in target.as_object().into_iter().flat_map(|o| o.keys()) {
                     if target_types(name, true).is_none() {
                         out.push(format!("/meshes/{m}/primitives/{k}/targets/{t}/{name}"));
@@ -609,13 +599,7 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
     let mut mesh_targets = Vec::new();
     for (m, mesh) in each(root, "meshes") {
         let mut target_counts = Vec::new();
-        for (k, prim) in mesh
-            .get("primitives")
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-            .enumerate()
-        {
+        for (k, prim) in each(mesh, "primitives") {
             let p = format!("/meshes/{m}/primitives/{k}");
             c.index(prim.get("material"), &format!("{p}/material"), "materials")?;
             if let Some(i) = c.index(prim.get("indices"), &format!("{p}/indices"), "accessors")? {
@@ -728,24 +712,12 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
             )?;
         }
         c.index(n.get("camera"), &format!("{p}/camera"), "cameras")?;
-        for (k, ch) in n
-            .get("children")
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-            .enumerate()
-        {
+        for (k, ch) in each(n, "children") {
             c.index(Some(ch), &format!("{p}/children/{k}"), "nodes")?;
         }
     }
     for (i, s) in each(root, "scenes") {
-        for (k, n) in s
-            .get("nodes")
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-            .enumerate()
-        {
+        for (k, n) in each(s, "nodes") {
             c.index(Some(n), &format!("/scenes/{i}/nodes/{k}"), "nodes")?;
         }
     }
