@@ -329,3 +329,60 @@ fn khr_materials_dispersion_refracts_each_wavelength_by_its_abbe_law() {
         );
     }
 }
+
+/// A sheet whose base transmits diffusely (`KHR_materials_diffuse_transmission` 1) beside a weak
+/// dispersive refracting interface (`KHR_materials_transmission` 0.05 into a
+/// `KHR_materials_volume`, `KHR_materials_dispersion` 5), in front of a white emitter. Only the
+/// refraction bends light by wavelength; the lambertian transmission (η = 1) does not, so after it
+/// all four hero wavelengths go on. The refracted paths, terminated to their hero wavelength, still
+/// make the pixels' colour noise 3.3× that of the same sheet without dispersion (16 spp, 32²
+/// px); terminating after the lambertian transmission too made it 5.5×.
+#[test]
+fn diffuse_transmission_keeps_all_four_wavelengths_beside_a_dispersive_refraction() {
+    let colour_noise = |dispersion: f64| {
+        let mut g = GltfBuilder::default();
+        let emitter = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], 400.0)), None);
+        g.square([0.0, 0.0, 0.0], 20.0, 1, false, emitter);
+        for e in [
+            "KHR_materials_transmission",
+            "KHR_materials_volume",
+            "KHR_materials_dispersion",
+            "KHR_materials_diffuse_transmission",
+        ] {
+            g.use_ext(e);
+        }
+        g.materials.push(json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0},
+            "extensions": {
+                "KHR_materials_transmission": {"transmissionFactor": 0.05},
+                "KHR_materials_volume": {"thicknessFactor": 0.01},
+                "KHR_materials_dispersion": {"dispersion": dispersion},
+                "KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 1.0}
+            }
+        }));
+        let sheet = g.materials.len() - 1;
+        g.square([0.0, 0.6, 0.0], 20.0, 1, false, sheet);
+        g.camera([0.0, 2.0, 0.0], LOOK_DOWN, 0.5);
+        let out = render_scene::<Spectral>(
+            &g.scene(),
+            &Options {
+                res: 32,
+                spp: 16,
+                ..Options::default()
+            },
+        );
+        // Spread of the pixels' red-to-green ratio in the working space.
+        let ratios: Vec<f64> = out
+            .rgb
+            .iter()
+            .map(|c| f64::from(c.x) / f64::from(c.y))
+            .collect();
+        let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+        (ratios.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / ratios.len() as f64).sqrt()
+    };
+    let (without, with) = (colour_noise(0.0), colour_noise(5.0));
+    assert!(
+        with < 4.0 * without,
+        "colour noise {with} with dispersion against {without} without"
+    );
+}

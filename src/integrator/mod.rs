@@ -10,7 +10,8 @@
 //!   luminance, [`crate::light::environment`]); BSDF-sampled hits on emitters
 //!   and BSDF-sampled rays that escape to the environment are weighted by the power heuristic
 //!   (Veach 1997, §9.2).
-//! - At a dispersive interface the secondary wavelengths are terminated (Wilkie et al. 2014).
+//! - Refracting through a dispersive interface terminates the secondary wavelengths (Wilkie et al.
+//!   2014); other transmissions of the same material (a lambertian one, η = 1) keep them.
 //! - Samples whose radiance is NaN, infinite or negative are counted and not splatted.
 //! - Pixels are independent and every random number comes from [`Sampler`], so the image is
 //!   bitwise identical for any number of threads.
@@ -333,7 +334,9 @@ impl<C: Carrier> Context<'_, C> {
             throughput *= bs.weight;
             if bs.is_transmission {
                 eta_scale *= bs.eta * bs.eta;
-                if shading.bsdf.is_dispersive() {
+                // Only a refraction (η ≠ 1) through a dispersive interface bends each wavelength
+                // its own way; a thin wall or a lambertian transmission (η = 1) does not.
+                if bs.eta != 1.0 && shading.bsdf.is_dispersive() {
                     C::terminate_secondary(wl);
                 }
             }
