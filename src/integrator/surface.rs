@@ -125,9 +125,20 @@ impl SurfacePoint {
                 },
             ))
         } else {
-            // From UV derivatives (Lengyel 2001) when the mesh has no TANGENT.
+            // From UV derivatives (Lengyel 2001) when the mesh has no TANGENT, in the UV set of
+            // the normal texture (glTF 2.0 §3.7.2.1: tangents from "the texture coordinates
+            // associated with the normal texture").
+            let set = if mat
+                .normal_texture
+                .as_ref()
+                .is_some_and(|(t, _)| t.tex_coord >= 1)
+            {
+                &scene.uvs1
+            } else {
+                &scene.uvs
+            };
             let (e1, e2) = (p1 - p0, p2 - p0);
-            let (d1, d2) = (scene.uvs[i1] - scene.uvs[i0], scene.uvs[i2] - scene.uvs[i0]);
+            let (d1, d2) = (set[i1] - set[i0], set[i2] - set[i0]);
             let det = d1.x * d2.y - d2.x * d1.y;
             if det.abs() > 1e-12 {
                 let t = (e1 * d2.y - e2 * d1.y) / det;
