@@ -25,8 +25,8 @@ pub use surface::PreparedMaterial;
 use crate::accel::Accel;
 use crate::film::{PixelFilter, PixelSum};
 use crate::light::{
-    area_pdf_solid_angle, sample_triangle_barycentrics, solid_angle_strategy, spherical_triangle,
-    spot_falloff, LightRef, Lights, TriangleSampling,
+    area_pdf_solid_angle, sample_triangle_barycentrics, solid_angle_strategy, spot_falloff,
+    LightRef, Lights, TriangleSampling,
 };
 use crate::scene::{Camera, ColorSpec, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext, RenderMode};
@@ -209,8 +209,8 @@ impl<C: Carrier> Context<'_, C> {
         if strategy == TriangleSampling::SolidAngle {
             let tri = self.scene.triangles[sp.triangle as usize];
             let v = tri.map(|i| self.scene.positions[i as usize]);
-            if let Some(omega) = solid_angle_strategy(strategy, from, v, light.area) {
-                return pmf / omega;
+            if let Some(seen) = solid_angle_strategy(strategy, from, v, light.area) {
+                return pmf / seen.solid_angle_sr;
             }
         }
         let d = sp.p - from;
@@ -416,7 +416,7 @@ impl<C: Carrier> Context<'_, C> {
                 let by_solid_angle =
                     solid_angle_strategy(self.settings.light_sampling, sp.p, [p0, p1, p2], a.area);
                 let (b1, b2) = match by_solid_angle {
-                    Some(omega) => spherical_triangle::sample(sp.p, [p0, p1, p2], omega, u_point)?,
+                    Some(seen) => seen.sample(u_point)?,
                     None => sample_triangle_barycentrics(u_point),
                 };
                 let q = (1.0 - b1 - b2) * p0 + b1 * p1 + b2 * p2;
@@ -434,7 +434,7 @@ impl<C: Carrier> Context<'_, C> {
                     return None;
                 }
                 let pdf_light = match by_solid_angle {
-                    Some(omega) => pmf / omega,
+                    Some(seen) => pmf / seen.solid_angle_sr,
                     None => area_pdf_solid_angle(pmf, a.area, dist2, cos_l),
                 };
                 if pdf_light == 0.0 {

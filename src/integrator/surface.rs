@@ -205,6 +205,34 @@ pub struct Shading {
     pub frame: Frame,
 }
 
+/// The texel of the data texture `t` at `sp`, undecoded (factors, normals, directions).
+#[inline(always)]
+fn data_texel(scene: &Scene, t: &TextureRef, sp: &SurfacePoint) -> glam::Vec4 {
+    scene.textures[t.texture].lookup(t, sp.uv_for(t), false)
+}
+
+/// `factor` × the colour texture `texture` at `sp` (sRGB-decoded, uplifted per lane like a
+/// reflectance), or `factor` without one.
+#[inline(always)]
+fn tinted_by<C: Carrier>(
+    scene: &Scene,
+    ctx: &ColorContext,
+    factor: SampledSpectrum,
+    texture: Option<&TextureRef>,
+    sp: &SurfacePoint,
+    wl: &SampledWavelengths,
+) -> SampledSpectrum {
+    match texture {
+        Some(t) => {
+            let rgb = scene.textures[t.texture]
+                .lookup(t, sp.uv_for(t), true)
+                .xyz();
+            factor * C::reflectance_texel(ctx, rgb, wl)
+        }
+        None => factor,
+    }
+}
+
 /// Builds the BSDF of material `m` at `sp` seen from direction `wo` (toward the viewer).
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -218,22 +246,23 @@ pub fn shade<C: Carrier>(
     wl: &SampledWavelengths,
 ) -> Shading {
     // -- textures --
-    let mut base = C::eval(&pm.base_color, wl);
-    if let Some(t) = &m.base_color_texture {
-        let rgb = scene.textures[t.texture]
-            .lookup(t, sp.uv_for(t), true)
-            .xyz();
-        base *= C::reflectance_texel(ctx, rgb, wl);
-    }
+    let base = tinted_by::<C>(
+        scene,
+        ctx,
+        C::eval(&pm.base_color, wl),
+        m.base_color_texture.as_ref(),
+        sp,
+        wl,
+    );
     let (mut metallic, mut roughness) = (m.metallic, m.roughness);
     if let Some(t) = &m.metallic_roughness_texture {
-        let v = scene.textures[t.texture].lookup(t, sp.uv_for(t), false);
+        let v = data_texel(scene, t, sp);
         roughness *= v.y;
         metallic *= v.z;
     }
     let mut transmission = m.transmission;
     if let Some(t) = &m.transmission_texture {
-        transmission *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).x;
+        transmission *= data_texel(scene, t, sp).x;
     }
     let mut ns = normal_mapped(scene, sp, m.normal_texture.as_ref());
     // A thin-walled transmission (no KHR_materials_volume thickness) bounds no volume.
@@ -245,11 +274,11 @@ pub fn shade<C: Carrier>(
         (MaterialModel::MetalRough, Some(cc)) => {
             let mut weight = cc.factor;
             if let Some(t) = &cc.texture {
-                weight *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).x;
+                weight *= data_texel(scene, t, sp).x;
             }
             let mut roughness = cc.roughness;
             if let Some(t) = &cc.roughness_texture {
-                roughness *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).y;
+                roughness *= data_texel(scene, t, sp).y;
             }
             let nc = normal_mapped(scene, sp, cc.normal_texture.as_ref());
             (weight > 0.0).then_some((weight, roughness, nc))
@@ -372,7 +401,7 @@ fn anisotropy(
     let (sin_r, cos_r) = a.rotation_rad.sin_cos();
     let (mut strength, mut dir) = (a.strength, Vec2::new(cos_r, sin_r));
     if let Some(t) = &a.texture {
-        let v = scene.textures[t.texture].lookup(t, sp.uv_for(t), false);
+        let v = data_texel(scene, t, sp);
         strength *= v.z;
         if let Some(d) = (Vec2::new(v.x, v.y) * 2.0 - Vec2::ONE).try_normalize() {
             // mat2(cos r, sin r, −sin r, cos r) · d (column-major: rotation by +r).
@@ -405,8 +434,7 @@ fn thin_film<C: Carrier>(
     sp: &SurfacePoint,
     wl: &SampledWavelengths,
 ) -> ThinFilm {
-    let channel =
-        |t: &TextureRef, c: usize| scene.textures[t.texture].lookup(t, sp.uv_for(t), false)[c];
+    let channel = |t: &TextureRef, c: usize| data_texel(scene, t, sp)[c];
     let factor = ir.factor * ir.texture.as_ref().map_or(1.0, |t| channel(t, 0));
     let thickness_nm = match &ir.thickness_texture {
         Some(t) => {
@@ -439,16 +467,17 @@ fn sheen<C: Carrier>(
     sp: &SurfacePoint,
     wl: &SampledWavelengths,
 ) -> Sheen {
-    let mut c = C::eval(color, wl);
-    if let Some(t) = &sh.color_texture {
-        let rgb = scene.textures[t.texture]
-            .lookup(t, sp.uv_for(t), true)
-            .xyz();
-        c *= C::reflectance_texel(ctx, rgb, wl);
-    }
+    let c = tinted_by::<C>(
+        scene,
+        ctx,
+        C::eval(color, wl),
+        sh.color_texture.as_ref(),
+        sp,
+        wl,
+    );
     let mut roughness = sh.roughness;
     if let Some(t) = &sh.roughness_texture {
-        roughness *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).w;
+        roughness *= data_texel(scene, t, sp).w;
     }
     Sheen::new(c, roughness)
 }
@@ -468,15 +497,16 @@ fn diffuse_transmission<C: Carrier>(
 ) -> (f32, SampledSpectrum) {
     let mut factor = dt.factor;
     if let Some(t) = &dt.texture {
-        factor *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).w;
+        factor *= data_texel(scene, t, sp).w;
     }
-    let mut c = C::eval(color, wl);
-    if let Some(t) = &dt.color_texture {
-        let rgb = scene.textures[t.texture]
-            .lookup(t, sp.uv_for(t), true)
-            .xyz();
-        c *= C::reflectance_texel(ctx, rgb, wl);
-    }
+    let c = tinted_by::<C>(
+        scene,
+        ctx,
+        C::eval(color, wl),
+        dt.color_texture.as_ref(),
+        sp,
+        wl,
+    );
     (factor, c)
 }
 
@@ -487,7 +517,7 @@ fn diffuse_transmission<C: Carrier>(
 fn normal_mapped(scene: &Scene, sp: &SurfacePoint, normal: Option<&(TextureRef, f32)>) -> Vec3 {
     let ns = sp.ns;
     if let (Some((t, scale)), Some((tangent, sign))) = (normal, sp.tangent) {
-        let v = scene.textures[t.texture].lookup(t, sp.uv_for(t), false);
+        let v = data_texel(scene, t, sp);
         let local = Vec3::new(
             (2.0 * v.x - 1.0) * scale,
             (2.0 * v.y - 1.0) * scale,
@@ -549,7 +579,7 @@ fn coat_transmittance(
 ) -> f32 {
     let mut weight = cc.factor;
     if let Some(t) = &cc.texture {
-        weight *= scene.textures[t.texture].lookup(t, sp.uv_for(t), false).x;
+        weight *= data_texel(scene, t, sp).x;
     }
     let nc = normal_mapped(scene, sp, cc.normal_texture.as_ref());
     1.0 - weight.clamp(0.0, 1.0) * crate::bsdf::clearcoat_fresnel(nc.dot(wo))

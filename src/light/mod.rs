@@ -28,6 +28,7 @@ pub mod environment;
 pub mod spherical_triangle;
 
 pub use environment::EnvironmentLight;
+pub use spherical_triangle::SphericalTriangle;
 
 use crate::scene::{PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext};
@@ -315,10 +316,10 @@ pub enum TriangleSampling {
 /// lamp of `tests/render_area_light.rs` this threshold and none at all give the same noise).
 const SOLID_ANGLE_NEAR: f32 = 16.0;
 
-/// The solid angle Ω (sr) that the triangle light `v` (area `area`) subtends at the receiver
-/// `from` when `strategy` samples it there by solid angle ([`spherical_triangle::sample`], density
-/// 1/Ω); `None` when it is sampled by area (density d²/(A |cos θ_l|)). Both the light sample and
-/// the MIS weight of a BSDF-sampled hit on the light follow this one decision.
+/// The triangle light `v` (area `area`) as seen from the receiver `from` when `strategy` samples
+/// it there by solid angle ([`SphericalTriangle::sample`], density 1/Ω); `None` when it is
+/// sampled by area (density d²/(A |cos θ_l|)). Both the light sample and the MIS weight of a
+/// BSDF-sampled hit on the light follow this one decision.
 #[inline]
 #[must_use]
 pub fn solid_angle_strategy(
@@ -326,7 +327,7 @@ pub fn solid_angle_strategy(
     from: Vec3,
     v: [Vec3; 3],
     area: f32,
-) -> Option<f32> {
+) -> Option<SphericalTriangle> {
     if strategy == TriangleSampling::Area {
         return None;
     }
@@ -334,15 +335,16 @@ pub fn solid_angle_strategy(
     if (centroid - from).length_squared() > SOLID_ANGLE_NEAR * area {
         return None;
     }
-    near_solid_angle(from, v)
+    near_spherical_triangle(from, v)
 }
 
-/// Ω of a near triangle light when [`spherical_triangle::use_solid_angle`] accepts it. Out of
-/// line: the path loop's common case keeps its code as compact as without it.
+/// A near triangle light seen from `from`, when [`spherical_triangle::use_solid_angle`] accepts
+/// its solid angle. Out of line: the path loop's common case keeps its code as compact as
+/// without it.
 #[inline(never)]
-fn near_solid_angle(from: Vec3, v: [Vec3; 3]) -> Option<f32> {
-    let omega = spherical_triangle::solid_angle_sr(from, v);
-    spherical_triangle::use_solid_angle(omega).then_some(omega)
+fn near_spherical_triangle(from: Vec3, v: [Vec3; 3]) -> Option<SphericalTriangle> {
+    let seen = SphericalTriangle::new(from, v);
+    spherical_triangle::use_solid_angle(seen.solid_angle_sr).then_some(seen)
 }
 
 /// Uniform direction on the unit sphere from u ∈ [0,1)² (pdf 1/4π; pbrt-v4 `SampleUniformSphere`).

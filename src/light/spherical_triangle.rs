@@ -31,15 +31,21 @@ pub fn use_solid_angle(solid_angle_sr: f32) -> bool {
     (MIN_SOLID_ANGLE_SR..=MAX_SOLID_ANGLE_SR).contains(&solid_angle_sr)
 }
 
-/// Solid angle (sr) subtended by the triangle `v` seen from `p` (0 when degenerate or when `p`
-/// lies in its plane).
-#[inline]
-#[must_use]
-pub fn solid_angle_sr(p: Vec3, v: [Vec3; 3]) -> f32 {
-    let [a, b, c] = v.map(|q| (q - p).normalize_or_zero());
-    let numerator = a.dot(b.cross(c));
-    let denominator = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
-    (2.0 * numerator.atan2(denominator)).abs()
+/// A triangle seen from a point: the unit directions to its vertices and the solid angle they
+/// span, computed once for both the sampling decision and the sample.
+#[derive(Clone, Copy, Debug)]
+pub struct SphericalTriangle {
+    /// The point the triangle is seen from.
+    p: Vec3,
+    /// The triangle's vertices.
+    v: [Vec3; 3],
+    /// Unit directions from `p` to the vertices.
+    a: Vec3,
+    b: Vec3,
+    c: Vec3,
+    /// Solid angle (sr) the triangle subtends at `p` (0 when degenerate or when `p` lies in its
+    /// plane outside it).
+    pub solid_angle_sr: f32,
 }
 
 /// `v` made orthogonal to the unit vector `w`, normalised.
@@ -48,68 +54,92 @@ fn orthogonal_unit(v: Vec3, w: Vec3) -> Vec3 {
     (v - v.dot(w) * w).normalize_or_zero()
 }
 
-/// A point of the triangle `v` whose direction from `p` is uniformly distributed over the
-/// spherical triangle, from u ∈ [0, 1)²: its barycentrics (b1, b2) of vertices 1 and 2.
-/// `solid_angle_sr` is the triangle's [`solid_angle_sr`] from `p`, and the density is its
-/// inverse per steradian. `None` when the triangle is degenerate as seen from `p`.
-///
-/// Arvo's construction needs the spherical triangle's area (Ω) and its angle α at the first
-/// vertex; α's cosine and sine come from the unit normals of the great circles through it (the
-/// cosine by a dot product, the sine as the length of their cross product), so that the only
-/// trigonometry left is one `sin_cos` (Ω's `atan2` is shared with the caller).
-#[must_use]
-pub fn sample(p: Vec3, v: [Vec3; 3], solid_angle_sr: f32, u: Vec2) -> Option<(f32, f32)> {
-    let [a, b, c] = v.map(|q| (q - p).normalize_or_zero());
-    let (n_ab, n_ca) = (a.cross(b), c.cross(a));
-    if n_ab.length_squared() == 0.0 || n_ca.length_squared() == 0.0 {
-        return None;
+impl SphericalTriangle {
+    /// The triangle `v` seen from `p`.
+    #[inline]
+    #[must_use]
+    pub fn new(p: Vec3, v: [Vec3; 3]) -> Self {
+        let [a, b, c] = v.map(|q| (q - p).normalize_or_zero());
+        let numerator = a.dot(b.cross(c));
+        let denominator = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+        Self {
+            p,
+            v,
+            a,
+            b,
+            c,
+            solid_angle_sr: (2.0 * numerator.atan2(denominator)).abs(),
+        }
     }
-    let (n_ab, n_ca) = (n_ab.normalize(), -n_ca.normalize());
-    // The interior angle at a, between the great circles a–b and a–c.
-    let cos_alpha = n_ab.dot(n_ca).clamp(-1.0, 1.0);
-    let sin_alpha = n_ab.cross(n_ca).length().min(1.0);
-    if sin_alpha == 0.0 {
-        return None;
+
+    /// A point of the triangle whose direction from `p` is uniformly distributed over the
+    /// spherical triangle, from u ∈ [0, 1)²: its barycentrics (b1, b2) of vertices 1 and 2. The
+    /// density is 1 / `solid_angle_sr` per steradian. `None` when the triangle is degenerate as
+    /// seen from `p`.
+    ///
+    /// Arvo's construction needs the spherical triangle's area (Ω) and its angle α at the first
+    /// vertex; α's cosine and sine come from the unit normals of the great circles through it
+    /// (the cosine by a dot product, the sine as the length of their cross product), so that the
+    /// only trigonometry left is one `sin_cos` (and Ω's `atan2` in [`Self::new`]).
+    #[must_use]
+    pub fn sample(&self, u: Vec2) -> Option<(f32, f32)> {
+        let (a, b, c, p, v) = (self.a, self.b, self.c, self.p, self.v);
+        let solid_angle_sr = self.solid_angle_sr;
+        let (n_ab, n_ca) = (a.cross(b), c.cross(a));
+        if n_ab.length_squared() == 0.0 || n_ca.length_squared() == 0.0 {
+            return None;
+        }
+        let (n_ab, n_ca) = (n_ab.normalize(), -n_ca.normalize());
+        // The interior angle at a, between the great circles a–b and a–c.
+        let cos_alpha = n_ab.dot(n_ca).clamp(-1.0, 1.0);
+        let sin_alpha = n_ab.cross(n_ca).length().min(1.0);
+        if sin_alpha == 0.0 {
+            return None;
+        }
+        // The sub-triangle a b c′ with c′ on the arc a–c has area u.x · Ω (Arvo's A′), plus π.
+        let (sin_ap, cos_ap) = (PI + u.x * solid_angle_sr).sin_cos();
+        let sin_phi = sin_ap * cos_alpha - cos_ap * sin_alpha;
+        let cos_phi = cos_ap * cos_alpha + sin_ap * sin_alpha;
+        let k1 = cos_phi + cos_alpha;
+        let k2 = sin_phi - sin_alpha * a.dot(b);
+        let cos_bp = ((k2 + (k2 * cos_phi - k1 * sin_phi) * cos_alpha)
+            / ((k2 * sin_phi + k1 * cos_phi) * sin_alpha))
+            .clamp(-1.0, 1.0);
+        let sin_bp = (1.0 - cos_bp * cos_bp).max(0.0).sqrt();
+        let c_prime = cos_bp * a + sin_bp * orthogonal_unit(c, a);
+        // Uniform in solid angle along the arc from b towards c′ (Arvo's z).
+        let cos_theta = 1.0 - u.y * (1.0 - c_prime.dot(b));
+        let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+        let w = cos_theta * b + sin_theta * orthogonal_unit(c_prime, b);
+        if !w.is_finite() {
+            return None;
+        }
+        // Where p + t·w meets the triangle's plane (Möller–Trumbore), clamped onto the triangle.
+        let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+        let s1 = w.cross(e2);
+        let divisor = s1.dot(e1);
+        if divisor == 0.0 {
+            return Some((1.0 / 3.0, 1.0 / 3.0));
+        }
+        let s = p - v[0];
+        let mut b1 = (s.dot(s1) / divisor).clamp(0.0, 1.0);
+        let mut b2 = (w.dot(s.cross(e1)) / divisor).clamp(0.0, 1.0);
+        let sum = b1 + b2;
+        if sum > 1.0 {
+            b1 /= sum;
+            b2 /= sum;
+        }
+        Some((b1, b2))
     }
-    // The sub-triangle a b c′ with c′ on the arc a–c has area u.x · Ω (Arvo's A′), plus π.
-    let (sin_ap, cos_ap) = (PI + u.x * solid_angle_sr).sin_cos();
-    let sin_phi = sin_ap * cos_alpha - cos_ap * sin_alpha;
-    let cos_phi = cos_ap * cos_alpha + sin_ap * sin_alpha;
-    let k1 = cos_phi + cos_alpha;
-    let k2 = sin_phi - sin_alpha * a.dot(b);
-    let cos_bp = ((k2 + (k2 * cos_phi - k1 * sin_phi) * cos_alpha)
-        / ((k2 * sin_phi + k1 * cos_phi) * sin_alpha))
-        .clamp(-1.0, 1.0);
-    let sin_bp = (1.0 - cos_bp * cos_bp).max(0.0).sqrt();
-    let c_prime = cos_bp * a + sin_bp * orthogonal_unit(c, a);
-    // Uniform in solid angle along the arc from b towards c′ (Arvo's z).
-    let cos_theta = 1.0 - u.y * (1.0 - c_prime.dot(b));
-    let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
-    let w = cos_theta * b + sin_theta * orthogonal_unit(c_prime, b);
-    if !w.is_finite() {
-        return None;
-    }
-    // Where p + t·w meets the triangle's plane (Möller–Trumbore), clamped onto the triangle.
-    let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
-    let s1 = w.cross(e2);
-    let divisor = s1.dot(e1);
-    if divisor == 0.0 {
-        return Some((1.0 / 3.0, 1.0 / 3.0));
-    }
-    let s = p - v[0];
-    let mut b1 = (s.dot(s1) / divisor).clamp(0.0, 1.0);
-    let mut b2 = (w.dot(s.cross(e1)) / divisor).clamp(0.0, 1.0);
-    let sum = b1 + b2;
-    if sum > 1.0 {
-        b1 /= sum;
-        b2 /= sum;
-    }
-    Some((b1, b2))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn solid_angle_sr(p: Vec3, v: [Vec3; 3]) -> f32 {
+        SphericalTriangle::new(p, v).solid_angle_sr
+    }
 
     /// Ω of the octant triangle seen from its corner is π/2 (an eighth of the sphere); a small
     /// far triangle subtends A cos θ / d²; from its plane (outside it), 0.
@@ -160,14 +190,15 @@ mod tests {
         }];
         for tri in triangles {
             let p = Vec3::ZERO;
-            let omega = solid_angle_sr(p, tri);
+            let seen = SphericalTriangle::new(p, tri);
+            let omega = seen.solid_angle_sr;
             assert!(use_solid_angle(omega), "{omega}");
             let n = 512;
             let mut sums = [0.0f64; 3];
             for i in 0..n {
                 for j in 0..n {
                     let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
-                    let (b1, b2) = sample(p, tri, omega, u).expect("sample");
+                    let (b1, b2) = seen.sample(u).expect("sample");
                     assert!(b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 + 1e-6);
                     let q = (1.0 - b1 - b2) * tri[0] + b1 * tri[1] + b2 * tri[2];
                     let w = (q - p).normalize();
@@ -229,9 +260,10 @@ mod tests {
             Vec3::new(0.1, 0.6, 0.9),
         ];
         let p = Vec3::new(0.05, 0.02, -0.1);
-        let omega = solid_angle_sr(p, tri);
+        let seen = SphericalTriangle::new(p, tri);
+        let omega = seen.solid_angle_sr;
         let corners = |ux: f32| {
-            let (b1, b2) = sample(p, tri, omega, Vec2::new(ux, 0.999_999)).unwrap();
+            let (b1, b2) = seen.sample(Vec2::new(ux, 0.999_999)).unwrap();
             (1.0 - b1 - b2) * tri[0] + b1 * tri[1] + b2 * tri[2]
         };
         let c_half = corners(0.5);

@@ -264,6 +264,20 @@ pub fn sample_visible_wavelength(u: f32) -> f32 {
     sample_visible_wavelength_with_pdf(u).0
 }
 
+/// The uniform samples of the four wavelengths: the hero's u and u + i/4 (mod 1).
+#[inline]
+#[must_use]
+pub fn rotated_u(u: f32) -> [f32; N_SAMPLES] {
+    std::array::from_fn(|i| {
+        let ui = u + i as f32 / N_SAMPLES as f32;
+        if ui >= 1.0 {
+            ui - 1.0
+        } else {
+            ui
+        }
+    })
+}
+
 impl SampledWavelengths {
     /// The hero wavelength and its pdf from `inverse_cdf(u)`, the secondaries from
     /// `inverse_cdf(u + i/4 mod 1)`, i = 1, 2, 3 (hero-wavelength sampling, Wilkie et al. 2014):
@@ -273,11 +287,7 @@ impl SampledWavelengths {
     pub fn sample_rotated(u: f32, inverse_cdf: impl Fn(f32) -> (f32, f32)) -> Self {
         let mut lambda = [0.0; N_SAMPLES];
         let mut pdf = [0.0; N_SAMPLES];
-        for i in 0..N_SAMPLES {
-            let mut ui = u + i as f32 / N_SAMPLES as f32;
-            if ui >= 1.0 {
-                ui -= 1.0;
-            }
+        for (i, ui) in rotated_u(u).into_iter().enumerate() {
             (lambda[i], pdf[i]) = inverse_cdf(ui);
         }
         Self {

@@ -13,7 +13,7 @@
 //! estimator Σ L(λᵢ)/(4 p(λᵢ)) is unchanged.
 
 use super::sampled::{
-    visible_wavelength_pdf, SampledWavelengths, LAMBDA_MAX_NM, LAMBDA_MIN_NM, N_SAMPLES,
+    rotated_u, visible_wavelength_pdf, SampledWavelengths, LAMBDA_MAX_NM, LAMBDA_MIN_NM, N_SAMPLES,
 };
 
 /// Number of 1 nm bins over 360–830 nm.
@@ -127,14 +127,7 @@ impl WavelengthPdf {
     #[inline]
     #[must_use]
     pub fn sample_wavelengths(&self, u: f32) -> SampledWavelengths {
-        let us: [f32; N_SAMPLES] = std::array::from_fn(|i| {
-            let ui = u + i as f32 / N_SAMPLES as f32;
-            if ui >= 1.0 {
-                ui - 1.0
-            } else {
-                ui
-            }
-        });
+        let us = rotated_u(u);
         let cdf: &[f32; BINS] = self.cdf.as_slice().try_into().expect("BINS entries");
         // Invariant: the count of CDF values ≤ u lies in [base, base + size].
         let mut base = [0usize; N_SAMPLES];
