@@ -150,3 +150,59 @@ fn an_unknown_light_override_is_a_clear_error() {
         "{err}"
     );
 }
+
+/// `compare` takes the path-tracing options of `render`; the report records them, and the two
+/// light-sampling strategies estimate the same material luminances (different noise only).
+#[test]
+fn compare_takes_the_sampling_options_of_render() {
+    let run = |light_sampling: &str| -> Value {
+        let out = temp_dir(&format!("compare-{light_sampling}"));
+        let status = unweave()
+            .args([
+                "compare",
+                "-q",
+                "--spp",
+                "64",
+                "--res",
+                "64x64",
+                "--rr-depth",
+                "3",
+                "--sampler",
+                "independent",
+                "--threads",
+                "1",
+                "--light-sampling",
+                light_sampling,
+                "-o",
+            ])
+            .arg(&out)
+            .arg(repo("scenes/cornell-box.gltf"))
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let report =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
+                .unwrap();
+        let _ = std::fs::remove_dir_all(&out);
+        report
+    };
+    let area = run("area");
+    let solid = run("solid-angle");
+    for (report, name) in [(&area, "area"), (&solid, "solid-angle")] {
+        assert_eq!(report["rr_depth"], 3);
+        assert_eq!(report["sampler"], "independent");
+        assert_eq!(report["light_sampling"], name);
+    }
+    for wall in ["white", "green", "red"] {
+        let y = |r: &Value| {
+            material(r, 0, wall)["luminance_spectral_cd_m2"]
+                .as_f64()
+                .unwrap()
+        };
+        let (a, s) = (y(&area), y(&solid));
+        assert!(
+            (s / a - 1.0).abs() < 0.03,
+            "{wall}: area {a}, solid angle {s}"
+        );
+    }
+}

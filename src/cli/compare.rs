@@ -1,7 +1,7 @@
 //! `unweave compare`: render a scene spectrally and in RGB (one render per working space) with
 //! the same seed, samples and exposure, and report where and by how much they differ.
 
-use crate::cli::common::{resolution, EnvironmentArgs, VariantArgs};
+use crate::cli::common::{resolution, DepthArgs, EnvironmentArgs, SamplingArgs, VariantArgs};
 use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
@@ -46,9 +46,10 @@ pub struct CompareArgs {
     /// Sampler seed, the same for every render.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Longest path (Mitsuba counting: 2 = direct light only).
-    #[arg(long, default_value_t = 8)]
-    pub max_depth: u32,
+    #[command(flatten)]
+    pub depth: DepthArgs,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
     /// Working spaces of the RGB renders, comma-separated: srgb, acescg, rec2020, p3, …
     #[arg(long, value_delimiter = ',', default_value = "srgb")]
     pub working_space: Vec<String>,
@@ -94,9 +95,8 @@ pub fn run(args: CompareArgs) -> Result<()> {
     if args.spp == 0 || args.spp > 1 << 24 {
         bail!("--spp {}: must be 1–16777216", args.spp);
     }
-    if args.max_depth == 0 {
-        bail!("--max-depth 0: must be at least 1");
-    }
+    args.depth.check()?;
+    args.sampling.check()?;
     if args.working_space.is_empty() {
         bail!("--working-space: give at least one space (srgb, acescg, rec2020, p3)");
     }
@@ -136,8 +136,9 @@ pub fn run(args: CompareArgs) -> Result<()> {
         spaces: &spaces,
         exposure: &exposure,
     };
+    let pool = args.sampling.thread_pool()?;
     let mut created = Vec::new();
-    let result = compare_all(&args, &scene, &overrides, &view, &mut created);
+    let result = pool.install(|| compare_all(&args, &scene, &overrides, &view, &mut created));
     if result.is_err() {
         // A failed run leaves no empty directory of its own behind (`remove_dir` only removes
         // an empty one: files an earlier light's comparison completed stay).
@@ -319,11 +320,11 @@ fn compare_one(
         sample_start: 0,
         sample_end: args.spp,
         seed: args.seed,
-        max_depth: args.max_depth,
-        rr_depth: 5,
+        max_depth: args.depth.max_depth,
+        rr_depth: args.depth.rr_depth,
         filter: PixelFilter::Box,
-        sampler: unweave::integrator::SamplerKind::default(),
-        light_sampling: unweave::light::TriangleSampling::default(),
+        sampler: args.sampling.sampler_kind(),
+        light_sampling: args.sampling.triangle_sampling(),
     };
     let observer = Observer::cie1931_2();
     let total = (width * height) as u64 * args.spp * (1 + spaces.len() as u64);
@@ -448,7 +449,10 @@ fn compare_one(
         height,
         spp: args.spp,
         seed: args.seed,
-        max_depth: args.max_depth,
+        max_depth: args.depth.max_depth,
+        rr_depth: args.depth.rr_depth,
+        sampler: args.sampling.sampler_name(),
+        light_sampling: args.sampling.light_sampling_name(),
         observer: observer.name().to_string(),
         lights_override: lights_override.cloned(),
         lights: scene.lights.iter().map(describe_light).collect(),

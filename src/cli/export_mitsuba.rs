@@ -1,7 +1,7 @@
 //! `unweave export-mitsuba`: glTF scene → Mitsuba 3 XML + binary PLY meshes, for the radiometric
 //! cross-check (`docs/crosscheck.md`). The writer is `unweave::io::mitsuba`.
 
-use crate::cli::common::{resolution, EnvironmentArgs, VariantArgs};
+use crate::cli::common::{resolution, DepthArgs, EnvironmentArgs, VariantArgs};
 use crate::cli::output::note;
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
@@ -35,12 +35,8 @@ pub struct ExportMitsubaArgs {
     /// Film resolution WxH (default: the camera's aspect ratio, 512 wide, as `unweave render`).
     #[arg(long, value_name = "WxH")]
     pub res: Option<String>,
-    /// Longest path as Mitsuba counts it (same as `unweave render --max-depth`).
-    #[arg(long, default_value_t = 8)]
-    pub max_depth: u32,
-    /// Russian-roulette start depth (same as `unweave render --rr-depth`).
-    #[arg(long, default_value_t = 5)]
-    pub rr_depth: u32,
+    #[command(flatten)]
+    pub depth: DepthArgs,
     /// How colours are written.
     #[arg(long, value_enum, default_value_t = SpectraArg::Explicit)]
     pub spectra: SpectraArg,
@@ -61,9 +57,7 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
     if args.spp == 0 {
         bail!("--spp 0: must be at least 1");
     }
-    if args.max_depth == 0 {
-        bail!("--max-depth 0: must be at least 1 (1 = directly visible emission)");
-    }
+    args.depth.check()?;
     let mut scene = Scene::load(&args.scene)?;
     scene.environment = args.environment.environment()?;
     args.variant.apply(&mut scene)?;
@@ -76,8 +70,8 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
         spp: args.spp,
         width,
         height,
-        max_depth: args.max_depth,
-        rr_depth: args.rr_depth,
+        max_depth: args.depth.max_depth,
+        rr_depth: args.depth.rr_depth,
         spectra: match args.spectra {
             SpectraArg::Explicit => SpectraMode::Explicit,
             SpectraArg::Rgb => SpectraMode::Rgb,
@@ -94,7 +88,7 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
         export.meshes.len(),
         scene.lights.len(),
         args.spp,
-        args.max_depth,
+        args.depth.max_depth,
         opts.spectra.name(),
         if export.comparable {
             "comparable".to_owned()

@@ -1,6 +1,8 @@
 //! `unweave render`: glTF scene → scene-referred EXR (luminance in cd/m²), with a PNG preview.
 
-use crate::cli::common::{check_writable, resolution, EnvironmentArgs, VariantArgs};
+use crate::cli::common::{
+    check_writable, resolution, DepthArgs, EnvironmentArgs, SamplingArgs, VariantArgs,
+};
 use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
@@ -11,9 +13,8 @@ use std::time::Instant;
 use unweave::accel::Accel;
 use unweave::color::{Observer, RgbSpace};
 use unweave::film::PixelFilter;
-use unweave::integrator::{Film, RenderOutput, RenderSettings, Renderer, SamplerKind};
+use unweave::integrator::{Film, RenderOutput, RenderSettings, Renderer};
 use unweave::io::exr::{write_exr, AttributeValue, ExrImage, ExrLayer};
-use unweave::light::TriangleSampling;
 use unweave::scene::Scene;
 use unweave::spectrum::carrier::{Carrier, ColorContext, RenderMode, Rgb, Spectral};
 
@@ -36,26 +37,6 @@ pub enum FilterArg {
     Box,
     /// Gaussian, σ = 0.5 px, truncated at 1.5 px.
     Gaussian,
-}
-
-/// Sample sequence.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum SamplerArg {
-    /// Padded Owen-scrambled Sobol: stratified per pixel (lower noise at equal spp).
-    Sobol,
-    /// Independent uniform random numbers (as Mitsuba's `independent` sampler).
-    Independent,
-}
-
-/// How next-event estimation samples area (emissive-triangle) lights.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum LightSamplingArg {
-    /// Uniformly by area, as Mitsuba 3: the cheapest; noisy beside large or close lights.
-    Area,
-    /// Uniformly in solid angle where the receiver is near the light (Arvo 1995): a third of the
-    /// error on a floor 0.5 units under a 1-unit² lamp at equal samples; 12 % slower on the
-    /// Cornell box, whose noise it does not change measurably.
-    SolidAngle,
 }
 
 /// Auxiliary output layers.
@@ -97,24 +78,13 @@ pub struct RenderArgs {
     /// Seed of the deterministic sampler (same seed and spp → the same image, on any machine).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Worker threads (default: all cores). The image does not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// Longest path as Mitsuba counts it: 1 = directly visible emission, 2 = direct light, …
-    #[arg(long, default_value_t = 8)]
-    pub max_depth: u32,
-    /// Depth from which Russian roulette may stop paths (Mitsuba's rr_depth).
-    #[arg(long, default_value_t = 5)]
-    pub rr_depth: u32,
+    #[command(flatten)]
+    pub depth: DepthArgs,
     /// Pixel filter.
     #[arg(long, value_enum, default_value_t = FilterArg::Box)]
     pub filter: FilterArg,
-    /// Sample sequence: stratified (Owen-scrambled Sobol) or independent random numbers.
-    #[arg(long, value_enum, default_value_t = SamplerArg::Sobol)]
-    pub sampler: SamplerArg,
-    /// Sampling of emissive triangles: by area, or by solid angle near them (less noise there).
-    #[arg(long, value_enum, default_value_t = LightSamplingArg::Area)]
-    pub light_sampling: LightSamplingArg,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
     /// Camera by name or index (default: the first; a framing camera if the scene has none).
     #[arg(long)]
     pub camera: Option<String>,
@@ -200,26 +170,17 @@ fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
     h
 }
 
-/// Most worker threads `--threads` accepts (each reserves a stack; more only thrash).
-const MAX_THREADS: usize = 1024;
-
 /// Runs `unweave render`.
 pub fn run(args: RenderArgs) -> Result<()> {
     check_writable(&args.output)?;
     for p in [&args.png, &args.stats].into_iter().flatten() {
         check_writable(p)?;
     }
-    if let Some(t) = args.threads {
-        if t > MAX_THREADS {
-            bail!("--threads {t}: expected 0 (all cores) to {MAX_THREADS}");
-        }
-    }
+    args.sampling.check()?;
     if args.spp == 0 || args.spp > 1 << 24 {
         bail!("--spp {}: must be 1–16777216", args.spp);
     }
-    if args.max_depth == 0 {
-        bail!("--max-depth 0: must be at least 1 (1 = directly visible emission)");
-    }
+    args.depth.check()?;
     if args.spectral_bands > 0 && (args.mode != ModeArg::Spectral || args.spectral_bands > 470) {
         bail!(
             "--spectral-bands {}: needs --mode spectral and 1–470 bands",
@@ -266,7 +227,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
     let settings_text = format!(
         "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} light_sampling={:?} camera={:?} working={} observer={} bands={} environment={} variant={:?}",
-        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.max_depth, args.rr_depth, args.filter, args.sampler, args.light_sampling, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe(), args.variant.variant
+        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.depth.max_depth, args.depth.rr_depth, args.filter, args.sampling.sampler, args.sampling.light_sampling, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe(), args.variant.variant
     );
     let settings_hash = format!(
         "{:016x}",
@@ -286,20 +247,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
         sample_start,
         sample_end,
         seed: args.seed,
-        max_depth: args.max_depth,
-        rr_depth: args.rr_depth,
+        max_depth: args.depth.max_depth,
+        rr_depth: args.depth.rr_depth,
         filter: match args.filter {
             FilterArg::Box => PixelFilter::Box,
             FilterArg::Gaussian => PixelFilter::Gaussian,
         },
-        sampler: match args.sampler {
-            SamplerArg::Sobol => SamplerKind::Sobol,
-            SamplerArg::Independent => SamplerKind::Independent,
-        },
-        light_sampling: match args.light_sampling {
-            LightSamplingArg::Area => TriangleSampling::Area,
-            LightSamplingArg::SolidAngle => TriangleSampling::SolidAngle,
-        },
+        sampler: args.sampling.sampler_kind(),
+        light_sampling: args.sampling.triangle_sampling(),
     };
     let ctx = ColorContext::new(working, observer);
     let mode = match args.mode {
@@ -326,10 +281,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         }
         None => Film::new(width, height, args.spectral_bands),
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .context("cannot start the worker threads")?;
+    let pool = args.sampling.thread_pool()?;
     let first_sample = sample_start + film.spp;
     let total = (width * height) as u64 * (sample_end - first_sample.min(sample_end));
     let bar = if args.quiet {
@@ -723,7 +675,7 @@ fn to_exr(
             ),
             (
                 "unweave:maxDepth".into(),
-                AttributeValue::I32(args.max_depth as i32),
+                AttributeValue::I32(args.depth.max_depth as i32),
             ),
             (
                 "unweave:renderSeconds".into(),

@@ -290,6 +290,12 @@ pub struct Report {
     pub seed: u64,
     /// Longest path (Mitsuba counting).
     pub max_depth: u32,
+    /// Depth from which Russian roulette may stop paths (Mitsuba counting).
+    pub rr_depth: u32,
+    /// Sample sequence (`sobol` or `independent`, the `--sampler` names).
+    pub sampler: String,
+    /// Sampling of emissive triangles (`area` or `solid-angle`, the `--light-sampling` names).
+    pub light_sampling: String,
     /// Observer of the spectral render.
     pub observer: String,
     /// Light SPD override (`--lights`), if any.
