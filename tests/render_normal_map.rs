@@ -3,7 +3,8 @@
 //! the side the tangent points to, reads L = ρ E (n_s · l) / π with n_s the decoded texel
 //! in the tangent frame — for a TANGENT attribute, and for the tangent derived from the UVs, in
 //! the UV set the normal texture names (the spec derives tangents from "the texture coordinates
-//! associated with the normal texture").
+//! associated with the normal texture"); a clear-coat normal map alone derives it from its own
+//! UV set.
 
 mod common;
 
@@ -30,21 +31,50 @@ enum Tangent {
     /// A TANGENT attribute along +Z; the normal texture reads TEXCOORD_0, whose u runs along +X.
     Attribute,
     /// None; the normal texture reads TEXCOORD_`set`, whose u runs along +Z (the other set's u
-    /// runs along +X).
+    /// runs along +X); `FromUvSet(2)` reads TEXCOORD_1 with its u along +X instead.
     FromUvSet(u32),
+}
+
+/// Where the plane's normal map is.
+#[derive(Clone, Copy)]
+enum Map {
+    /// The base `normalTexture` of a Lambertian.
+    Base,
+    /// Only `KHR_materials_clearcoat`'s `clearcoatNormalTexture`, over a grey dielectric base.
+    ClearCoat,
 }
 
 /// The plane y = 0 (half-size 1) with the normal map, seen from above by an orthographic camera,
 /// lit from +Z at `BETA_DEG` from the normal.
 fn plane(tangent: Tangent) -> GltfBuilder {
+    plane_with(tangent, Map::Base)
+}
+
+fn plane_with(tangent: Tangent, map: Map) -> GltfBuilder {
     let mut g = GltfBuilder::default();
     let t = g.png_texture(1, 1, &TEXEL);
-    let m = g.lambertian([RHO as f32; 3], None, None);
     let tex_coord = match tangent {
         Tangent::Attribute => 0,
-        Tangent::FromUvSet(set) => set,
+        Tangent::FromUvSet(set) => set.min(1),
     };
-    g.materials[m]["normalTexture"] = json!({"index": t, "texCoord": tex_coord});
+    let m = match map {
+        Map::Base => {
+            let m = g.lambertian([RHO as f32; 3], None, None);
+            g.materials[m]["normalTexture"] = json!({"index": t, "texCoord": tex_coord});
+            m
+        }
+        Map::ClearCoat => {
+            g.use_ext("KHR_materials_clearcoat");
+            g.materials.push(json!({
+                "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0],
+                    "metallicFactor": 0.0, "roughnessFactor": 1.0},
+                "extensions": {"KHR_materials_clearcoat": {
+                    "clearcoatFactor": 1.0, "clearcoatRoughnessFactor": 0.5,
+                    "clearcoatNormalTexture": {"index": t, "texCoord": tex_coord}}}
+            }));
+            g.materials.len() - 1
+        }
+    };
     let corners = [
         [-1.0f32, -1.0],
         [1.0, -1.0],
@@ -65,6 +95,7 @@ fn plane(tangent: Tangent) -> GltfBuilder {
     };
     let (uv0, uv1) = match tangent {
         Tangent::Attribute | Tangent::FromUvSet(1) => (u_along(0), u_along(1)),
+        Tangent::FromUvSet(2) => (u_along(1), u_along(0)),
         Tangent::FromUvSet(_) => (u_along(1), u_along(0)),
     };
     let bytes: Vec<u8> = positions.iter().flat_map(|v| v.to_le_bytes()).collect();
@@ -130,4 +161,35 @@ fn normal_map_tangent_from_the_normal_textures_uv_set() {
             "TEXCOORD_{set}: {got} vs {want}"
         );
     }
+}
+
+/// A clear-coat normal map with no base normal map derives its tangent from the clear coat's own
+/// UV set: with `clearcoatNormalTexture` on TEXCOORD_1 (u along +Z) and no TANGENT the plane
+/// reads as with a TANGENT attribute along +Z, and not as with TEXCOORD_1's u along +X (the
+/// tangent TEXCOORD_0 gives), which tilts the coat normal sideways, away from the light.
+#[test]
+fn clear_coat_normal_map_tangent_from_its_own_uv_set() {
+    let coat = |tangent: Tangent| {
+        let out = render_scene::<Rgb>(
+            &plane_with(tangent, Map::ClearCoat).scene(),
+            &Options {
+                res: 8,
+                spp: 64,
+                max_depth: 2,
+                ..Options::default()
+            },
+        );
+        mean_luminance(&out)
+    };
+    let reference = coat(Tangent::Attribute);
+    let derived = coat(Tangent::FromUvSet(1));
+    let sideways = coat(Tangent::FromUvSet(2));
+    assert!(
+        (derived / reference - 1.0).abs() < 1e-3,
+        "derived {derived} vs TANGENT attribute {reference}"
+    );
+    assert!(
+        (sideways / reference - 1.0).abs() > 0.05,
+        "the coat normal's direction must matter: sideways {sideways} vs {reference}"
+    );
 }

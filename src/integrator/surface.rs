@@ -127,12 +127,14 @@ impl SurfacePoint {
         } else {
             // From UV derivatives (Lengyel 2001) when the mesh has no TANGENT, in the UV set of
             // the normal texture (glTF 2.0 §3.7.2.1: tangents from "the texture coordinates
-            // associated with the normal texture").
-            let set = if mat
-                .normal_texture
-                .as_ref()
-                .is_some_and(|(t, _)| t.tex_coord >= 1)
-            {
+            // associated with the normal texture"), or of the clear-coat normal texture when
+            // that is the only one.
+            let normal_map = mat.normal_texture.as_ref().or_else(|| {
+                mat.clearcoat
+                    .as_ref()
+                    .and_then(|c| c.normal_texture.as_ref())
+            });
+            let set = if normal_map.is_some_and(|(t, _)| t.tex_coord >= 1) {
                 &scene.uvs1
             } else {
                 &scene.uvs
