@@ -49,6 +49,8 @@ fn seeds() -> Vec<(PathBuf, Vec<u8>)> {
         // Morph target, two-joint skin with inverse bind matrices, an animation
         // (tests/scene_skin_morph.rs writes it).
         format!("{OWN}/tests/scenes/skin-morph.gltf"),
+        // EXT_mesh_gpu_instancing: a quad drawn twice (tests/scene_gpu_instancing.rs writes it).
+        format!("{OWN}/tests/scenes/gpu-instancing.gltf"),
     ];
     files
         .iter()

@@ -28,6 +28,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     super::diffuse_transmission_ext::NAME,
     "KHR_texture_transform",
     super::images::WEBP,
+    super::instancing_ext::NAME,
     super::variants_ext::NAME,
     spectral_ext::NAME,
 ];
@@ -84,31 +85,37 @@ const MAX_NODE_DEPTH: usize = 256;
 /// BVH, about 80 B).
 const BYTES_PER_TRIANGLE: u64 = 256;
 
-/// Triangles that `node` and its descendants instance (depth-limited like the loader).
-fn count_triangles(node: &gltf::Node<'_>, depth: usize) -> u64 {
+/// Triangles of one instance of `mesh`, from its accessors' counts (nothing read).
+fn mesh_triangles(mesh: &gltf::Mesh<'_>) -> u64 {
+    mesh.primitives()
+        .map(|p| {
+            let n = p
+                .indices()
+                .map(|a| a.count())
+                .or_else(|| p.get(&gltf::Semantic::Positions).map(|a| a.count()))
+                .unwrap_or(0) as u64;
+            match p.mode() {
+                gltf::mesh::Mode::Triangles => n / 3,
+                gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan => {
+                    n.saturating_sub(2)
+                }
+                _ => 0,
+            }
+        })
+        .fold(0, u64::saturating_add)
+}
+
+/// Triangles that `node` and its descendants instance (depth-limited like the loader), each
+/// mesh counted once per `EXT_mesh_gpu_instancing` instance.
+fn count_triangles(node: &gltf::Node<'_>, depth: usize, document: &gltf::Document) -> u64 {
     if depth > MAX_NODE_DEPTH {
         return 0;
     }
     let own: u64 = node.mesh().map_or(0, |m| {
-        m.primitives()
-            .map(|p| {
-                let n = p
-                    .indices()
-                    .map(|a| a.count())
-                    .or_else(|| p.get(&gltf::Semantic::Positions).map(|a| a.count()))
-                    .unwrap_or(0) as u64;
-                match p.mode() {
-                    gltf::mesh::Mode::Triangles => n / 3,
-                    gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan => {
-                        n.saturating_sub(2)
-                    }
-                    _ => 0,
-                }
-            })
-            .sum()
+        mesh_triangles(&m).saturating_mul(super::instancing_ext::instance_count(node, document))
     });
     node.children().fold(own, |acc, c| {
-        acc.saturating_add(count_triangles(&c, depth + 1))
+        acc.saturating_add(count_triangles(&c, depth + 1, document))
     })
 }
 
@@ -437,7 +444,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     };
     let mut instanced = 0u64;
     for n in &roots {
-        instanced = instanced.saturating_add(count_triangles(n, 0));
+        instanced = instanced.saturating_add(count_triangles(n, 0, &gltf.document));
     }
     let needed = instanced.saturating_mul(BYTES_PER_TRIANGLE);
     if let Some(available) = available_memory_bytes() {
@@ -460,6 +467,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     // -- node hierarchy --
     let mut builder = Builder {
         file,
+        document: &gltf.document,
         buffers: &buffers,
         default_material,
         positions: Vec::new(),
@@ -899,6 +907,7 @@ fn load_material(
 
 struct Builder<'a> {
     file: &'a Path,
+    document: &'a gltf::Document,
     buffers: &'a [gltf::buffer::Data],
     default_material: usize,
     positions: Vec<Vec3>,
@@ -1041,6 +1050,12 @@ impl<'a> Builder<'a> {
         let world = parent * local;
         if let Some(mesh) = node.mesh() {
             self.add_mesh(&mesh, node, world)?;
+        } else if node.extension_value(super::instancing_ext::NAME).is_some() {
+            self.warnings.push(format!(
+                "{}: {pointer}/extensions/{}: the node has no mesh; the extension defines no behaviour without one, so it is ignored",
+                self.file.display(),
+                super::instancing_ext::NAME
+            ));
         }
         if let Some(light) = node.light() {
             if let Some(def) = light_defs.get(light.index()) {
@@ -1119,6 +1134,15 @@ impl<'a> Builder<'a> {
             )),
             None => None,
         };
+        // EXT_mesh_gpu_instancing: the mesh is drawn once per instance, at world · Tᵢ·Rᵢ·Sᵢ, and
+        // not once more by itself. Read only when there are triangles to place (a count without
+        // triangles passes the memory check whatever its size).
+        let instances = if mesh_triangles(mesh) > 0 {
+            super::instancing_ext::transforms(node, self.document, self.buffers())?
+        } else {
+            None
+        };
+        let instance_count = instances.as_ref().map_or(1, Vec::len);
         for prim in mesh.primitives() {
             let pointer = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
             let mode = prim.mode();
@@ -1293,8 +1317,8 @@ impl<'a> Builder<'a> {
                     tangents.as_deref_mut(),
                 )?;
             }
-            let placement = match &joints {
-                Some((joints, skin_pointer)) => super::deform::Placement::Skinned(
+            let skinned = match &joints {
+                Some((joints, skin_pointer)) => Some(super::deform::Placement::Skinned(
                     super::deform::vertex_matrices(
                         &prim,
                         &pointer,
@@ -1307,88 +1331,109 @@ impl<'a> Builder<'a> {
                     .into_iter()
                     .map(super::deform::Frame::new)
                     .collect(),
-                ),
-                None => super::deform::Placement::Rigid(super::deform::Frame::new(world)),
+                )),
+                None => None,
             };
-            let world_pos: Vec<Vec3> = positions
-                .iter()
-                .enumerate()
-                .map(|(v, p)| placement.frame(v).matrix.transform_point3(*p))
-                .collect();
-            if let Some(v) = world_pos.iter().position(|p| !p.is_finite()) {
-                return Err(self.err(
-                    &pointer,
-                    format!(
-                        "vertex {v} is not finite once posed ({}; its morph weights, joints or node transform overflow)",
-                        world_pos[v]
-                    ),
-                ));
-            }
-            // Without normals, glTF says flat shading: give each triangle its own vertices.
-            let flat = normals.is_none();
-            let base = self.positions.len() as u32;
-            if !flat {
-                let normals = normals.as_ref().expect("not flat");
-                self.positions.extend_from_slice(&world_pos);
-                for (v, nrm) in normals.iter().enumerate() {
-                    // Zero or non-finite normals stay zero; the hit falls back to the face normal.
-                    let w = (placement.frame(v).normal * *nrm).normalize_or_zero();
-                    self.normals
-                        .push(if w.is_finite() { w } else { Vec3::ZERO });
-                }
-                self.uvs
-                    .extend(uvs.clone().unwrap_or_else(|| vec![Vec2::ZERO; n]));
-                self.uvs1.extend(
-                    uvs1.clone()
-                        .or_else(|| uvs.clone())
-                        .unwrap_or_else(|| vec![Vec2::ZERO; n]),
-                );
-                match &tangents {
-                    Some(t) => self.tangents.extend(t.iter().enumerate().map(|(v, t)| {
-                        let frame = placement.frame(v);
-                        let d = frame
-                            .matrix
-                            .transform_vector3(t.truncate())
-                            .normalize_or_zero();
-                        d.extend(if frame.mirrors { -t.w } else { t.w })
-                    })),
-                    None => self.tangents.extend(std::iter::repeat_n(Vec4::ZERO, n)),
-                }
-            }
-            for tri in indices.chunks_exact(3) {
-                let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-                let (pa, pb, pc) = (world_pos[a], world_pos[b], world_pos[c]);
-                let area2 = (pb - pa).cross(pc - pa).length();
-                if area2.is_nan() || area2 <= 0.0 || !area2.is_finite() {
-                    self.stats.degenerate_triangles += 1;
-                    continue;
-                }
-                let flips = placement.mirrors(a, b, c);
-                let tri_idx = if flat {
-                    let ng = (pb - pa).cross(pc - pa).normalize();
-                    let ng = if flips { -ng } else { ng };
-                    let start = self.positions.len() as u32;
-                    for &v in &[a, b, c] {
-                        self.positions.push(world_pos[v]);
-                        self.normals.push(ng);
-                        self.uvs.push(uvs.as_ref().map_or(Vec2::ZERO, |u| u[v]));
-                        self.uvs1
-                            .push(uvs1.as_ref().or(uvs.as_ref()).map_or(Vec2::ZERO, |u| u[v]));
-                        self.tangents.push(Vec4::ZERO);
+            // Once per EXT_mesh_gpu_instancing instance (skinned nodes have none, see
+            // `instancing_ext`), each placed like a node of its own.
+            for instance in 0..instance_count {
+                let rigid;
+                let placement = match &skinned {
+                    Some(p) => p,
+                    None => {
+                        let world = match &instances {
+                            Some(t) => world * t[instance],
+                            None => world,
+                        };
+                        rigid = super::deform::Placement::Rigid(super::deform::Frame::new(world));
+                        &rigid
                     }
-                    [start, start + 1, start + 2]
-                } else {
-                    [base + a as u32, base + b as u32, base + c as u32]
                 };
-                // Mirroring transforms flip the winding; keep counter-clockwise = front.
-                let tri_idx = if flips {
-                    [tri_idx[0], tri_idx[2], tri_idx[1]]
-                } else {
-                    tri_idx
-                };
-                self.triangles.push(tri_idx);
-                self.triangle_materials.push(material);
-                self.stats.triangles += 1;
+                let world_pos: Vec<Vec3> = positions
+                    .iter()
+                    .enumerate()
+                    .map(|(v, p)| placement.frame(v).matrix.transform_point3(*p))
+                    .collect();
+                if let Some(v) = world_pos.iter().position(|p| !p.is_finite()) {
+                    return Err(self.err(
+                        &pointer,
+                        format!(
+                            "vertex {v}{} is not finite once posed ({}; its morph weights, joints or node transform overflow)",
+                            if instances.is_some() {
+                                format!(" of {} instance {instance}", super::instancing_ext::NAME)
+                            } else {
+                                String::new()
+                            },
+                            world_pos[v]
+                        ),
+                    ));
+                }
+                // Without normals, glTF says flat shading: give each triangle its own vertices.
+                let flat = normals.is_none();
+                let base = self.positions.len() as u32;
+                if !flat {
+                    let normals = normals.as_ref().expect("not flat");
+                    self.positions.extend_from_slice(&world_pos);
+                    for (v, nrm) in normals.iter().enumerate() {
+                        // Zero or non-finite normals stay zero; the hit falls back to the face normal.
+                        let w = (placement.frame(v).normal * *nrm).normalize_or_zero();
+                        self.normals
+                            .push(if w.is_finite() { w } else { Vec3::ZERO });
+                    }
+                    self.uvs
+                        .extend(uvs.clone().unwrap_or_else(|| vec![Vec2::ZERO; n]));
+                    self.uvs1.extend(
+                        uvs1.clone()
+                            .or_else(|| uvs.clone())
+                            .unwrap_or_else(|| vec![Vec2::ZERO; n]),
+                    );
+                    match &tangents {
+                        Some(t) => self.tangents.extend(t.iter().enumerate().map(|(v, t)| {
+                            let frame = placement.frame(v);
+                            let d = frame
+                                .matrix
+                                .transform_vector3(t.truncate())
+                                .normalize_or_zero();
+                            d.extend(if frame.mirrors { -t.w } else { t.w })
+                        })),
+                        None => self.tangents.extend(std::iter::repeat_n(Vec4::ZERO, n)),
+                    }
+                }
+                for tri in indices.chunks_exact(3) {
+                    let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+                    let (pa, pb, pc) = (world_pos[a], world_pos[b], world_pos[c]);
+                    let area2 = (pb - pa).cross(pc - pa).length();
+                    if area2.is_nan() || area2 <= 0.0 || !area2.is_finite() {
+                        self.stats.degenerate_triangles += 1;
+                        continue;
+                    }
+                    let flips = placement.mirrors(a, b, c);
+                    let tri_idx = if flat {
+                        let ng = (pb - pa).cross(pc - pa).normalize();
+                        let ng = if flips { -ng } else { ng };
+                        let start = self.positions.len() as u32;
+                        for &v in &[a, b, c] {
+                            self.positions.push(world_pos[v]);
+                            self.normals.push(ng);
+                            self.uvs.push(uvs.as_ref().map_or(Vec2::ZERO, |u| u[v]));
+                            self.uvs1
+                                .push(uvs1.as_ref().or(uvs.as_ref()).map_or(Vec2::ZERO, |u| u[v]));
+                            self.tangents.push(Vec4::ZERO);
+                        }
+                        [start, start + 1, start + 2]
+                    } else {
+                        [base + a as u32, base + b as u32, base + c as u32]
+                    };
+                    // Mirroring transforms flip the winding; keep counter-clockwise = front.
+                    let tri_idx = if flips {
+                        [tri_idx[0], tri_idx[2], tri_idx[1]]
+                    } else {
+                        tri_idx
+                    };
+                    self.triangles.push(tri_idx);
+                    self.triangle_materials.push(material);
+                    self.stats.triangles += 1;
+                }
             }
             if !variant_choices.is_empty() {
                 self.variant_mappings.push(super::VariantMapping {

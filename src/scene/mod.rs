@@ -16,6 +16,7 @@ mod environment;
 mod ext_json;
 mod gltf_loader;
 mod images;
+mod instancing_ext;
 mod iridescence_ext;
 mod material;
 mod precheck;

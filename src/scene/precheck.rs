@@ -18,6 +18,10 @@ const BYTE: u64 = 5120;
 const SHORT: u64 = 5122;
 const QUANTIZATION: &str = super::gltf_loader::MESH_QUANTIZATION;
 
+/// Largest |‖q‖ − 1| of a rotation quaternion (a node's `rotation`, an instance's ROTATION):
+/// a quaternion off unit length by δ scales what it rotates by about 1 + 2δ.
+pub(super) const UNIT_QUATERNION_TOLERANCE: f64 = 1e-3;
+
 /// `n` and `noun`, plural unless n = 1 (`2 weights`, `1 joint`, `3 matrices`).
 pub(super) fn counted(n: usize, noun: &str) -> String {
     match (n, noun) {
@@ -111,7 +115,7 @@ fn target_types(name: &str, quantized: bool) -> Option<Vec<(&'static str, u64, b
 }
 
 /// `(type, componentType, normalized)` as glTF names it, e.g. `VEC3 normalized BYTE`.
-fn type_name(ty: &str, ct: u64, normalized: bool) -> String {
+pub(super) fn type_name(ty: &str, ct: u64, normalized: bool) -> String {
     format!(
         "{ty} {}{}",
         if normalized { "normalized " } else { "" },
@@ -331,7 +335,7 @@ impl Check<'_> {
                     .map(|x| x * x)
                     .sum::<f64>()
                     .sqrt();
-                if q.len() == 4 && (length - 1.0).abs() > 1e-3 {
+                if q.len() == 4 && (length - 1.0).abs() > UNIT_QUATERNION_TOLERANCE {
                     return Err(self.err(
                         &format!("/nodes/{i}/rotation"),
                         format!("must be a unit quaternion (x, y, z, w), found length {length:.6}"),
@@ -722,5 +726,6 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
         }
     }
     c.index(root.get("scene"), "/scene", "scenes")?;
+    super::instancing_ext::check(root, file)?;
     Ok(())
 }

@@ -95,6 +95,45 @@ impl GltfBuilder {
         self.nodes.len() - 1
     }
 
+    /// The JSON of node `i`, to edit.
+    pub fn node_mut(&mut self, i: usize) -> &mut Value {
+        &mut self.nodes[i]
+    }
+
+    /// The index of the node added last (by `mesh`, `square`, `light`, …).
+    pub fn last_node(&self) -> usize {
+        self.nodes.len() - 1
+    }
+
+    /// Gives node `node` the `EXT_mesh_gpu_instancing` extension with FLOAT accessors for the
+    /// instance TRANSLATION (VEC3), ROTATION (VEC4, quaternion x, y, z, w) and SCALE (VEC3) that
+    /// are given, and lists the extension as used and required (the extension has no fallback).
+    /// Returns the accessors' indices, None for an absent attribute.
+    pub fn gpu_instancing(
+        &mut self,
+        node: usize,
+        translations: Option<&[[f32; 3]]>,
+        rotations: Option<&[[f32; 4]]>,
+        scales: Option<&[[f32; 3]]>,
+    ) -> [Option<usize>; 3] {
+        const NAME: &str = "EXT_mesh_gpu_instancing";
+        let t = translations.map(|v| self.float_accessor(v.as_flattened(), "VEC3"));
+        let r = rotations.map(|v| self.float_accessor(v.as_flattened(), "VEC4"));
+        let s = scales.map(|v| self.float_accessor(v.as_flattened(), "VEC3"));
+        let mut attributes = serde_json::Map::new();
+        for (name, a) in [("TRANSLATION", t), ("ROTATION", r), ("SCALE", s)] {
+            if let Some(a) = a {
+                attributes.insert(name.into(), json!(a));
+            }
+        }
+        self.nodes[node]["extensions"][NAME] = json!({ "attributes": attributes });
+        self.use_ext(NAME);
+        if !self.extensions_required.contains(&NAME) {
+            self.extensions_required.push(NAME);
+        }
+        [t, r, s]
+    }
+
     /// The little-endian `values` as a new buffer view (no `target`) and an accessor of glTF
     /// `kind` (`"VEC3"`, `"MAT4"`, …) and FLOAT components over it; returns the accessor.
     pub fn float_accessor(&mut self, values: &[f32], kind: &str) -> usize {
