@@ -22,18 +22,9 @@ const RHO: f64 = 0.5;
 /// Half-size of the floor region the orthographic camera sees.
 const VIEW: f64 = 1.25;
 
-/// Configuration factor from a differential area to a parallel rectangle [0, x] × [0, y] at
-/// height H, one corner right above it; odd in x and in y, so that it superposes with signs.
-fn corner_factor(x: f64, y: f64) -> f64 {
-    let (a, b) = (x / H, y / H);
-    let (ra, rb) = ((1.0 + a * a).sqrt(), (1.0 + b * b).sqrt());
-    (a / ra * (b / ra).atan() + b / rb * (a / rb).atan()) / (2.0 * std::f64::consts::PI)
-}
-
 /// Irradiance factor E/(π L) at floor point (x, z) below the emitter [−A, A]².
 fn rectangle_factor(x: f64, z: f64) -> f64 {
-    let f = |u: f64, v: f64| corner_factor(u - x, v - z);
-    f(A, A) - f(-A, A) - f(A, -A) + f(-A, -A)
+    parallel_rectangle_factor([-A - x, A - x], [-A - z, A - z], H)
 }
 
 fn scene(double_sided: bool) -> GltfBuilder {
@@ -148,7 +139,7 @@ fn solid_angle_sampling_agrees_and_is_less_noisy() {
 /// and a small far one the point-source law A · cos θ_e · cos θ_r / (π d²).
 #[test]
 fn configuration_factor_limits() {
-    assert!((4.0 * corner_factor(1e7, 1e7) - 1.0).abs() < 1e-6);
+    assert!((parallel_rectangle_factor([-1e7, 1e7], [-1e7, 1e7], H) - 1.0).abs() < 1e-6);
     let (x, z) = (30.0, 0.0);
     let d2 = x * x + H * H;
     let cos = H / d2.sqrt();

@@ -717,9 +717,10 @@ fn orthographic_camera_sees_rho_e_cos_over_pi_in_every_pixel_spectral() {
     orthographic_radiometry::<Spectral>();
 }
 
-/// Light selection weighs an emissive texture by its mean: two equal emissive squares, one
-/// modulated by a texture whose texels are 128/255 and 0 (mean in linear light ½ · 0.2158605,
-/// IEC 61966-2-1), are chosen in the ratio of their mean luminances.
+/// Power shares (`--light-selection power`, the wavelength guide) weigh an emissive texture by
+/// its mean: two equal emissive squares, one modulated by a texture whose texels are 128/255
+/// and 0 (mean in linear light ½ · 0.2158605, IEC 61966-2-1), get power shares in the ratio of
+/// their mean luminances.
 #[test]
 fn emissive_textures_weigh_light_selection_by_their_mean() {
     use unweave::scene::{Texels, Texture, TextureRef, Wrap};
@@ -751,7 +752,8 @@ fn emissive_textures_weigh_light_selection_by_their_mean() {
     let pmf_of = |material: usize| -> f32 {
         (0..scene.triangles.len())
             .filter(|&t| scene.triangle_materials[t] as usize == material)
-            .filter_map(|t| lights.area_light_of(t as u32).map(|(_, pmf)| pmf))
+            .filter_map(|t| lights.area_index(t as u32))
+            .map(|i| lights.power_share(unweave::light::LightRef::Area(i)))
             .sum()
     };
     let ratio = f64::from(pmf_of(textured) / pmf_of(plain));

@@ -4,7 +4,7 @@ use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 use unweave::integrator::SamplerKind;
-use unweave::light::TriangleSampling;
+use unweave::light::{LightSelection, TriangleSampling};
 use unweave::scene::{Camera, ColorSpec, Environment, EnvironmentMap};
 use unweave::spectrum::Spectrum;
 
@@ -92,12 +92,23 @@ pub enum LightSamplingArg {
     SolidAngle,
 }
 
+/// How next-event estimation chooses the light to sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LightSelectionArg {
+    /// By what each light can send to the shaded point, through a light hierarchy (pbrt-v4's
+    /// BVH light sampler): far less noise in scenes of many lights at different distances.
+    Bvh,
+    /// In proportion to each light's power wherever the shaded point is (as Mitsuba 3 picks an
+    /// emitter uniformly and a mesh emitter's triangle by area).
+    Power,
+}
+
 /// Most worker threads `--threads` accepts (each reserves a stack; more only thrash).
 const MAX_THREADS: usize = 1024;
 
-/// `--threads`, `--sampler`, `--light-sampling`: how the path tracer draws its samples (`render`
-/// and `compare`). Only `--sampler` and `--light-sampling` change the image (its noise, not its
-/// expected value).
+/// `--threads`, `--sampler`, `--light-sampling`, `--light-selection`: how the path tracer draws
+/// its samples (`render` and `compare`). All but `--threads` change the image's noise, none its
+/// expected value.
 #[derive(Args, Clone, Copy, Debug)]
 pub struct SamplingArgs {
     /// Worker threads (default: all cores). The image does not depend on it.
@@ -109,6 +120,10 @@ pub struct SamplingArgs {
     /// Sampling of emissive triangles: by area, or by solid angle near them (less noise there).
     #[arg(long, value_enum, default_value_t = LightSamplingArg::Area)]
     pub light_sampling: LightSamplingArg,
+    /// Choice of the light each shadow ray samples: by its contribution estimated at the shaded
+    /// point, or by power alone.
+    #[arg(long, value_enum, default_value_t = LightSelectionArg::Bvh)]
+    pub light_selection: LightSelectionArg,
 }
 
 impl SamplingArgs {
@@ -145,6 +160,19 @@ impl SamplingArgs {
         match self.sampler {
             SamplerArg::Sobol => SamplerKind::Sobol,
             SamplerArg::Independent => SamplerKind::Independent,
+        }
+    }
+
+    /// `--light-selection`'s value as written on the command line (`bvh`, `power`).
+    pub fn light_selection_name(&self) -> String {
+        value_name(self.light_selection)
+    }
+
+    /// The integrator's choice of light.
+    pub fn light_selection(&self) -> LightSelection {
+        match self.light_selection {
+            LightSelectionArg::Bvh => LightSelection::Bvh,
+            LightSelectionArg::Power => LightSelection::Power,
         }
     }
 

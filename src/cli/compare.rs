@@ -325,6 +325,7 @@ fn compare_one(
         filter: PixelFilter::Box,
         sampler: args.sampling.sampler_kind(),
         light_sampling: args.sampling.triangle_sampling(),
+        light_selection: args.sampling.light_selection(),
     };
     let observer = Observer::cie1931_2();
     let total = (width * height) as u64 * args.spp * (1 + spaces.len() as u64);
@@ -453,6 +454,7 @@ fn compare_one(
         rr_depth: args.depth.rr_depth,
         sampler: args.sampling.sampler_name(),
         light_sampling: args.sampling.light_sampling_name(),
+        light_selection: args.sampling.light_selection_name(),
         observer: observer.name().to_string(),
         lights_override: lights_override.cloned(),
         lights: scene.lights.iter().map(describe_light).collect(),

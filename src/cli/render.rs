@@ -226,8 +226,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
     let settings_text = format!(
-        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} light_sampling={:?} camera={:?} working={} observer={} bands={} environment={} variant={:?}",
-        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.depth.max_depth, args.depth.rr_depth, args.filter, args.sampling.sampler, args.sampling.light_sampling, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe(), args.variant.variant
+        "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} light_sampling={:?} light_selection={:?} camera={:?} working={} observer={} bands={} environment={} variant={:?}",
+        env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.depth.max_depth, args.depth.rr_depth, args.filter, args.sampling.sampler, args.sampling.light_sampling, args.sampling.light_selection, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe(), args.variant.variant
     );
     let settings_hash = format!(
         "{:016x}",
@@ -255,6 +255,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         },
         sampler: args.sampling.sampler_kind(),
         light_sampling: args.sampling.triangle_sampling(),
+        light_selection: args.sampling.light_selection(),
     };
     let ctx = ColorContext::new(working, observer);
     let mode = match args.mode {

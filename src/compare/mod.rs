@@ -296,6 +296,8 @@ pub struct Report {
     pub sampler: String,
     /// Sampling of emissive triangles (`area` or `solid-angle`, the `--light-sampling` names).
     pub light_sampling: String,
+    /// Choice of light (`bvh` or `power`, the `--light-selection` names).
+    pub light_selection: String,
     /// Observer of the spectral render.
     pub observer: String,
     /// Light SPD override (`--lights`), if any.

@@ -231,6 +231,7 @@ pub fn render_hdr(
         filter: PixelFilter::Box,
         sampler: crate::integrator::SamplerKind::default(),
         light_sampling: crate::light::TriangleSampling::default(),
+        light_selection: crate::light::LightSelection::default(),
     };
     let out = render::<Spectral>(
         &scene,

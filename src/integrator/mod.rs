@@ -4,7 +4,9 @@
 //! - Path length follows Mitsuba 3's `path` integrator: `max_depth` = 1 renders directly visible
 //!   emission only, 2 adds direct lighting, and so on; Russian roulette starts at `rr_depth`
 //!   (default 5, as Mitsuba) with survival probability min(max(throughput · η²), 0.95).
-//! - Emitter sampling picks a light in proportion to power and samples area lights uniformly by
+//! - Emitter sampling picks a light by what it can send to the receiving point (a light
+//!   hierarchy, [`RenderSettings::light_selection`], [`crate::light::bvh`]) or in proportion to
+//!   power, and samples area lights uniformly by
 //!   area or, near them, in the solid angle they subtend ([`RenderSettings::light_sampling`]) and
 //!   the environment by its own sampler (uniform over the sphere, or a map by texel
 //!   luminance, [`crate::light::environment`]); BSDF-sampled hits on emitters
@@ -26,7 +28,7 @@ use crate::accel::Accel;
 use crate::film::{PixelFilter, PixelSum};
 use crate::light::{
     area_pdf_solid_angle, sample_triangle_barycentrics, solid_angle_strategy, spot_falloff,
-    LightRef, Lights, TriangleSampling,
+    LightRef, LightSelection, Lights, TriangleSampling,
 };
 use crate::scene::{Camera, ColorSpec, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext, RenderMode};
@@ -63,6 +65,8 @@ pub struct RenderSettings {
     pub sampler: SamplerKind,
     /// How next-event estimation samples triangle lights.
     pub light_sampling: TriangleSampling,
+    /// How next-event estimation chooses the light to sample.
+    pub light_selection: LightSelection,
 }
 
 /// What a render produces, in the working space with luminance in cd/m².
@@ -200,9 +204,10 @@ impl<C: Carrier> Context<'_, C> {
         !blocked
     }
 
-    /// pdf (solid angle) of sampling the area light at `sp` from `from` by emitter sampling.
-    fn area_light_pdf(&self, sp: &SurfacePoint, from: Vec3) -> f32 {
-        let Some((light, pmf)) = self.lights.area_light_of(sp.triangle) else {
+    /// pdf (solid angle) of sampling the area light at `sp` by emitter sampling from `from`,
+    /// a point with geometric normal `from_n`.
+    fn area_light_pdf(&self, sp: &SurfacePoint, from: Vec3, from_n: Vec3) -> f32 {
+        let Some((light, pmf)) = self.lights.area_light_of(sp.triangle, from, from_n) else {
             return 0.0;
         };
         let strategy = self.settings.light_sampling;
@@ -237,6 +242,7 @@ impl<C: Carrier> Context<'_, C> {
         let mut origin = origin0;
         let mut dir = dir0;
         let mut prev_p = origin0;
+        let mut prev_n = Vec3::ZERO;
         let mut prev_pdf_bsdf = 0.0f32;
         let mut prev_delta = true;
         let mut first = FirstHit {
@@ -290,7 +296,7 @@ impl<C: Carrier> Context<'_, C> {
                 let weight = if prev_delta {
                     1.0
                 } else {
-                    let pdf_light = self.area_light_pdf(&sp, prev_p);
+                    let pdf_light = self.area_light_pdf(&sp, prev_p, prev_n);
                     power_heuristic(prev_pdf_bsdf, pdf_light)
                 };
                 radiance += throughput * le * weight;
@@ -343,6 +349,7 @@ impl<C: Carrier> Context<'_, C> {
             prev_delta = bs.is_delta;
             prev_pdf_bsdf = bs.pdf;
             prev_p = sp.p;
+            prev_n = sp.ng;
             origin = self.offset(sp.p, sp.ng, wi);
             dir = wi;
             depth += 1;
@@ -368,7 +375,7 @@ impl<C: Carrier> Context<'_, C> {
         u_point: Vec2,
         wl: &SampledWavelengths,
     ) -> Option<SampledSpectrum> {
-        let (light, pmf) = self.lights.sample(u_light)?;
+        let (light, pmf) = self.lights.sample(sp.p, sp.ng, u_light)?;
         let scene = self.scene;
         match light {
             LightRef::Punctual(i) => {
@@ -589,7 +596,7 @@ impl<'a, C: Carrier> Renderer<'a, C> {
         } else {
             1.0
         };
-        let lights = Lights::new(scene, ctx);
+        let lights = Lights::with_selection(scene, ctx, settings.light_selection);
         let materials: Vec<PreparedMaterial<C>> = scene
             .materials
             .iter()
@@ -701,7 +708,7 @@ impl<'a, C: Carrier> Renderer<'a, C> {
 }
 
 /// The hero-wavelength density for a scene: the emitters' luminance-normalised spectra, each
-/// weighted by its light-selection probability (area lights summed per material), guide half of
+/// weighted by its share of the emitted power (area lights summed per material), guide half of
 /// the samples ([`WavelengthPdf::guided`]).
 fn emitter_guided_wavelengths<C: Carrier>(
     scene: &Scene,
@@ -710,13 +717,17 @@ fn emitter_guided_wavelengths<C: Carrier>(
     materials: &[PreparedMaterial<C>],
 ) -> WavelengthPdf {
     let mut emitters: Vec<(&C::Color, f32)> = (0..lights.punctual.len())
-        .map(|i| (&lights.punctual[i].intensity, lights.punctual_pmf(i)))
+        .map(|i| {
+            (
+                &lights.punctual[i].intensity,
+                lights.power_share(LightRef::Punctual(i)),
+            )
+        })
         .collect();
     let mut per_material = vec![0.0f32; materials.len()];
-    for a in &lights.area {
-        if let Some((_, pmf)) = lights.area_light_of(a.triangle) {
-            per_material[scene.triangle_materials[a.triangle as usize] as usize] += pmf;
-        }
+    for (i, a) in lights.area.iter().enumerate() {
+        per_material[scene.triangle_materials[a.triangle as usize] as usize] +=
+            lights.power_share(LightRef::Area(i));
     }
     // A textured emitter's spectrum is its texels' uplift (see `emitted`): guide by the mean.
     let textured: Vec<Option<C::Color>> = scene
@@ -734,7 +745,10 @@ fn emitter_guided_wavelengths<C: Carrier>(
         }
     }
     if let Some(env) = &lights.environment {
-        emitters.push((env.representative(), lights.environment_pmf()));
+        emitters.push((
+            env.representative(),
+            lights.power_share(LightRef::Environment),
+        ));
     }
     let at = |lambda_nm: f32| SampledWavelengths {
         lambda_nm: glam::Vec4::splat(lambda_nm),

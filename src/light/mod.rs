@@ -1,5 +1,6 @@
 //! Emitters prepared for a render: punctual lights (`KHR_lights_punctual`) and emissive
-//! triangles as area lights, with light selection proportional to estimated power.
+//! triangles as area lights, with light selection by what each light sends to the receiver
+//! (a light hierarchy, [`bvh`]) or in proportion to estimated power ([`LightSelection`]).
 //!
 //! Photometric conventions (glTF 2.0 `KHR_lights_punctual`): point and spot intensity I in cd,
 //! so the illuminance at distance d facing the light is I/d² lux; a directional light's
@@ -23,10 +24,12 @@
 //! bounding sphere (4π · πR² · L) says little about what a given point receives from it, and
 //! selecting by it starves small lights of samples.
 
+pub mod bvh;
 pub mod distribution;
 pub mod environment;
 pub mod spherical_triangle;
 
+pub use bvh::{LightBounds, LightBvh};
 pub use environment::EnvironmentLight;
 pub use spherical_triangle::SphericalTriangle;
 
@@ -69,6 +72,19 @@ pub enum LightRef {
     Environment,
 }
 
+/// How [`Lights::sample`] chooses among the emitters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LightSelection {
+    /// By a conservative estimate of what each light sends to the receiving point, through the
+    /// light hierarchy of [`bvh`] (pbrt-v4's default); directional lights and the environment,
+    /// which no bound in space contains, share 1/(n + 1) each with the hierarchy.
+    #[default]
+    Bvh,
+    /// In proportion to each light's power, wherever the receiver is (the environment taking
+    /// half when there are other emitters).
+    Power,
+}
+
 /// All emitters of a scene.
 #[derive(Clone, Debug)]
 pub struct Lights<C: Carrier> {
@@ -76,20 +92,37 @@ pub struct Lights<C: Carrier> {
     pub punctual: Vec<Punctual<C>>,
     /// Emissive triangles.
     pub area: Vec<AreaTriangle>,
-    /// Cumulative selection probabilities over punctual then area lights.
+    /// The environment, if any.
+    pub environment: Option<EnvironmentLight<C>>,
+    selection: LightSelection,
+    /// Cumulative power shares over punctual, then area lights, then the environment: the
+    /// selection of [`LightSelection::Power`], and every light's share for wavelength guiding.
     cdf: Vec<f32>,
-    /// Selection probability of each area triangle (indexed like `area`).
-    area_pmf: Vec<f32>,
     /// For each scene triangle, its index in `area` or `u32::MAX`.
     area_of_triangle: Vec<u32>,
-    /// The environment, if any (selected last, after punctual and area lights).
-    pub environment: Option<EnvironmentLight<C>>,
+    /// The hierarchy over point and spot lights (`bounded` order), then every area light.
+    bvh: LightBvh,
+    /// The punctual lights in the hierarchy, by their index there; after them come `area_groups`.
+    bounded_punctual: Vec<usize>,
+    /// The area lights as the hierarchy holds them: single triangles, and the two triangles of
+    /// each quad (chosen between by area once the hierarchy has chosen the quad).
+    area_groups: Vec<AreaGroup>,
+    /// The group of each area light (indexed like `area`).
+    group_of_area: Vec<u32>,
+    /// Lights without a bound in space (directional lights, then the environment).
+    infinite: Vec<LightRef>,
 }
 
 impl<C: Carrier> Lights<C> {
-    /// Prepares the scene's emitters for the carrier `C`.
+    /// Prepares the scene's emitters for the carrier `C`, selected by the light hierarchy.
     #[must_use]
     pub fn new(scene: &Scene, ctx: &ColorContext) -> Self {
+        Self::with_selection(scene, ctx, LightSelection::default())
+    }
+
+    /// Prepares the scene's emitters for the carrier `C`, selected as `selection` says.
+    #[must_use]
+    pub fn with_selection(scene: &Scene, ctx: &ColorContext, selection: LightSelection) -> Self {
         let (lo, hi) = scene.bounds();
         let radius = if lo.x <= hi.x {
             0.5 * (hi - lo).length()
@@ -98,6 +131,9 @@ impl<C: Carrier> Lights<C> {
         };
         let mut punctual = Vec::new();
         let mut power = Vec::new();
+        let mut bounds = Vec::new();
+        let mut bounded_punctual = Vec::new();
+        let mut infinite = Vec::new();
         for l in &scene.lights {
             let mut color = l.color.clone();
             color.rgb *= l.intensity;
@@ -115,10 +151,30 @@ impl<C: Carrier> Lights<C> {
                 PunctualKind::Directional => std::f32::consts::PI * radius * radius * photometric,
             };
             power.push(p.max(0.0));
+            let direction = l.direction.normalize_or(Vec3::NEG_Z);
+            // pbrt-v4 bounds point and spot lights alike by Φ = 4π I.
+            let phi = 4.0 * std::f32::consts::PI * photometric.max(0.0);
+            match l.kind {
+                PunctualKind::Point => bounds.push(LightBounds::point(l.position, phi)),
+                PunctualKind::Spot {
+                    inner_cone_rad,
+                    outer_cone_rad,
+                } => bounds.push(LightBounds::spot(
+                    l.position,
+                    direction,
+                    inner_cone_rad,
+                    outer_cone_rad,
+                    phi,
+                )),
+                PunctualKind::Directional => infinite.push(LightRef::Punctual(punctual.len())),
+            }
+            if l.kind != PunctualKind::Directional {
+                bounded_punctual.push(punctual.len());
+            }
             punctual.push(Punctual {
                 kind: l.kind,
                 position: l.position,
-                direction: l.direction.normalize_or(Vec3::NEG_Z),
+                direction,
                 intensity: C::emission(ctx, &color),
                 photometric,
             });
@@ -158,6 +214,26 @@ impl<C: Carrier> Lights<C> {
             });
             area_power.push(p.max(1e-12));
         }
+        let area_groups = quad_groups(scene, &area);
+        let mut group_of_area = vec![0u32; area.len()];
+        for (g, group) in area_groups.iter().enumerate() {
+            let members = &area[group.first as usize..][..group.count as usize];
+            let mut corners = Vec::with_capacity(6);
+            for (k, a) in members.iter().enumerate() {
+                group_of_area[group.first as usize + k] = g as u32;
+                let tri = scene.triangles[a.triangle as usize];
+                corners.extend(tri.map(|v| scene.positions[v as usize]));
+            }
+            let m =
+                &scene.materials[scene.triangle_materials[members[0].triangle as usize] as usize];
+            let normal = (corners[1] - corners[0])
+                .cross(corners[2] - corners[0])
+                .normalize_or(Vec3::Z);
+            let phi = area_power[group.first as usize..][..group.count as usize]
+                .iter()
+                .sum();
+            bounds.push(LightBounds::planar(&corners, normal, phi, m.double_sided));
+        }
         power.extend(area_power);
         let environment = scene
             .environment
@@ -179,45 +255,80 @@ impl<C: Carrier> Lights<C> {
             };
             cdf.push(acc);
         }
-        let np = punctual.len();
-        let area_pmf = (0..area.len())
-            .map(|i| {
-                if total > 0.0 {
-                    power[np + i] / total
-                } else {
-                    1.0 / power.len() as f32
-                }
-            })
-            .collect();
+        if environment.is_some() {
+            infinite.push(LightRef::Environment);
+        }
         Self {
             punctual,
             area,
-            cdf,
-            area_pmf,
-            area_of_triangle,
             environment,
+            selection,
+            cdf,
+            area_of_triangle,
+            bvh: LightBvh::build(&bounds),
+            bounded_punctual,
+            area_groups,
+            group_of_area,
+            infinite,
         }
     }
 
-    /// Selection probability of entry `i` of the selection CDF.
+    /// Under [`LightSelection::Bvh`], the probability of choosing any one light without a bound
+    /// in space (directional lights, the environment): 1/(n + 1), or 1/n without bounded lights.
     #[inline]
-    fn pmf(&self, i: usize) -> f32 {
+    fn infinite_pmf(&self) -> f32 {
+        let n = self.infinite.len() + usize::from(!self.bvh.is_empty());
+        if self.infinite.is_empty() {
+            0.0
+        } else {
+            1.0 / n as f32
+        }
+    }
+
+    /// The light of index `i` in the hierarchy, with u ∈ [0, 1) choosing within a quad: the
+    /// light and the probability of that choice.
+    #[inline]
+    fn bounded(&self, i: usize, u: f32) -> (LightRef, f32) {
+        match self.bounded_punctual.get(i) {
+            Some(&p) => (LightRef::Punctual(p), 1.0),
+            None => {
+                let g = &self.area_groups[i - self.bounded_punctual.len()];
+                if g.count == 2 && u >= g.first_fraction {
+                    (LightRef::Area(g.first as usize + 1), 1.0 - g.first_fraction)
+                } else {
+                    (LightRef::Area(g.first as usize), g.first_fraction)
+                }
+            }
+        }
+    }
+
+    /// Power share of entry `i` of the power CDF.
+    #[inline]
+    fn share(&self, i: usize) -> f32 {
         self.cdf[i] - if i == 0 { 0.0 } else { self.cdf[i - 1] }
     }
 
-    /// Selection probability of punctual light `i`.
+    /// The light's share of the scene's emitted power (the environment: half when there are
+    /// other emitters): what [`LightSelection::Power`] selects by, and a receiver-independent
+    /// weight of each light's spectrum for wavelength guiding.
     #[must_use]
-    pub fn punctual_pmf(&self, i: usize) -> f32 {
-        self.pmf(i)
+    pub fn power_share(&self, light: LightRef) -> f32 {
+        match light {
+            LightRef::Punctual(i) => self.share(i),
+            LightRef::Area(i) => self.share(self.punctual.len() + i),
+            LightRef::Environment if self.environment.is_some() => self.share(self.cdf.len() - 1),
+            LightRef::Environment => 0.0,
+        }
     }
 
-    /// Selection probability of the environment (0 without one).
+    /// Selection probability of the environment (0 without one); the same at every receiver.
     #[inline]
     #[must_use]
     pub fn environment_pmf(&self) -> f32 {
-        match self.environment {
-            Some(_) => self.pmf(self.cdf.len() - 1),
-            None => 0.0,
+        match (&self.environment, self.selection) {
+            (None, _) => 0.0,
+            (Some(_), LightSelection::Power) => self.power_share(LightRef::Environment),
+            (Some(_), LightSelection::Bvh) => self.infinite_pmf(),
         }
     }
 
@@ -238,37 +349,134 @@ impl<C: Carrier> Lights<C> {
         self.cdf.is_empty()
     }
 
-    /// Chooses a light with probability proportional to power; returns it and its probability.
+    /// Chooses a light for the receiver at `p` with geometric normal `n` (zero for none) from
+    /// u ∈ [0, 1); returns it and its selection probability, or `None` when no light is chosen
+    /// (none can reach `p`).
     #[inline]
     #[must_use]
-    pub fn sample(&self, u: f32) -> Option<(LightRef, f32)> {
+    pub fn sample(&self, p: Vec3, n: Vec3, u: f32) -> Option<(LightRef, f32)> {
         if self.cdf.is_empty() {
             return None;
         }
-        let i = self
-            .cdf
-            .partition_point(|&c| c <= u)
-            .min(self.cdf.len() - 1);
-        let pmf = self.pmf(i);
-        let (np, na) = (self.punctual.len(), self.area.len());
-        Some(if i < np {
-            (LightRef::Punctual(i), pmf)
-        } else if i < np + na {
-            (LightRef::Area(i - np), pmf)
-        } else {
-            (LightRef::Environment, pmf)
-        })
+        if self.selection == LightSelection::Power {
+            let i = self
+                .cdf
+                .partition_point(|&c| c <= u)
+                .min(self.cdf.len() - 1);
+            let (np, na) = (self.punctual.len(), self.area.len());
+            let light = if i < np {
+                LightRef::Punctual(i)
+            } else if i < np + na {
+                LightRef::Area(i - np)
+            } else {
+                LightRef::Environment
+            };
+            return Some((light, self.share(i)));
+        }
+        let p_infinite = self.infinite_pmf() * self.infinite.len() as f32;
+        if u < p_infinite {
+            let k = ((u / p_infinite * self.infinite.len() as f32) as usize)
+                .min(self.infinite.len() - 1);
+            return Some((self.infinite[k], self.infinite_pmf()));
+        }
+        let u = ((u - p_infinite) / (1.0 - p_infinite)).min(1.0 - f32::EPSILON / 2.0);
+        let (i, pmf, u_within) = self.bvh.sample(p, n, u)?;
+        let (light, pmf_within) = self.bounded(i, u_within);
+        Some((light, pmf * pmf_within * (1.0 - p_infinite)))
     }
 
-    /// The area light on scene triangle `triangle`, with its selection probability.
+    /// The area light on scene triangle `triangle` and the probability that [`Self::sample`]
+    /// chooses it for the receiver at `p` with geometric normal `n` (for the MIS weight of a
+    /// BSDF-sampled hit on it).
     #[inline]
     #[must_use]
-    pub fn area_light_of(&self, triangle: u32) -> Option<(AreaTriangle, f32)> {
+    pub fn area_light_of(&self, triangle: u32, p: Vec3, n: Vec3) -> Option<(AreaTriangle, f32)> {
+        let i = *self.area_of_triangle.get(triangle as usize)?;
+        if i == u32::MAX {
+            return None;
+        }
+        let i = i as usize;
+        let pmf = match self.selection {
+            LightSelection::Power => self.power_share(LightRef::Area(i)),
+            LightSelection::Bvh => {
+                let p_infinite = self.infinite_pmf() * self.infinite.len() as f32;
+                let g = self.group_of_area[i] as usize;
+                let group = &self.area_groups[g];
+                let within = if i == group.first as usize {
+                    group.first_fraction
+                } else {
+                    1.0 - group.first_fraction
+                };
+                (1.0 - p_infinite) * within * self.bvh.pmf(p, n, self.bounded_punctual.len() + g)
+            }
+        };
+        Some((self.area[i], pmf))
+    }
+
+    /// The area light on scene triangle `triangle`, if it is one.
+    #[inline]
+    #[must_use]
+    pub fn area_index(&self, triangle: u32) -> Option<usize> {
         match self.area_of_triangle.get(triangle as usize) {
-            Some(&i) if i != u32::MAX => Some((self.area[i as usize], self.area_pmf[i as usize])),
+            Some(&i) if i != u32::MAX => Some(i as usize),
             _ => None,
         }
     }
+}
+
+/// One or two consecutive area lights that the light hierarchy holds as one: a quad's two
+/// triangles.
+#[derive(Clone, Copy, Debug)]
+struct AreaGroup {
+    /// Index of the first in `Lights::area`.
+    first: u32,
+    /// 1 or 2.
+    count: u8,
+    /// The first's share of the group's area (1 for a single triangle).
+    first_fraction: f32,
+}
+
+/// Groups the area lights into quads where two consecutive ones are the halves of one: the
+/// same material, an edge in common (two vertex positions) and the same plane. The hierarchy's
+/// importance could not tell such halves apart, so choosing between them by area (as within
+/// any one triangle) loses nothing, and a quad light takes one node instead of three.
+fn quad_groups(scene: &Scene, area: &[AreaTriangle]) -> Vec<AreaGroup> {
+    let mut groups = Vec::with_capacity(area.len());
+    let mut k = 0;
+    while k < area.len() {
+        let pair = area.get(k + 1).filter(|next| {
+            let (t0, t1) = (area[k].triangle as usize, next.triangle as usize);
+            let (a, b) = (scene.triangles[t0], scene.triangles[t1]);
+            // By position: flat-shaded meshes give each triangle vertices of its own.
+            let at = |v: &u32| scene.positions[*v as usize];
+            let shared = a
+                .iter()
+                .filter(|v| b.iter().any(|w| at(w) == at(v)))
+                .count();
+            let normal = |t: [u32; 3]| {
+                let [p0, p1, p2] = t.map(|v| scene.positions[v as usize]);
+                (p1 - p0).cross(p2 - p0).normalize_or_zero()
+            };
+            scene.triangle_materials[t0] == scene.triangle_materials[t1]
+                && shared == 2
+                && normal(a).dot(normal(b)) > 1.0 - 1e-6
+        });
+        let group = match pair {
+            Some(next) => AreaGroup {
+                first: k as u32,
+                count: 2,
+                first_fraction: area[k].area / (area[k].area + next.area),
+            },
+            None => AreaGroup {
+                first: k as u32,
+                count: 1,
+                first_fraction: 1.0,
+            },
+        };
+        k += usize::from(group.count);
+        groups.push(group);
+    }
+    groups
 }
 
 /// Spot attenuation of `KHR_lights_punctual` for the cosine between axis and direction.

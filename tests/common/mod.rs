@@ -550,6 +550,7 @@ pub struct Options {
     pub rr_depth: u32,
     pub seed: u64,
     pub light_sampling: unweave::light::TriangleSampling,
+    pub light_selection: unweave::light::LightSelection,
 }
 
 impl Default for Options {
@@ -561,6 +562,7 @@ impl Default for Options {
             rr_depth: 5,
             seed: 1,
             light_sampling: unweave::light::TriangleSampling::Area,
+            light_selection: unweave::light::LightSelection::default(),
         }
     }
 }
@@ -590,6 +592,7 @@ pub fn render_scene_sized<C: Carrier>(
         filter: PixelFilter::Box,
         sampler: unweave::integrator::SamplerKind::default(),
         light_sampling: o.light_sampling,
+        light_selection: o.light_selection,
     };
     let camera = scene.camera(None).unwrap().clone();
     render::<C>(
@@ -630,4 +633,18 @@ pub fn load_error(doc: &str, name: &str) -> String {
     assert!(e.starts_with(&format!("{name}: ")), "{e}");
     assert!(!e.contains('\n'), "not one line: {e}");
     e
+}
+
+/// Configuration factor from a differential area to the parallel rectangle [x₀, x₁] × [z₀, z₁]
+/// (relative to the point) at height `h` above it, facing it: Howell's catalogue of
+/// configuration factors, case B-3 (one corner right above the point), superposed with signs
+/// over the four corner rectangles. E = π L F for a Lambertian emitter of luminance L.
+pub fn parallel_rectangle_factor(x: [f64; 2], z: [f64; 2], h: f64) -> f64 {
+    // Odd in a and in b, so the superposition holds wherever the point is.
+    let corner = |a: f64, b: f64| {
+        let (a, b) = (a / h, b / h);
+        let (ra, rb) = ((1.0 + a * a).sqrt(), (1.0 + b * b).sqrt());
+        (a / ra * (b / ra).atan() + b / rb * (a / rb).atan()) / (2.0 * std::f64::consts::PI)
+    };
+    corner(x[1], z[1]) - corner(x[0], z[1]) - corner(x[1], z[0]) + corner(x[0], z[0])
 }

@@ -1,0 +1,314 @@
+//! Many lights over a Lambertian floor (direct light only), with the light chosen per shadow ray
+//! by the light hierarchy and by power. Both must converge to the analytic floor radiance; the
+//! hierarchy, which prefers the lights near each point, must do it with far less noise.
+//!
+//! - Punctual lights: L = ρ/π Σₖ Iₖ fₖ cos θₖ / dₖ² (fₖ the spot falloff of
+//!   `KHR_lights_punctual`).
+//! - Emissive squares, all at one height so that none shadows another: L = ρ Σₖ Lₖ Fₖ with Fₖ the
+//!   point-to-parallel-rectangle configuration factor; this also checks the MIS weight of
+//!   BSDF-sampled hits on the squares, whose selection probability the hierarchy gives.
+
+mod common;
+
+use common::*;
+use serde_json::json;
+use unweave::light::LightSelection;
+use unweave::spectrum::carrier::{Carrier, Rgb, Spectral};
+
+const RHO: f64 = 0.5;
+/// Half-size of the floor region the orthographic camera sees.
+const VIEW: f64 = 2.0;
+
+/// A light: position, intensity (cd), and for a spot its (inner, outer) cone in radians,
+/// pointing straight down.
+struct Lamp {
+    position: [f64; 3],
+    intensity_cd: f64,
+    cone_rad: Option<(f64, f64)>,
+}
+
+/// 36 lamps of 0.2–5 cd from 0.1 to 1.5 units above the floor, over and around the view, every
+/// fourth a spot light.
+fn lamps() -> Vec<Lamp> {
+    let mut out = Vec::new();
+    for i in 0..6 {
+        for j in 0..6 {
+            let k = i * 6 + j;
+            let x = -3.0 + 1.2 * i as f64 + 0.17 * (k % 5) as f64;
+            let z = -3.0 + 1.2 * j as f64 - 0.13 * (k % 3) as f64;
+            let y = 0.1 + 1.4 * ((k * 7) % 11) as f64 / 10.0;
+            out.push(Lamp {
+                position: [x, y, z],
+                intensity_cd: 0.2 + 4.8 * ((k * 5) % 13) as f64 / 12.0,
+                cone_rad: (k % 4 == 3).then_some((0.4, 0.9)),
+            });
+        }
+    }
+    out
+}
+
+fn scene() -> GltfBuilder {
+    let mut g = GltfBuilder::default();
+    let floor = g.lambertian([RHO as f32; 3], None, None);
+    g.square([0.0, 0.0, 0.0], 20.0, 1, false, floor);
+    for l in lamps() {
+        let p = l.position.map(|v| v as f32);
+        match l.cone_rad {
+            None => g.light(
+                json!({"type": "point", "intensity": l.intensity_cd}),
+                p,
+                [0.0, 0.0, 0.0, 1.0],
+            ),
+            Some((inner, outer)) => g.light(
+                json!({"type": "spot", "intensity": l.intensity_cd,
+                       "spot": {"innerConeAngle": inner, "outerConeAngle": outer}}),
+                p,
+                LOOK_DOWN,
+            ),
+        }
+    }
+    g.camera_orthographic([0.0, 3.0, 0.0], LOOK_DOWN, VIEW as f32, VIEW as f32);
+    g
+}
+
+/// The analytic floor radiance at (x, 0, z), cd/m².
+fn floor_radiance(x: f64, z: f64) -> f64 {
+    let mut e_lux = 0.0;
+    for l in lamps() {
+        let d = [l.position[0] - x, l.position[1], l.position[2] - z];
+        let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let cos_floor = d[1] / d2.sqrt();
+        let falloff = l.cone_rad.map_or(1.0, |(inner, outer)| {
+            // The spot points down (−Y): the angle from its axis has cosine d_y/|d|.
+            let t = (cos_floor - f64::cos(outer)) / (f64::cos(inner) - f64::cos(outer));
+            t.clamp(0.0, 1.0).powi(2)
+        });
+        e_lux += l.intensity_cd * falloff * cos_floor / d2;
+    }
+    RHO / std::f64::consts::PI * e_lux
+}
+
+/// Renders `scene` with `selection`, checks the image against the analytic radiance `expected`
+/// (per 4 × 4 block within `block_tolerance`, over the image within 1 %) and returns the RMS of
+/// the pixels' relative errors.
+fn floor_error<C: Carrier>(
+    scene: &GltfBuilder,
+    floor_radiance: impl Fn(f64, f64) -> f64,
+    selection: LightSelection,
+    spp: u64,
+    block_tolerance: f64,
+) -> f64 {
+    let res = 16;
+    let out = render_scene::<C>(
+        &scene.scene(),
+        &Options {
+            res,
+            spp,
+            max_depth: 2,
+            light_selection: selection,
+            ..Options::default()
+        },
+    );
+    let y = luminances(&out);
+    let blocks = res / 4;
+    let (mut got, mut want) = (vec![0.0f64; blocks * blocks], vec![0.0f64; blocks * blocks]);
+    let mut squared_relative_errors = 0.0;
+    for row in 0..res {
+        for col in 0..res {
+            // The pixel's footprint (image right = +X, image down = +Z) averaged over 6 × 6
+            // points, as the box filter averages it.
+            let n = 6;
+            let mut expected = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    let x = ((col as f64 + (i as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0)
+                        * VIEW;
+                    let z = ((row as f64 + (j as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0)
+                        * VIEW;
+                    expected += floor_radiance(x, z) / (n * n) as f64;
+                }
+            }
+            let b = (row / 4) * blocks + col / 4;
+            squared_relative_errors += (y[row * res + col] / expected - 1.0).powi(2);
+            got[b] += y[row * res + col];
+            want[b] += expected;
+        }
+    }
+    for (b, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert!(
+            (g / w - 1.0).abs() < block_tolerance,
+            "{selection:?}, block {b}: {g} vs {w}"
+        );
+    }
+    let (total_got, total_want) = (got.iter().sum::<f64>(), want.iter().sum::<f64>());
+    assert!(
+        (total_got / total_want - 1.0).abs() < 0.01,
+        "{selection:?}: mean {} vs {}",
+        total_got / (res * res) as f64,
+        total_want / (res * res) as f64
+    );
+    (squared_relative_errors / (res * res) as f64).sqrt()
+}
+
+#[test]
+fn many_lights_converge_to_the_analytic_sum_with_either_selection() {
+    let bvh = floor_error::<Rgb>(&scene(), floor_radiance, LightSelection::Bvh, 1024, 0.03);
+    let power = floor_error::<Rgb>(&scene(), floor_radiance, LightSelection::Power, 1024, 0.15);
+    eprintln!("per-pixel RMS relative error at 1024 spp: hierarchy {bvh:.4}, power {power:.4}");
+    assert!(
+        bvh < 0.5 * power,
+        "the hierarchy should at least halve the noise: {bvh} vs {power}"
+    );
+}
+
+#[test]
+fn many_lights_converge_to_the_analytic_sum_spectral() {
+    floor_error::<Spectral>(&scene(), floor_radiance, LightSelection::Bvh, 1024, 0.03);
+}
+
+/// Height of the emissive squares.
+const PANEL_HEIGHT: f64 = 0.4;
+
+/// Emissive squares facing down at `PANEL_HEIGHT`: centre (x, z), half-size, luminance cd/m².
+fn panels() -> Vec<([f64; 2], f64, f64)> {
+    let mut out = Vec::new();
+    for i in 0..5 {
+        for j in 0..5 {
+            let k = i * 5 + j;
+            let c = [
+                -3.0 + 1.5 * i as f64,
+                -3.0 + 1.5 * j as f64 + 0.2 * (k % 2) as f64,
+            ];
+            out.push((
+                c,
+                0.1 + 0.05 * (k % 4) as f64,
+                5.0 + 45.0 * ((k * 7) % 9) as f64 / 8.0,
+            ));
+        }
+    }
+    out
+}
+
+fn panel_scene() -> GltfBuilder {
+    let mut g = GltfBuilder::default();
+    let floor = g.lambertian([RHO as f32; 3], None, None);
+    g.square([0.0, 0.0, 0.0], 20.0, 1, false, floor);
+    for (c, h, l) in panels() {
+        let lamp = g.lambertian([0.0; 3], Some(([1.0; 3], l as f32)), None);
+        g.square(
+            [c[0] as f32, PANEL_HEIGHT as f32, c[1] as f32],
+            h as f32,
+            1,
+            true,
+            lamp,
+        );
+    }
+    // Between floor and panels, looking down: the panels are behind the image plane.
+    g.camera_orthographic(
+        [0.0, (0.5 * PANEL_HEIGHT) as f32, 0.0],
+        LOOK_DOWN,
+        VIEW as f32,
+        VIEW as f32,
+    );
+    g
+}
+
+fn panel_floor_radiance(x: f64, z: f64) -> f64 {
+    panels()
+        .iter()
+        .map(|&(c, h, l)| {
+            let f = parallel_rectangle_factor(
+                [c[0] - h - x, c[0] + h - x],
+                [c[1] - h - z, c[1] + h - z],
+                PANEL_HEIGHT,
+            );
+            RHO * l * f
+        })
+        .sum()
+}
+
+#[test]
+fn many_area_lights_converge_to_the_configuration_factors_with_either_selection() {
+    let scene = panel_scene();
+    let bvh = floor_error::<Rgb>(
+        &scene,
+        panel_floor_radiance,
+        LightSelection::Bvh,
+        1024,
+        0.03,
+    );
+    let power = floor_error::<Rgb>(
+        &scene,
+        panel_floor_radiance,
+        LightSelection::Power,
+        1024,
+        0.15,
+    );
+    eprintln!("per-pixel RMS relative error at 1024 spp: hierarchy {bvh:.4}, power {power:.4}");
+    assert!(
+        bvh < 0.5 * power,
+        "the hierarchy should at least halve the noise: {bvh} vs {power}"
+    );
+}
+
+/// The two triangles of a quad light are one choice of the hierarchy, split between them by
+/// area (their bounds could not tell them apart); two triangles folded along their common edge
+/// are two choices, weighted by what each sends to the receiver.
+#[test]
+fn a_quad_light_is_one_choice_and_a_folded_one_two() {
+    use glam::Vec3;
+    use unweave::light::{LightRef, Lights};
+    let ctx = unweave::spectrum::carrier::ColorContext::new(
+        unweave::color::RgbSpace::srgb(),
+        unweave::color::Observer::cie1931_2(),
+    );
+    let pmfs = |g: &GltfBuilder, p: Vec3, n: Vec3| -> Vec<f32> {
+        let scene = g.scene();
+        let lights = Lights::<Rgb>::new(&scene, &ctx);
+        assert_eq!(lights.area.len(), 2);
+        let total: f32 = (0..2).map(|i| lights.power_share(LightRef::Area(i))).sum();
+        assert!((total - 1.0).abs() < 1e-6);
+        lights
+            .area
+            .iter()
+            .map(|a| lights.area_light_of(a.triangle, p, n).unwrap().1)
+            .collect()
+    };
+    // A flat-shaded square (the loader gives each triangle its own vertices), facing down.
+    let mut quad = GltfBuilder::default();
+    let lamp = quad.lambertian([0.0; 3], Some(([1.0; 3], 10.0)), None);
+    quad.square([0.0, 1.0, 0.0], 0.5, 1, true, lamp);
+    quad.camera([0.0, 0.0, 5.0], IDENTITY, 0.5);
+    for p in [
+        Vec3::ZERO,
+        Vec3::new(3.0, 0.0, -0.4),
+        Vec3::new(-0.4, 0.2, 0.4),
+    ] {
+        let q = pmfs(&quad, p, Vec3::Y);
+        assert!(
+            (q[0] - 0.5).abs() < 1e-6 && (q[1] - 0.5).abs() < 1e-6,
+            "{q:?} at {p}"
+        );
+    }
+    // Two triangles folded along their common diagonal: one faces up, away from a receiver
+    // below, the other sideways.
+    let mut folded = GltfBuilder::default();
+    let lamp = folded.lambertian([0.0; 3], Some(([1.0; 3], 10.0)), None);
+    folded.mesh(
+        &[
+            [-0.5, 1.0, -0.5],
+            [0.5, 1.0, 0.5],
+            [0.5, 1.0, -0.5],
+            [0.0, 1.5, 0.0],
+        ],
+        &[[0, 1, 2], [0, 3, 1]],
+        lamp,
+    );
+    folded.camera([0.0, 0.0, 5.0], IDENTITY, 0.5);
+    let below = pmfs(&folded, Vec3::new(0.2, 0.0, -0.2), Vec3::Y);
+    assert!((below[0] + below[1] - 1.0).abs() < 1e-5, "{below:?}");
+    assert!(
+        (below[0] - 0.5).abs() > 0.05,
+        "a folded pair is chosen by what each sends: {below:?}"
+    );
+}
