@@ -16,10 +16,12 @@
 //!
 //! Sampling walks from the root, choosing a child in proportion to its importance; the
 //! selection probability of one light (for the MIS weight of a BSDF-sampled hit on it) follows
-//! the same path, recorded as a bit trail per light. The tree is built top-down by the surface
-//! area orientation heuristic (SAOH) over 12 buckets per axis, pbrt-v4's `EvaluateCost`.
+//! the same path, recorded as a trail per light. The tree is built top-down by the surface area
+//! orientation heuristic (SAOH) over 12 buckets per axis, pbrt-v4's `EvaluateCost`, as a binary
+//! tree whose levels are taken two at a time: a node has up to four children, whose bounds are
+//! stored as 4-wide arrays so that one pass weighs them all (pbrt-v4's tree is binary).
 
-use glam::{Quat, Vec3};
+use glam::{BVec4A, Quat, Vec3, Vec4};
 use std::f32::consts::PI;
 
 /// Bounds of the light a set of emitters sends out.
@@ -115,86 +117,95 @@ impl LightBounds {
     /// (`Vec3::ZERO` for a point in a medium, no incidence cosine): see the module doc.
     #[must_use]
     pub fn importance(&self, p: Vec3, n: Vec3) -> f32 {
-        NodeBounds::new(self).importance(p, n)
+        let mut b = Bounds4::EMPTY;
+        b.set(0, self);
+        b.importance(p, n).x
     }
 }
 
-/// A [`LightBounds`] with what its importance needs precomputed, as the hierarchy stores it.
+/// Four [`LightBounds`] (a node's children) in structure-of-arrays form, with what their
+/// importance needs precomputed, so that one pass of 4-wide arithmetic weighs all four.
+/// Unused lanes have Φ = 0, hence importance 0.
 #[derive(Clone, Copy, Debug)]
-struct NodeBounds {
-    /// Centre of the box.
-    centre: Vec3,
+struct Bounds4 {
+    /// Box centres.
+    centre: [Vec4; 3],
     /// The least squared distance importance divides by: half the box's diagonal (pbrt-v4).
-    min_d2: f32,
+    min_d2: Vec4,
     /// Squared radius of the box's bounding sphere.
-    radius2: f32,
-    w: Vec3,
-    phi: f32,
-    cos_theta_o: f32,
-    sin_theta_o: f32,
-    cos_theta_e: f32,
-    two_sided: bool,
+    radius2: Vec4,
+    w: [Vec4; 3],
+    phi: Vec4,
+    cos_theta_o: Vec4,
+    sin_theta_o: Vec4,
+    cos_theta_e: Vec4,
+    two_sided: BVec4A,
 }
 
-impl NodeBounds {
-    fn new(b: &LightBounds) -> Self {
+impl Bounds4 {
+    const EMPTY: Self = Self {
+        centre: [Vec4::ZERO; 3],
+        min_d2: Vec4::ONE,
+        radius2: Vec4::ZERO,
+        w: [Vec4::ZERO; 3],
+        phi: Vec4::ZERO,
+        cos_theta_o: Vec4::ONE,
+        sin_theta_o: Vec4::ZERO,
+        cos_theta_e: Vec4::ZERO,
+        two_sided: BVec4A::FALSE,
+    };
+
+    fn set(&mut self, lane: usize, b: &LightBounds) {
         let diagonal = (b.hi - b.lo).length();
-        Self {
-            centre: b.centroid(),
-            min_d2: 0.5 * diagonal,
-            radius2: 0.25 * diagonal * diagonal,
-            w: b.w,
-            phi: b.phi,
-            cos_theta_o: b.cos_theta_o,
-            sin_theta_o: safe_sqrt(1.0 - b.cos_theta_o * b.cos_theta_o),
-            cos_theta_e: b.cos_theta_e,
-            two_sided: b.two_sided,
+        let c = b.centroid();
+        for k in 0..3 {
+            self.centre[k][lane] = c[k];
+            self.w[k][lane] = b.w[k];
         }
+        self.min_d2[lane] = 0.5 * diagonal;
+        self.radius2[lane] = 0.25 * diagonal * diagonal;
+        self.phi[lane] = b.phi;
+        self.cos_theta_o[lane] = b.cos_theta_o;
+        self.sin_theta_o[lane] = safe_sqrt(1.0 - b.cos_theta_o * b.cos_theta_o);
+        self.cos_theta_e[lane] = b.cos_theta_e;
+        self.two_sided.set(lane, b.two_sided);
     }
 
-    /// pbrt-v4 `LightBounds::Importance`.
+    /// pbrt-v4 `LightBounds::Importance`, for the four lanes at once.
     #[inline]
-    fn importance(&self, p: Vec3, n: Vec3) -> f32 {
-        let d = p - self.centre;
-        let dist2 = d.length_squared();
+    fn importance(&self, p: Vec3, n: Vec3) -> Vec4 {
+        let d = [
+            Vec4::splat(p.x) - self.centre[0],
+            Vec4::splat(p.y) - self.centre[1],
+            Vec4::splat(p.z) - self.centre[2],
+        ];
+        let dist2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         let d2 = dist2.max(self.min_d2);
-        if d2 <= 0.0 {
-            return 0.0;
-        }
-        let wi = if dist2 > 0.0 {
-            d * dist2.sqrt().recip()
-        } else {
-            Vec3::ZERO
-        };
-        let mut cos_theta_w = self.w.dot(wi);
-        if self.two_sided {
-            cos_theta_w = cos_theta_w.abs();
-        }
-        let sin_theta_w = safe_sqrt(1.0 - cos_theta_w * cos_theta_w);
+        let inv_dist = Vec4::select(dist2.cmpgt(Vec4::ZERO), dist2.sqrt().recip(), Vec4::ZERO);
+        let wi = d.map(|c| c * inv_dist);
+        let cos_w = self.w[0] * wi[0] + self.w[1] * wi[1] + self.w[2] * wi[2];
+        let cos_w = Vec4::select(self.two_sided, cos_w.abs(), cos_w);
+        let sin_w = (Vec4::ONE - cos_w * cos_w).max(Vec4::ZERO).sqrt();
         // The angle the box subtends from p, bounded by its bounding sphere's.
-        let (cos_theta_b, sin_theta_b) = if dist2 < self.radius2 {
-            (-1.0, 0.0)
-        } else {
-            let sin2 = self.radius2 / dist2;
-            (safe_sqrt(1.0 - sin2), sin2.sqrt())
-        };
+        let inside = dist2.cmplt(self.radius2);
+        let sin2_b = self.radius2 / dist2.max(Vec4::splat(f32::MIN_POSITIVE));
+        let cos_b = Vec4::select(
+            inside,
+            Vec4::NEG_ONE,
+            (Vec4::ONE - sin2_b).max(Vec4::ZERO).sqrt(),
+        );
+        let sin_b = Vec4::select(inside, Vec4::ZERO, sin2_b.sqrt());
         // θ′ = max(0, θ_w − θ_o − θ_b), as cosines.
-        let (cos_theta_x, sin_theta_x) =
-            angle_minus_clamped(cos_theta_w, sin_theta_w, self.cos_theta_o, self.sin_theta_o);
-        let (cos_theta_p, _) =
-            angle_minus_clamped(cos_theta_x, sin_theta_x, cos_theta_b, sin_theta_b);
-        if cos_theta_p <= self.cos_theta_e {
-            return 0.0;
-        }
-        let mut importance = self.phi * cos_theta_p / d2;
+        let (cos_x, sin_x) = angle_minus_clamped(cos_w, sin_w, self.cos_theta_o, self.sin_theta_o);
+        let (cos_p, _) = angle_minus_clamped(cos_x, sin_x, cos_b, sin_b);
+        let mut importance = self.phi * cos_p / d2;
         if n != Vec3::ZERO {
-            let cos_theta_i = wi.dot(n).abs();
-            let sin_theta_i = safe_sqrt(1.0 - cos_theta_i * cos_theta_i);
-            let (cos_i, _) =
-                angle_minus_clamped(cos_theta_i, sin_theta_i, cos_theta_b, sin_theta_b);
-            importance *= cos_i;
+            let cos_i = (wi[0] * n.x + wi[1] * n.y + wi[2] * n.z).abs();
+            let sin_i = (Vec4::ONE - cos_i * cos_i).max(Vec4::ZERO).sqrt();
+            importance *= angle_minus_clamped(cos_i, sin_i, cos_b, sin_b).0;
         }
-        importance.max(0.0)
+        let reaches = cos_p.cmpgt(self.cos_theta_e) & d2.cmpgt(Vec4::ZERO);
+        Vec4::select(reaches, importance.max(Vec4::ZERO), Vec4::ZERO)
     }
 }
 
@@ -203,14 +214,15 @@ fn safe_sqrt(x: f32) -> f32 {
     x.max(0.0).sqrt()
 }
 
-/// cos and sin of max(0, a − b) for angles a, b ∈ [0, π] given by their cosines and sines.
+/// cos and sin of max(0, a − b) for angles a, b ∈ [0, π] given by their cosines and sines,
+/// lane by lane.
 #[inline]
-fn angle_minus_clamped(cos_a: f32, sin_a: f32, cos_b: f32, sin_b: f32) -> (f32, f32) {
-    if cos_a > cos_b {
-        (1.0, 0.0)
-    } else {
-        (cos_a * cos_b + sin_a * sin_b, sin_a * cos_b - cos_a * sin_b)
-    }
+fn angle_minus_clamped(cos_a: Vec4, sin_a: Vec4, cos_b: Vec4, sin_b: Vec4) -> (Vec4, Vec4) {
+    let zero_angle = cos_a.cmpgt(cos_b);
+    (
+        Vec4::select(zero_angle, Vec4::ONE, cos_a * cos_b + sin_a * sin_b),
+        Vec4::select(zero_angle, Vec4::ZERO, sin_a * cos_b - cos_a * sin_b),
+    )
 }
 
 /// The smallest cone containing the cones (w_a, cos θ_a) and (w_b, cos θ_b) (pbrt-v4
@@ -257,26 +269,33 @@ fn cost(b: &LightBounds, node_extent: Vec3, axis: usize) -> f32 {
     b.phi * m_omega * kr * area
 }
 
-/// Deeper than this the build splits in the middle of the list: each light's path from the
-/// root must fit a 64-bit trail, and balanced halves below depth 40 reach 2²⁴ lights there.
-const SAOH_MAX_DEPTH: u32 = 40;
+/// Deeper than this (in levels of the 4-wide tree) the build splits in the middle of the list:
+/// each light's path from the root must fit a 64-bit trail of two bits per level, and balanced
+/// quarters below depth 20 reach 4¹² ≈ 1.7 · 10⁷ lights there.
+const SAOH_MAX_DEPTH: u32 = 20;
 
 /// Buckets per axis of the SAOH split search (pbrt-v4's 12).
 const BUCKETS: usize = 12;
 
+/// A node of the 4-wide tree: up to four children, each a light (leaf) or another node.
 #[derive(Clone, Copy, Debug)]
 struct Node {
-    bounds: NodeBounds,
-    /// Leaf: the light's index; interior: the second child's node index (the first is next).
-    child_or_light: u32,
-    leaf: bool,
+    children: Bounds4,
+    /// Per child: the light's index (leaf) or the node's index.
+    entry: [u32; 4],
+    /// Bit k set: child k is a light.
+    leaf_mask: u8,
+    /// Children in use (1–4).
+    count: u8,
 }
 
-/// The light hierarchy (see the module doc).
+/// The light hierarchy (see the module doc): a 4-wide tree, so that one 4-wide importance
+/// evaluation weighs all the children of a node (the SAOH builds it as a binary tree whose
+/// levels are taken two at a time).
 #[derive(Clone, Debug, Default)]
 pub struct LightBvh {
     nodes: Vec<Node>,
-    /// Per light: the branch taken at each level from the root (bit k = level k, 1 = second child).
+    /// Per light: the child taken at each level from the root (bits 2k, 2k + 1 = level k).
     trail: Vec<u64>,
 }
 
@@ -307,33 +326,59 @@ impl LightBvh {
         self.nodes.is_empty()
     }
 
+    /// The node over `items` (at least one), its lights' trails starting with `trail`.
     fn build_node(&mut self, items: &mut [(u32, LightBounds)], trail: u64, depth: u32) -> usize {
-        let index = self.nodes.len();
-        if let [(light, bounds)] = items {
-            self.nodes.push(Node {
-                bounds: NodeBounds::new(bounds),
-                child_or_light: *light,
-                leaf: true,
-            });
-            self.trail[*light as usize] = trail;
-            return index;
-        }
-        let bounds = items.iter().fold(items[0].1, |acc, (_, b)| acc.union(b));
-        self.nodes.push(Node {
-            bounds: NodeBounds::new(&bounds),
-            child_or_light: 0,
-            leaf: false,
-        });
-        let mid = if depth < SAOH_MAX_DEPTH {
-            saoh_split(items, &bounds)
+        // Two levels of binary splits make up to four children.
+        let split = |items: &mut [(u32, LightBounds)]| -> usize {
+            if items.len() < 2 {
+                return items.len();
+            }
+            let bounds = union_of(items);
+            let mid = if depth < SAOH_MAX_DEPTH {
+                saoh_split(items, &bounds)
+            } else {
+                None
+            };
+            mid.unwrap_or(items.len() / 2)
+        };
+        let mut groups: Vec<&mut [(u32, LightBounds)]> = Vec::with_capacity(4);
+        if items.len() == 1 {
+            groups.push(items);
         } else {
-            None
+            let mid = split(items);
+            let (a, b) = items.split_at_mut(mid);
+            for half in [a, b] {
+                if half.len() == 1 {
+                    groups.push(half);
+                } else {
+                    let mid = split(half);
+                    let (c, d) = half.split_at_mut(mid);
+                    groups.push(c);
+                    groups.push(d);
+                }
+            }
         }
-        .unwrap_or(items.len() / 2);
-        let (first, second) = items.split_at_mut(mid);
-        self.build_node(first, trail, depth + 1);
-        let second_index = self.build_node(second, trail | (1u64 << depth), depth + 1);
-        self.nodes[index].child_or_light = second_index as u32;
+        let index = self.nodes.len();
+        self.nodes.push(Node {
+            children: Bounds4::EMPTY,
+            entry: [0; 4],
+            leaf_mask: 0,
+            count: groups.len() as u8,
+        });
+        for (k, group) in groups.into_iter().enumerate() {
+            let bounds = union_of(group);
+            let child_trail = trail | ((k as u64) << (2 * depth));
+            let entry = if let [(light, _)] = group {
+                self.trail[*light as usize] = child_trail;
+                self.nodes[index].leaf_mask |= 1 << k;
+                *light
+            } else {
+                self.build_node(group, child_trail, depth + 1) as u32
+            };
+            let node = &mut self.nodes[index];
+            node.children.set(k, &bounds);
+            node.entry[k] = entry;
+        }
         index
     }
 
@@ -344,32 +389,35 @@ impl LightBvh {
     #[must_use]
     pub fn sample(&self, p: Vec3, n: Vec3, mut u: f32) -> Option<(usize, f32, f32)> {
         let root = self.nodes.first()?;
-        if root.leaf {
-            return Some((root.child_or_light as usize, 1.0, u));
+        if root.count == 1 && root.leaf_mask == 1 {
+            return Some((root.entry[0] as usize, 1.0, u));
         }
         let mut pmf = 1.0f32;
-        let mut i = 0usize;
+        let mut node = root;
         loop {
-            let node = &self.nodes[i];
-            if node.leaf {
-                return Some((node.child_or_light as usize, pmf, u));
-            }
-            let (c0, c1) = (i + 1, node.child_or_light as usize);
-            let w0 = self.nodes[c0].bounds.importance(p, n);
-            let w1 = self.nodes[c1].bounds.importance(p, n);
-            if w0 == 0.0 && w1 == 0.0 {
+            let w = node.children.importance(p, n).to_array();
+            let total: f32 = w.iter().sum();
+            if total <= 0.0 || !total.is_finite() {
                 return None;
             }
-            let p0 = w0 / (w0 + w1);
-            if u < p0 {
-                u = (u / p0).min(ONE_MINUS_EPSILON);
-                pmf *= p0;
-                i = c0;
-            } else {
-                u = ((u - p0) / (1.0 - p0)).min(ONE_MINUS_EPSILON);
-                pmf *= 1.0 - p0;
-                i = c1;
+            // The child whose share of `total` contains u; the last non-zero one at the top.
+            let (mut k, mut below_k, mut below) = (0, 0.0f32, 0.0f32);
+            for (j, &wj) in w.iter().enumerate() {
+                if wj > 0.0 {
+                    (k, below_k) = (j, below);
+                    if u * total < below + wj {
+                        break;
+                    }
+                    below += wj;
+                }
             }
+            let share = w[k] / total;
+            u = ((u - below_k / total) / share).clamp(0.0, ONE_MINUS_EPSILON);
+            pmf *= share;
+            if node.leaf_mask & (1 << k) != 0 {
+                return Some((node.entry[k] as usize, pmf, u));
+            }
+            node = &self.nodes[node.entry[k] as usize];
         }
     }
 
@@ -380,35 +428,36 @@ impl LightBvh {
         let Some(&trail) = self.trail.get(light) else {
             return 0.0;
         };
-        if trail == u64::MAX || self.nodes.is_empty() {
+        let Some(root) = self.nodes.first() else {
+            return 0.0;
+        };
+        if trail == u64::MAX {
             return 0.0;
         }
-        if self.nodes[0].leaf {
+        if root.count == 1 && root.leaf_mask == 1 {
             return 1.0;
         }
-        let (mut pmf, mut i, mut bits) = (1.0f32, 0usize, trail);
+        let (mut pmf, mut node, mut bits) = (1.0f32, root, trail);
         loop {
-            let node = &self.nodes[i];
-            if node.leaf {
-                return pmf;
-            }
-            let (c0, c1) = (i + 1, node.child_or_light as usize);
-            let w0 = self.nodes[c0].bounds.importance(p, n);
-            let w1 = self.nodes[c1].bounds.importance(p, n);
-            if w0 + w1 == 0.0 {
+            let w = node.children.importance(p, n).to_array();
+            let total: f32 = w.iter().sum();
+            let k = (bits & 3) as usize;
+            if total <= 0.0 || !total.is_finite() || w[k] <= 0.0 {
                 return 0.0;
             }
-            let p0 = w0 / (w0 + w1);
-            if bits & 1 == 0 {
-                pmf *= p0;
-                i = c0;
-            } else {
-                pmf *= 1.0 - p0;
-                i = c1;
+            pmf *= w[k] / total;
+            if node.leaf_mask & (1 << k) != 0 {
+                return pmf;
             }
-            bits >>= 1;
+            node = &self.nodes[node.entry[k] as usize];
+            bits >>= 2;
         }
     }
+}
+
+/// The union of `items`' bounds.
+fn union_of(items: &[(u32, LightBounds)]) -> LightBounds {
+    items.iter().fold(items[0].1, |acc, (_, b)| acc.union(b))
 }
 
 /// The largest f32 below 1.
