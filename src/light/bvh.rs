@@ -274,7 +274,7 @@ fn cost(b: &LightBounds, node_extent: Vec3, axis: usize) -> f32 {
 /// quarters below depth 20 reach 4¹² ≈ 1.7 · 10⁷ lights there.
 const SAOH_MAX_DEPTH: u32 = 20;
 
-/// Buckets per axis of the SAOH split search (pbrt-v4's 12).
+/// Buckets per axis of the SAOH split search (pbrt-v4's 12; fewer for nodes of fewer lights).
 const BUCKETS: usize = 12;
 
 /// A node of the 4-wide tree: up to four children, each a light (leaf) or another node.
@@ -326,24 +326,29 @@ impl LightBvh {
         self.nodes.is_empty()
     }
 
-    /// The node over `items` (at least one), its lights' trails starting with `trail`.
-    fn build_node(&mut self, items: &mut [(u32, LightBounds)], trail: u64, depth: u32) -> usize {
+    /// The node over `items` (at least one), its lights' trails starting with `trail`; returns
+    /// its index and the union of its lights' bounds.
+    fn build_node(
+        &mut self,
+        items: &mut [(u32, LightBounds)],
+        trail: u64,
+        depth: u32,
+    ) -> (usize, LightBounds) {
         // Two levels of binary splits make up to four children.
         let split = |items: &mut [(u32, LightBounds)]| -> usize {
-            if items.len() < 2 {
-                return items.len();
-            }
-            let bounds = union_of(items);
-            let mid = if depth < SAOH_MAX_DEPTH {
-                saoh_split(items, &bounds)
+            let mid = if items.len() <= 2 {
+                None
+            } else if depth < SAOH_MAX_DEPTH {
+                saoh_split(items)
             } else {
                 None
             };
             mid.unwrap_or(items.len() / 2)
         };
         let mut groups: Vec<&mut [(u32, LightBounds)]> = Vec::with_capacity(4);
-        if items.len() == 1 {
-            groups.push(items);
+        if items.len() <= 4 {
+            // Every light is a child of its own, however the lights would be split.
+            groups.extend(items.chunks_mut(1));
         } else {
             let mid = split(items);
             let (a, b) = items.split_at_mut(mid);
@@ -365,21 +370,23 @@ impl LightBvh {
             leaf_mask: 0,
             count: groups.len() as u8,
         });
+        let mut node_bounds: Option<LightBounds> = None;
         for (k, group) in groups.into_iter().enumerate() {
-            let bounds = union_of(group);
             let child_trail = trail | ((k as u64) << (2 * depth));
-            let entry = if let [(light, _)] = group {
+            let (entry, bounds) = if let [(light, bounds)] = group {
                 self.trail[*light as usize] = child_trail;
                 self.nodes[index].leaf_mask |= 1 << k;
-                *light
+                (*light, *bounds)
             } else {
-                self.build_node(group, child_trail, depth + 1) as u32
+                let (child, bounds) = self.build_node(group, child_trail, depth + 1);
+                (child as u32, bounds)
             };
             let node = &mut self.nodes[index];
             node.children.set(k, &bounds);
             node.entry[k] = entry;
+            node_bounds = Some(node_bounds.map_or(bounds, |b| b.union(&bounds)));
         }
-        index
+        (index, node_bounds.expect("a node has a child"))
     }
 
     /// Chooses a light for the receiver at `p` (normal `n`, or zero) from u ∈ [0, 1): its index,
@@ -455,45 +462,107 @@ impl LightBvh {
     }
 }
 
-/// The union of `items`' bounds.
-fn union_of(items: &[(u32, LightBounds)]) -> LightBounds {
-    items.iter().fold(items[0].1, |acc, (_, b)| acc.union(b))
-}
-
 /// The largest f32 below 1.
 const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 
+/// Above this many lights a node is split at the median of its centroids along their longest
+/// axis instead of by the SAOH: the SAOH's passes over millions of lights cost seconds, and a
+/// median split of so many hardly changes the tree's cost.
+const SAOH_MAX_LIGHTS: usize = 4096;
+
 /// The SAOH's best split of `items` (partitioned in place): the index of the first item of the
-/// second child, or `None` when the centroids coincide.
-fn saoh_split(items: &mut [(u32, LightBounds)], bounds: &LightBounds) -> Option<usize> {
+/// second child, or `None` when the centroids coincide. A bucket's normal cone for the cost is
+/// the cone about the mean of its normals that contains each light's cone (found without
+/// trigonometry, one pass per bucket), not the smallest one; the node bounds themselves are
+/// exact unions.
+fn saoh_split(items: &mut [(u32, LightBounds)]) -> Option<usize> {
     let (clo, chi) = items.iter().fold(
         (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
         |(lo, hi), (_, b)| (lo.min(b.centroid()), hi.max(b.centroid())),
     );
+    if items.len() > SAOH_MAX_LIGHTS {
+        let c = chi - clo;
+        let axis = if c.x >= c.y && c.x >= c.z {
+            0
+        } else if c.y >= c.z {
+            1
+        } else {
+            2
+        };
+        if c[axis] <= 0.0 {
+            return None;
+        }
+        let mid = items.len() / 2;
+        items.select_nth_unstable_by(mid, |a, b| {
+            a.1.centroid()[axis].total_cmp(&b.1.centroid()[axis])
+        });
+        return Some(mid);
+    }
+    let (lo, hi) = items.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), (_, b)| (lo.min(b.lo), hi.max(b.hi)),
+    );
+    let extent = hi - lo;
+    // No more buckets than lights: a small node's split search is then as fine as before and
+    // costs a few unions, not 2 × 11 per axis.
+    let n_buckets = items.len().min(BUCKETS);
     let bucket_of = |b: &LightBounds, axis: usize| {
         let t = (b.centroid()[axis] - clo[axis]) / (chi[axis] - clo[axis]);
-        ((t * BUCKETS as f32) as usize).min(BUCKETS - 1)
+        ((t * n_buckets as f32) as usize).min(n_buckets - 1)
     };
-    let union_all = |bs: &[Option<LightBounds>]| {
-        bs.iter().flatten().fold(None::<LightBounds>, |acc, b| {
-            Some(acc.map_or(*b, |a| a.union(b)))
-        })
+    let join = |a: Option<LightBounds>, b: Option<LightBounds>| match (a, b) {
+        (Some(a), Some(b)) => Some(a.union(&b)),
+        (a, b) => a.or(b),
     };
-    let extent = bounds.hi - bounds.lo;
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, first bucket above)
     for axis in 0..3 {
         if chi[axis] <= clo[axis] {
             continue;
         }
         let mut buckets = [None::<LightBounds>; BUCKETS];
+        let mut normal_sum = [Vec3::ZERO; BUCKETS];
         for (_, b) in items.iter() {
             let k = bucket_of(b, axis);
-            buckets[k] = Some(buckets[k].map_or(*b, |acc| acc.union(b)));
+            normal_sum[k] += b.w * b.phi;
+            buckets[k] = Some(match buckets[k] {
+                None => LightBounds {
+                    cos_theta_o: 1.0,
+                    ..*b
+                },
+                Some(acc) => LightBounds {
+                    lo: acc.lo.min(b.lo),
+                    hi: acc.hi.max(b.hi),
+                    phi: acc.phi + b.phi,
+                    cos_theta_e: acc.cos_theta_e.min(b.cos_theta_e),
+                    two_sided: acc.two_sided || b.two_sided,
+                    ..acc
+                },
+            });
         }
-        for split in 1..BUCKETS {
-            let (Some(below), Some(above)) =
-                (union_all(&buckets[..split]), union_all(&buckets[split..]))
-            else {
+        for (bucket, sum) in buckets.iter_mut().zip(&normal_sum) {
+            if let Some(bucket) = bucket {
+                bucket.w = sum.normalize_or_zero();
+                bucket.cos_theta_o = if bucket.w == Vec3::ZERO { -1.0 } else { 1.0 };
+            }
+        }
+        for (_, b) in items.iter() {
+            let Some(bucket) = buckets[bucket_of(b, axis)].as_mut() else {
+                continue;
+            };
+            if bucket.cos_theta_o > -1.0 {
+                let c = cos_of_sum(bucket.w.dot(b.w), b.cos_theta_o);
+                bucket.cos_theta_o = bucket.cos_theta_o.min(c);
+            }
+        }
+        // The unions of the buckets below and above each split, incrementally.
+        let mut above = [None::<LightBounds>; BUCKETS];
+        for k in (1..n_buckets).rev() {
+            above[k] = join(buckets[k], above.get(k + 1).copied().flatten());
+        }
+        let mut below = None::<LightBounds>;
+        for split in 1..n_buckets {
+            below = join(below, buckets[split - 1]);
+            let (Some(below), Some(above)) = (below, above[split]) else {
                 continue;
             };
             let c = cost(&below, extent, axis) + cost(&above, extent, axis);
@@ -511,6 +580,16 @@ fn saoh_split(items: &mut [(u32, LightBounds)], bounds: &LightBounds) -> Option<
         }
     }
     (mid > 0 && mid < items.len()).then_some(mid)
+}
+
+/// cos(a + b) for angles a, b ∈ [0, π] given by their cosines, −1 where a + b ≥ π.
+#[inline]
+fn cos_of_sum(cos_a: f32, cos_b: f32) -> f32 {
+    let (cos_a, cos_b) = (cos_a.clamp(-1.0, 1.0), cos_b.clamp(-1.0, 1.0));
+    if cos_a <= -cos_b {
+        return -1.0;
+    }
+    (cos_a * cos_b - safe_sqrt(1.0 - cos_a * cos_a) * safe_sqrt(1.0 - cos_b * cos_b)).max(-1.0)
 }
 
 #[cfg(test)]

@@ -265,7 +265,11 @@ impl<C: Carrier> Lights<C> {
             selection,
             cdf,
             area_of_triangle,
-            bvh: LightBvh::build(&bounds),
+            bvh: if selection == LightSelection::Bvh {
+                LightBvh::build(&bounds)
+            } else {
+                LightBvh::default()
+            },
             bounded_punctual,
             area_groups,
             group_of_area,
