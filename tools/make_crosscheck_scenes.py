@@ -10,6 +10,11 @@ buffers, standard library only). Generated files: do not edit, re-run this scrip
                    of ColorChecker patches (built-in measured reflectances), in a white box.
   orthographic.gltf  the punctual scene seen by an orthographic camera (glTF 2.0 3.10.3) tilted
                    30 deg down, xmag 1.8, ymag 1.2 (Mitsuba `orthographic` sensor).
+  many-lights.gltf  an open-topped Lambertian room (4 x 4 m floor, 2 m walls, measured ColorChecker
+                   reflectances) with boxes and a shelf, lit by 19 one-sided emissive squares of
+                   different sizes, luminances and spectra (two of them back to back, two facing
+                   away from the camera), 10 point lights, 6 spot lights above the room and a
+                   directional light through the open top: the light hierarchy's case.
 
 Usage: python3 tools/make_crosscheck_scenes.py [OUTDIR]   (default tests/scenes)
 """
@@ -32,6 +37,7 @@ class Builder:
         self.bin = bytearray()
         self.views, self.accessors, self.meshes, self.nodes = [], [], [], []
         self.materials = []
+        self._positions = []
 
     def _view(self, data, target):
         while len(self.bin) % 4:
@@ -58,6 +64,7 @@ class Builder:
         return len(self.materials) - 1
 
     def mesh(self, name, positions, normals, indices, material):
+        self._positions.append(positions)
         pa = self._accessor(positions, 3, 5126, 34962, minmax=True)
         na = self._accessor(normals, 3, 5126, 34962)
         ia = self._accessor(indices, 1, 5125, 34963)
@@ -89,12 +96,26 @@ class Builder:
                     idx += [a + 1, b, b + 1]
         self.mesh(name, pos, nrm, idx, material)
 
-    def camera(self, eye, yfov_deg, aspect):
-        # Looking down -Z (no rotation needed for these scenes).
+    def camera(self, eye, yfov_deg, aspect, tilt_down_deg=0.0):
+        # Looking down -Z, optionally tilted down about +X (the camera's -Z turns toward -Y).
         self.cameras = [{"type": "perspective", "name": "camera",
                          "perspective": {"yfov": math.radians(yfov_deg), "aspectRatio": aspect,
                                          "znear": 0.01, "zfar": 100.0}}]
-        self.nodes.append({"name": "camera", "camera": 0, "translation": list(eye)})
+        node = {"name": "camera", "camera": 0, "translation": list(eye)}
+        if tilt_down_deg:
+            h = -math.radians(tilt_down_deg) / 2
+            node["rotation"] = [math.sin(h), 0.0, 0.0, math.cos(h)]
+        self.nodes.append(node)
+
+    def cuboid(self, name, lo, hi, material):
+        """The five outward faces of an axis-aligned box standing on y = lo[1] (no bottom)."""
+        (x0, y0, z0), (x1, y1, z1) = lo, hi
+        dx, dy, dz = x1 - x0, y1 - y0, z1 - z0
+        self.quad(name + "-top", (x0, y1, z1), (dx, 0, 0), (0, 0, -dz), material)
+        self.quad(name + "-front", (x0, y0, z1), (dx, 0, 0), (0, dy, 0), material)
+        self.quad(name + "-back", (x1, y0, z0), (-dx, 0, 0), (0, dy, 0), material)
+        self.quad(name + "-left", (x0, y0, z0), (0, 0, dz), (0, dy, 0), material)
+        self.quad(name + "-right", (x1, y0, z1), (0, 0, -dz), (0, dy, 0), material)
 
     def orthographic_camera(self, eye, tilt_down_deg, xmag, ymag):
         # Rotation about +X by -tilt: the camera's -Z turns toward -Y.
@@ -162,6 +183,16 @@ def emitter(name, rgb, strength, spd=None):
     if spd is not None:
         m["extensions"]["UNWEAVE_spectral"]["emission"] = spd
     return m
+
+
+def rotation_to(d):
+    """Unit quaternion (x, y, z, w) turning a node's -Z (a light's direction) to the unit vector d."""
+    axis = cross((0, 0, -1), d)
+    if math.sqrt(sum(x * x for x in axis)) < 1e-9:
+        return [1.0, 0.0, 0.0, 0.0] if d[2] > 0 else [0.0, 0.0, 0.0, 1.0]
+    axis = norm(axis)
+    ang = math.acos(max(-1.0, min(1.0, -d[2])))
+    return [axis[0] * math.sin(ang / 2), axis[1] * math.sin(ang / 2), axis[2] * math.sin(ang / 2), math.cos(ang / 2)]
 
 
 def box(b, white, size=1.0):
@@ -244,6 +275,109 @@ def punctual_scene(out, orthographic=False):
     b.write(os.path.join(out, name), lights=lights, extra_nodes=extra)
 
 
+def many_lights_scene(out):
+    """An open-topped room lit by many lights of every bounded kind (see the module docs).
+
+    Every spot light stands above the room and its inner cone contains every vertex of the scene
+    (checked below): KHR_lights_punctual's falloff (squared ramp in cos theta) and Mitsuba's `spot`
+    (linear in angle) agree only where both are 1, so the export is comparable only then."""
+    b = Builder()
+    floor = b.material(lambertian("floor", (0.6, 0.6, 0.6), reflectance="colorchecker:neutral_6_5"))
+    wall = b.material(lambertian("wall", (0.8, 0.8, 0.8), reflectance="colorchecker:white_9_5"))
+    left = b.material(lambertian("left-wall", (0.5, 0.4, 0.3), reflectance="colorchecker:light_skin"))
+    right = b.material(lambertian("right-wall", (0.3, 0.4, 0.5), reflectance="colorchecker:blue_sky"))
+    crate = b.material(lambertian("crate", (0.6, 0.4, 0.1), reflectance="colorchecker:orange_yellow"))
+    pillar = b.material(lambertian("pillar", (0.3, 0.4, 0.1), reflectance="colorchecker:yellow_green"))
+    shelf = b.material(lambertian("shelf", (0.5, 0.5, 0.5),
+                                  reflectance={"wavelengths": [360, 480, 560, 830], "values": [0.3, 0.35, 0.6, 0.7]}))
+    b.quad("floor", (-2, 0, 2), (4, 0, 0), (0, 0, -4), floor)
+    b.quad("back-wall", (-2, 0, -2), (4, 0, 0), (0, 2, 0), wall)
+    b.quad("left-wall", (-2, 0, 2), (0, 0, -4), (0, 2, 0), left)
+    b.quad("right-wall", (2, 0, -2), (0, 0, 4), (0, 2, 0), right)
+    b.cuboid("crate", (0.2, 0.0, -0.6), (0.9, 0.6, 0.1), crate)
+    b.cuboid("pillar", (-1.1, 0.0, -1.3), (-0.6, 1.3, -0.8), pillar)
+    b.quad("shelf", (-1.6, 0.9, 1.2), (0.9, 0, 0), (0, 0, -0.6), shelf)  # faces up, lit from below too
+
+    # Emissive squares: one-sided (glTF's default), (centre, edge u, edge v) with the front face along
+    # u x v; (luminance cd/m2, emissiveFactor RGB or a spectrum).
+    lamps = [
+        ("back-warm", (-1.2, 1.5, -1.99), (0.3, 0, 0), (0, 0.3, 0), 40.0, (1, 1, 1), "A"),
+        ("back-cool", (1.0, 0.8, -1.99), (0.2, 0, 0), (0, 0.2, 0), 60.0, (1, 1, 1), "D65"),
+        ("left-red", (-1.99, 1.0, -0.5), (0, 0, -0.25), (0, 0.25, 0), 30.0, (1.0, 0.2, 0.1), None),
+        ("right-green", (1.99, 1.4, 0.5), (0, 0, 0.2), (0, 0.3, 0), 25.0, (0.2, 1.0, 0.3), None),
+        ("right-blue", (1.99, 0.3, -1.2), (0, 0, 0.15), (0, 0.15, 0), 80.0, (0.2, 0.3, 1.0), None),
+        ("floor-f11", (-1.0, 0.005, 1.0), (0.2, 0, 0), (0, 0, -0.2), 20.0, (1, 1, 1), "F11"),
+        ("floor-small", (1.4, 0.005, 1.4), (0.1, 0, 0), (0, 0, -0.1), 150.0, (1, 1, 1), "blackbody:2700"),
+        ("hanging-panel", (0.3, 1.9, -0.6), (0.4, 0, 0), (0, 0, 0.4), 15.0, (1, 1, 1), "D65"),
+        ("hanging-small", (-1.3, 1.6, 1.3), (0.2, 0, 0), (0, 0, 0.2), 35.0, (1, 1, 1), "blackbody:4000"),
+        ("pair-front", (0.0, 1.0, 0.81), (0.2, 0, 0), (0, 0.25, 0), 30.0, (1, 1, 1), "D65"),
+        ("pair-back", (0.0, 1.0, 0.79), (-0.2, 0, 0), (0, 0.25, 0), 30.0, (1, 1, 1), "A"),
+        ("hidden", (-0.5, 1.2, 1.9), (-0.3, 0, 0), (0, 0.3, 0), 50.0, (1, 1, 1), "D65"),
+        ("behind-crate", (0.55, 0.005, -1.2), (0.2, 0, 0), (0, 0, -0.2), 40.0, (1.0, 0.7, 0.4), None),
+        ("crate-top", (0.55, 0.605, -0.25), (0.15, 0, 0), (0, 0, -0.15), 60.0, (0.6, 0.4, 1.0), None),
+        ("corner-tilted", (1.7, 1.7, -1.7), (0.15, -0.15, -0.15), (0.25, 0, 0.25), 45.0, (1, 1, 1), "blackbody:5000"),
+        ("far-dim", (-1.99, 0.25, -1.7), (0, 0, -0.3), (0, 0.2, 0), 5.0, (1, 1, 1), "F11"),
+        ("pillar-face", (-0.85, 1.0, -0.795), (0.2, 0, 0), (0, 0.2, 0), 70.0, (1.0, 0.9, 0.5), None),
+        ("under-shelf", (-1.15, 0.895, 0.9), (0.2, 0, 0), (0, 0, 0.2), 40.0, (1, 1, 1), "blackbody:3200"),
+        # Faces the floor from 0.35 m, its back to the camera: the pool of light around it is mostly its own.
+        ("floor-wash", (0.2, 0.35, 1.45), (0.3, 0, 0), (0, 0, 0.3), 60.0, (1, 1, 1), "blackbody:3000"),
+    ]
+    for name, c, u, v, strength, rgb, spd in lamps:
+        m = b.material(emitter("lamp-" + name, rgb, strength, spd=spd))
+        corner = add(c, scale(add(u, v), -0.5))
+        b.quad("lamp-" + name, corner, u, v, m)
+
+    lights, extra = [], []
+    points = [  # (position, intensity cd, RGB, spectrum)
+        ((-1.5, 0.4, 0.2), 0.6, (1, 1, 1), "A"),
+        ((1.5, 1.2, 1.2), 1.5, (1, 1, 1), "D65"),
+        ((0.0, 1.8, 0.0), 2.5, (1.0, 0.9, 0.7), None),
+        ((-0.3, 0.3, -1.6), 0.4, (1, 1, 1), "F11"),
+        ((1.2, 0.25, -0.2), 0.8, (0.4, 0.6, 1.0), None),
+        ((-1.6, 1.7, -1.6), 1.2, (1, 1, 1), "blackbody:3000"),
+        ((0.8, 0.5, 1.6), 0.5, (1.0, 0.3, 0.3), None),
+        ((-0.85, 1.6, -1.05), 1.0, (1, 1, 1), "D65"),
+        ((1.7, 0.9, -1.0), 0.7, (0.5, 1.0, 0.5), None),
+        ((-1.3, 0.6, 0.9), 0.3, (1, 1, 1), "blackbody:6500"),
+    ]
+    for k, (p, cd, rgb, spd) in enumerate(points):
+        light = {"name": f"point-{k}", "type": "point", "color": list(rgb), "intensity": cd}
+        if spd is not None:
+            light["extensions"] = {"UNWEAVE_spectral": {"spd": spd}}
+        extra.append({"name": light["name"], "translation": list(p),
+                      "extensions": {"KHR_lights_punctual": {"light": len(lights)}}})
+        lights.append(light)
+    vertices = [tuple(v) for mesh in b._positions for v in mesh]
+    spots = [  # (position, aim point, intensity cd, RGB, spectrum, outer - inner in degrees)
+        ((0.0, 5.0, 0.0), (0.0, 0.0, 0.0), 20.0, (1, 1, 1), "D65", 10.0),
+        ((1.5, 4.5, -1.0), (0.3, 0.0, -0.2), 12.0, (1, 1, 1), "A", 5.0),
+        ((-1.8, 5.5, 1.5), (-0.5, 0.0, 0.3), 30.0, (1.0, 0.8, 0.6), None, 15.0),
+        ((2.0, 6.0, 2.0), (0.0, 0.5, 0.0), 25.0, (0.6, 0.8, 1.0), None, 8.0),
+        ((-1.0, 4.8, -2.0), (-0.4, 0.0, -0.4), 15.0, (1, 1, 1), "F11", 12.0),
+        ((0.5, 7.0, 1.0), (0.2, 0.0, 0.0), 40.0, (1, 1, 1), "blackbody:3500", 6.0),
+    ]
+    for k, (p, target, cd, rgb, spd, band_deg) in enumerate(spots):
+        d = norm(tuple(t - q for t, q in zip(target, p)))
+        widest = max(math.acos(max(-1.0, min(1.0, sum(a * b for a, b in zip(norm(tuple(x - q for x, q in zip(v, p))), d)))))
+                     for v in vertices)
+        inner = widest + math.radians(3.0)
+        outer = inner + math.radians(band_deg)
+        assert outer < math.pi / 2, f"spot-{k}: the room does not fit in its cone"
+        light = {"name": f"spot-{k}", "type": "spot", "color": list(rgb), "intensity": cd,
+                 "spot": {"innerConeAngle": round(inner, 6), "outerConeAngle": round(outer, 6)}}
+        if spd is not None:
+            light["extensions"] = {"UNWEAVE_spectral": {"spd": spd}}
+        extra.append({"name": light["name"], "translation": list(p), "rotation": rotation_to(d),
+                      "extensions": {"KHR_lights_punctual": {"light": len(lights)}}})
+        lights.append(light)
+    sun = {"name": "sun", "type": "directional", "color": [1.0, 0.95, 0.85], "intensity": 1.2}
+    extra.append({"name": "sun", "rotation": rotation_to(norm((0.45, -1.0, -0.3))),
+                  "extensions": {"KHR_lights_punctual": {"light": len(lights)}}})
+    lights.append(sun)
+    b.camera((0.0, 3.0, 4.4), 50.0, 1.0, tilt_down_deg=30.0)
+    b.write(os.path.join(out, "many-lights.gltf"), lights=lights, extra_nodes=extra)
+
+
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "tests", "scenes")
     os.makedirs(out, exist_ok=True)
@@ -251,6 +385,7 @@ def main():
     dielectric_scene(out)
     punctual_scene(out)
     punctual_scene(out, orthographic=True)
+    many_lights_scene(out)
 
 
 if __name__ == "__main__":

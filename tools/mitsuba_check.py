@@ -41,7 +41,8 @@ import sky_map  # noqa: E402 - the environment-map case's sky (tools/sky_map.py)
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 LLVM_DEFAULT = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 
-# (scene, spectra modes, extra arguments of both `render` and `export-mitsuba`, what it checks).
+# (scene, spectra modes, extra arguments of both `render` and `export-mitsuba`, what it checks[,
+# extra arguments of unweave's `render` only: the Mitsuba renders are shared with the case without them]).
 # Paths relative to the repository root.
 CI_SCENES = [
     ("scenes/cornell-box.gltf", ["explicit", "rgb"], [], "Mitsuba's cornell_box(): RGB albedos, RGB area light, diffuse interreflection"),
@@ -54,6 +55,20 @@ CI_SCENES = [
      "the same lit also by a uniform 20 cd/m2 CIE daylight 5000 K environment (Mitsuba `constant`)"),
     ("tests/scenes/conductor.gltf", ["explicit"], ["--environment-map", "{sky}", "--environment-rotation", "30"],
      "the gold sphere also lit by a smooth sky-and-sun map (512x256, rotated 30 deg; Mitsuba `envmap`)"),
+    ("tests/scenes/many-lights.gltf", ["explicit"], [],
+     "18 emissive squares, 10 point, 6 spot and a directional light in an open Lambertian room; light hierarchy",
+     ["--light-selection", "bvh"]),
+    ("tests/scenes/many-lights.gltf", ["explicit"], [],
+     "the same with power-proportional light selection", ["--light-selection", "power"]),
+]
+
+# The check must be able to fail: (scene, material, factor, what) rendered by unweave with the material's
+# reflectance (baseColorFactor) or emission (emissive strength) scaled by factor, compared with Mitsuba's
+# render of the unperturbed scene[, unweave-only render arguments].
+CI_PERTURBATIONS = [
+    ("scenes/cornell-box.gltf", "red", 0.95, "reflectance", []),
+    # A lamp facing away from the camera: only the light it sends into the room shows the error.
+    ("tests/scenes/many-lights.gltf", "lamp-hidden", 0.9, "emission", ["--light-selection", "bvh"]),
 ]
 
 
@@ -253,18 +268,35 @@ def export(exe, scene, outdir, spectra, spp, res, max_depth, rr_depth, extra=())
         return json.load(f)
 
 
-def perturbed_copy(scene, material, factor, tmp):
-    """A copy of `scene` whose material `material` has baseColorFactor (and any UNWEAVE_spectral
-    reflectance, through an inline scaled copy is not needed for RGB materials) scaled by `factor`."""
+def perturbed_copy(scene, material, factor, tmp, what="reflectance"):
+    """A copy of `scene` whose material `material` has its baseColorFactor (`what` = "reflectance"; an
+    RGB material's, since an UNWEAVE_spectral reflectance curve replaces it) or its emission (`what` =
+    "emission": KHR_materials_emissive_strength's emissiveStrength, or emissiveFactor without it) scaled
+    by `factor`."""
     with open(scene) as f:
         doc = json.load(f)
     hit = False
     for m in doc.get("materials", []):
-        if m.get("name") == material:
+        if m.get("name") != material:
+            continue
+        if what == "reflectance":
+            if "reflectance" in m.get("extensions", {}).get("UNWEAVE_spectral", {}):
+                raise RuntimeError(f"{scene}: material {material!r} has a reflectance spectrum; "
+                                   "scaling baseColorFactor would not change it")
             pbr = m.setdefault("pbrMetallicRoughness", {})
             c = pbr.get("baseColorFactor", [1, 1, 1, 1])
             pbr["baseColorFactor"] = [min(1.0, v * factor) for v in c[:3]] + c[3:]
-            hit = True
+        elif what == "emission":
+            strength = m.get("extensions", {}).get("KHR_materials_emissive_strength")
+            if strength is not None:
+                strength["emissiveStrength"] = strength.get("emissiveStrength", 1.0) * factor
+            elif "emissiveFactor" in m:
+                m["emissiveFactor"] = [min(1.0, v * factor) for v in m["emissiveFactor"]]
+            else:
+                raise RuntimeError(f"{scene}: material {material!r} is not emissive")
+        else:
+            raise RuntimeError(f"unknown perturbation {what!r} (expected reflectance or emission)")
+        hit = True
     if not hit:
         raise RuntimeError(f"{scene}: no material named {material!r} to perturb")
     base = os.path.dirname(os.path.abspath(scene))
@@ -322,7 +354,8 @@ def print_table(summary, result, top):
           f"{k}x{k} Y blocks {100 * summary['max_abs_rel_block_Y']:.2f} %; Sidak p* = {summary['critical_p']:.2e} -> {verdict}")
 
 
-def run_case(args, mitsuba, scene, spectra, tmp, label=None, unweave_scene=None, cache=None, extra=()):
+def run_case(args, mitsuba, scene, spectra, tmp, label=None, unweave_scene=None, cache=None, extra=(),
+             render_extra=()):
     res = args.res
     seeds = list(range(args.seeds))
     key = (scene, spectra, tuple(extra))
@@ -337,16 +370,18 @@ def run_case(args, mitsuba, scene, spectra, tmp, label=None, unweave_scene=None,
             cache[key] = m_imgs
     t1 = time.time()
     u_imgs = unweave_render(args.unweave, unweave_scene or scene, args.spp, res, args.max_depth, args.rr_depth,
-                            seeds, 0, tmp, args.threads, extra)
+                            seeds, 0, tmp, args.threads, [*extra, *render_extra])
     t2 = time.time()
     result = compare(u_imgs, m_imgs, args.blocks, args.alpha, args.floor)
-    name = label or " ".join([os.path.relpath(scene, ROOT), *(os.path.basename(a) if os.path.isabs(a) else a for a in extra)])
+    name = label or " ".join([os.path.relpath(scene, ROOT),
+                              *(os.path.basename(a) if os.path.isabs(a) else a for a in [*extra, *render_extra])])
     s = summarise(name, spectra, res, info, result, args.blocks)
     s["seconds_mitsuba"], s["seconds_unweave"] = round(t1 - t0, 2), round(t2 - t1, 2)
     print_table(s, result, args.top)
     if args.report:
         os.makedirs(args.report, exist_ok=True)
-        stem = f"{os.path.splitext(os.path.basename(scene))[0]}-{spectra}" + ("-environment" if extra else "")
+        stem = f"{os.path.splitext(os.path.basename(scene))[0]}-{spectra}" + ("-environment" if extra else "") \
+            + "".join("-" + a.lstrip("-") for a in render_extra)
         if label:
             stem = label.replace(" ", "_").replace("/", "_")
         write_png(os.path.join(args.report, stem + "-relY.png"),
@@ -400,7 +435,11 @@ def main():
     ap.add_argument("--report", help="directory for the JSON summary and false-colour PNGs")
     ap.add_argument("--perturb", metavar="MATERIAL=FACTOR",
                     help="render unweave with MATERIAL's baseColorFactor scaled by FACTOR; the check must FAIL")
-    ap.add_argument("--ci", action="store_true", help="every cross-check scene plus the 5 %% perturbation test")
+    ap.add_argument("--perturb-emission", metavar="MATERIAL=FACTOR",
+                    help="render unweave with MATERIAL's emission scaled by FACTOR; the check must FAIL")
+    ap.add_argument("--render-args", default="",
+                    help="extra arguments of unweave's `render` only (e.g. \"--light-selection power\"), not --ci")
+    ap.add_argument("--ci", action="store_true", help="every cross-check scene plus the perturbation tests (CI_PERTURBATIONS)")
     ap.add_argument("--load-shared", metavar="GLTF_DIR",
                     help="only export every scene listed in GLTF_DIR/models.json and check that Mitsuba loads it")
     args = ap.parse_args()
@@ -413,26 +452,26 @@ def main():
         return load_shared(args)
     cases = []
     if args.ci:
-        for scene, modes, extra, _ in CI_SCENES:
+        for scene, modes, extra, _, *render_extra in CI_SCENES:
             for mode in modes:
-                cases.append((os.path.join(ROOT, scene), mode, extra))
+                cases.append((os.path.join(ROOT, scene), mode, extra, render_extra[0] if render_extra else []))
     for scene in args.scenes:
         for mode in args.spectra.split(","):
-            cases.append((scene, mode, []))
+            cases.append((scene, mode, [], args.render_args.split()))
     if not cases:
         ap.error("no scenes given (or use --ci)")
     mitsuba = Mitsuba(args.variant)
     print(f"Mitsuba {mitsuba.version} {mitsuba.variant}; {args.res}, {args.seeds} seeds x {args.spp} spp, max depth "
           f"{args.max_depth}, rr depth {args.rr_depth}, alpha {args.alpha} (Sidak), floor {100 * args.floor:.2f} %")
     tmp = tempfile.mkdtemp(prefix="unweave-mitsuba-check-")
-    if any("{sky}" in a for _, _, extra in cases for a in extra):
+    if any("{sky}" in a for _, _, extra, _ in cases for a in extra):
         sky = os.path.join(tmp, "sky.exr")
         sky_map.write(sky)
-        cases = [(scene, mode, [a.replace("{sky}", sky) for a in extra]) for scene, mode, extra in cases]
+        cases = [(scene, mode, [a.replace("{sky}", sky) for a in extra], rx) for scene, mode, extra, rx in cases]
     summaries, ok, cache = [], True, {}
     try:
-        for scene, mode, extra in cases:
-            s = run_case(args, mitsuba, scene, mode, tmp, cache=cache, extra=extra)
+        for scene, mode, extra, render_extra in cases:
+            s = run_case(args, mitsuba, scene, mode, tmp, cache=cache, extra=extra, render_extra=render_extra)
             summaries.append(s)
             if s["comparable"] and not s["pass"]:
                 ok = False
@@ -440,16 +479,19 @@ def main():
                 print("   (export not comparable: reported, not counted)")
         perturbations = []
         if args.ci:
-            perturbations.append((os.path.join(ROOT, "scenes/cornell-box.gltf"), "red", 0.95))
-        if args.perturb:
-            name, factor = args.perturb.rsplit("=", 1)
-            for scene, _, _ in cases[:1]:
-                perturbations.append((scene, name, float(factor)))
-        for scene, material, factor in perturbations:
-            pscene = perturbed_copy(scene, material, factor, tmp)
-            label = f"perturbed {os.path.basename(scene)} {material} x{factor}"
-            s = run_case(args, mitsuba, scene, "explicit", tmp, label=label, unweave_scene=pscene, cache=cache)
-            s["perturbation"] = {"material": material, "factor": factor, "caught": not s["pass"]}
+            perturbations += [(os.path.join(ROOT, scene), material, factor, what, rx)
+                              for scene, material, factor, what, rx in CI_PERTURBATIONS]
+        for what, spec in (("reflectance", args.perturb), ("emission", args.perturb_emission)):
+            if spec:
+                name, factor = spec.rsplit("=", 1)
+                for scene, _, _, rx in cases[:1]:
+                    perturbations.append((scene, name, float(factor), what, rx))
+        for scene, material, factor, what, rx in perturbations:
+            pscene = perturbed_copy(scene, material, factor, tmp, what)
+            label = f"perturbed {os.path.basename(scene)} {material} {what} x{factor}"
+            s = run_case(args, mitsuba, scene, "explicit", tmp, label=label, unweave_scene=pscene, cache=cache,
+                         render_extra=rx)
+            s["perturbation"] = {"material": material, "factor": factor, "quantity": what, "caught": not s["pass"]}
             summaries.append(s)
             if s["pass"]:
                 print(f"   perturbation NOT caught: the check cannot see a {100 * (1 - factor):.0f} % error")
