@@ -19,7 +19,7 @@ of a scene, as Mitsuba's own test_renders.py corrects its per-pixel tests. A sce
 rejects. Exit status: 0 all passed, 1 a comparison failed, 2 usage or setup error.
 
   tools/mitsuba_check.py scenes/cornell-box.gltf --spectra explicit,rgb
-  tools/mitsuba_check.py --ci --report target/crosscheck      # CI: every cross-check scene + perturbation test
+  tools/mitsuba_check.py --ci --report target/crosscheck      # CI: every cross-check scene + perturbation tests
 """
 import argparse
 import json
@@ -67,8 +67,10 @@ CI_SCENES = [
 # render of the unperturbed scene[, unweave-only render arguments].
 CI_PERTURBATIONS = [
     ("scenes/cornell-box.gltf", "red", 0.95, "reflectance", []),
-    # A lamp facing away from the camera: only the light it sends into the room shows the error.
-    ("tests/scenes/many-lights.gltf", "lamp-hidden", 0.9, "emission", ["--light-selection", "bvh"]),
+    # A lamp facing the floor from 0.35 m, its back to the camera: only the pool of light it sends shows
+    # the 10 % error (a lamp of the same scene that no block owns, `lamp-hidden`, gives at most 2.4 %
+    # per block at this noise and is not caught: the check sees ~5 % per block, docs/crosscheck.md).
+    ("tests/scenes/many-lights.gltf", "lamp-floor-wash", 0.9, "emission", ["--light-selection", "bvh"]),
 ]
 
 
