@@ -269,9 +269,10 @@ fn cost(b: &LightBounds, node_extent: Vec3, axis: usize) -> f32 {
     b.phi * m_omega * kr * area
 }
 
-/// Deeper than this (in levels of the 4-wide tree) the build splits in the middle of the list:
-/// each light's path from the root must fit a 64-bit trail of two bits per level, and balanced
-/// quarters below depth 20 reach 4¹² ≈ 1.7 · 10⁷ lights there.
+/// Deeper than this (in levels of the 4-wide tree) the build splits in the middle of the list.
+/// Each light's path from the root must fit a 64-bit trail of two bits per level (32 levels):
+/// nodes of more than `SAOH_MAX_LIGHTS` are split at the median anyway, so the SAOH works on
+/// at most 4096 lights, which median quarters below this depth finish in 6 more levels.
 const SAOH_MAX_DEPTH: u32 = 20;
 
 /// Buckets per axis of the SAOH split search (pbrt-v4's 12; fewer for nodes of fewer lights).
@@ -363,6 +364,7 @@ impl LightBvh {
                 }
             }
         }
+        debug_assert!(depth < 32, "light trail overflow at depth {depth}");
         let index = self.nodes.len();
         self.nodes.push(Node {
             children: Bounds4::EMPTY,
