@@ -12,7 +12,7 @@ build seconds, peak resident memory (unweave: `ru_maxrss` of the child; Mitsuba:
 which includes Python and the Dr.Jit/LLVM runtime), the ratio unweave/Mitsuba and spectral/RGB, and the
 same with 1 thread (--runs-1t runs) for the 2-thread/1-thread scaling.
 
---quality B1,B2,... adds the equal-time study on the Cornell box: each renderer's spp is chosen from a
+--quality B1,B2,... adds the equal-time study on the Cornell box (or --quality-scene): each renderer's spp is chosen from a
 calibration render so that its render time fits the budget of B seconds, --quality-seeds independent
 renders are made at that spp, and each one's RMSE against the reference (--reference FILE:SPP, repeated;
 unweave EXR or Mitsuba XYZ .npy, averaged with weights spp) is reported, both as measured and normalised
@@ -20,6 +20,7 @@ to the exact budget (RMSE * sqrt(t / B), as RMSE falls as 1/sqrt(spp)).
 
   tools/bench.py --json bench/result.json                       # both scenes, 5 runs, 1-thread runs
   tools/bench.py --scenes cornell --quality 2,5,10 --reference ref-unweave.exr:8192 --reference ref-mitsuba.npy:8192
+  tools/bench.py --scenes many-lights --quality-scene many-lights --quality 2,5 --reference ref-many-lights.exr:8192
 """
 import argparse
 import datetime
@@ -49,6 +50,9 @@ SCENES = {
     "cornell": (os.path.join(ROOT, "scenes", "cornell-box.gltf"), "256x256", 64, 8, 5, False),
     "spheres": (os.path.join(ROOT, "..", "shared", "data", "gltf", "MetalRoughSpheresNoTextures",
                              "MetalRoughSpheresNoTextures.glb"), "256x256", 16, 8, 5, True),
+    # The Mitsuba cross-check's room of 36 lights (docs/crosscheck.md): quality per second where the
+    # choice of light matters.
+    "many-lights": (os.path.join(ROOT, "tests", "scenes", "many-lights.gltf"), "128x128", 64, 8, 5, False),
 }
 
 
@@ -386,13 +390,13 @@ def rmse(img, ref):
 
 
 def quality(args, tmp, llvm):
-    gltf, res, _, max_depth, rr_depth, _ = SCENES["cornell"]
+    gltf, res, _, max_depth, rr_depth, _ = SCENES[args.quality_scene]
     ref, ref_spp, parts = load_reference(args.reference)
     outdir = os.path.join(tmp, "quality")
     export(args.unweave, gltf, outdir, "explicit", 16, res, max_depth, rr_depth)
     xml = os.path.join(outdir, "scene.xml")
-    rend = [Unweave(args.unweave, None, "spectral", res, max_depth, rr_depth, 2, tmp)]
-    rend += [Unweave(args.unweave, None, "spectral", res, max_depth, rr_depth, 2, tmp, s) for s in args.unweave_samplers]
+    rend = [Unweave(args.unweave, gltf, "spectral", res, max_depth, rr_depth, 2, tmp)]
+    rend += [Unweave(args.unweave, gltf, "spectral", res, max_depth, rr_depth, 2, tmp, s) for s in args.unweave_samplers]
     for v in args.variants:
         if llvm or not v.startswith("llvm"):
             rend.append(Mitsuba(args.python, xml, v, 2, 16))
@@ -404,7 +408,7 @@ def quality(args, tmp, llvm):
             f.write(text.replace('<sampler type="independent">', f'<sampler type="{smp}">'))
         rend.append(Mitsuba(args.python, sxml, "llvm_ad_spectral" if llvm else "scalar_spectral", 2, 16, smp))
     w, h = (int(x) for x in res.split("x"))
-    print(f"\n== equal-time quality, Cornell box {res}, depth {max_depth}, rr {rr_depth}; reference {ref_spp} spp "
+    print(f"\n== equal-time quality, {args.quality_scene} {res}, depth {max_depth}, rr {rr_depth}; reference {ref_spp} spp "
           f"({', '.join(p['file'] + ':' + str(p['spp']) for p in parts)})")
     load0 = wait_for_load(args.max_load, args.max_wait)
     # calibration: seconds per spp at 64 spp, median of 3 (after one warm-up)
@@ -498,6 +502,8 @@ def main():
     ap.add_argument("--spp", action="append", default=[], metavar="SCENE=N", help="override a scene's spp")
     ap.add_argument("--quality", default="", help="budgets in seconds for the equal-time study, e.g. 2,5,10")
     ap.add_argument("--quality-seeds", type=int, default=3)
+    ap.add_argument("--quality-scene", default="cornell", choices=sorted(SCENES),
+                    help="scene of the equal-time study (its reference must be of the same scene)")
     ap.add_argument("--calib-spp", type=int, default=64)
     ap.add_argument("--reference", action="append", default=[], metavar="FILE:SPP")
     ap.add_argument("--max-load", type=float, default=1.5, help="wait until the 1-min load average is below this")
@@ -533,7 +539,7 @@ def main():
             report["scenes"].append(sc)
             print_scene(sc)
         if args.quality:
-            report["quality"] = quality(args, tmp, llvm)
+            report["quality"] = dict(scene=args.quality_scene, **quality(args, tmp, llvm))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     if args.json:
