@@ -60,47 +60,14 @@ fn floor_under_a_lamp<C: Carrier>(double_sided: bool, strategy: TriangleSampling
             ..Options::default()
         },
     );
-    let y = luminances(&out);
-    // Blocks of 4 × 4 pixels: sums of the rendered and of the expected luminance.
-    let blocks = res / 4;
-    let mut got = vec![0.0f64; blocks * blocks];
-    let mut want = vec![0.0f64; blocks * blocks];
-    let mut squared_relative_errors = 0.0;
-    for row in 0..res {
-        for col in 0..res {
-            // The pixel's footprint on the floor (image right = +X, image down = +Z), averaged
-            // over 8 × 8 points as the box filter averages it.
-            let n = 8;
-            let mut expected = 0.0;
-            for i in 0..n {
-                for j in 0..n {
-                    let x = ((col as f64 + (i as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0)
-                        * VIEW;
-                    let z = ((row as f64 + (j as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0)
-                        * VIEW;
-                    expected += RHO * L_CD_M2 * rectangle_factor(x, z) / (n * n) as f64;
-                }
-            }
-            let b = (row / 4) * blocks + col / 4;
-            squared_relative_errors += (y[row * res + col] / expected - 1.0).powi(2);
-            got[b] += y[row * res + col];
-            want[b] += expected;
-        }
-    }
-    // The blocks' mean luminance spans 1.5 (corners, the lamp seen at grazing angles) to
-    // 17.7 cd/m² (below it); per pixel 1024 samples leave 1–5 % noise, per block ≤ 1.3 % (all
-    // three tests).
-    for (b, (g, w)) in got.iter().zip(&want).enumerate() {
-        assert!((g / w - 1.0).abs() < 0.03, "block {b}: {g} vs {w}");
-    }
-    let (total_got, total_want) = (got.iter().sum::<f64>(), want.iter().sum::<f64>());
-    assert!(
-        (total_got / total_want - 1.0).abs() < 5e-3,
-        "mean {} vs {}",
-        total_got / (res * res) as f64,
-        total_want / (res * res) as f64
-    );
-    (squared_relative_errors / (res * res) as f64).sqrt()
+    // The pixel's footprint averaged over 8 × 8 points. The blocks' mean luminance spans 1.5
+    // (corners, the lamp seen at grazing angles) to 17.7 cd/m² (below it); per pixel 1024
+    // samples leave 1–5 % noise, per block ≤ 1.3 % (all three tests).
+    let floor = FloorComparison::new(&luminances(&out), res, VIEW, 8, |x, z| {
+        RHO * L_CD_M2 * rectangle_factor(x, z)
+    });
+    floor.assert_within(0.03, 5e-3, "floor under the lamp");
+    floor.rms_relative_error
 }
 
 #[test]

@@ -109,45 +109,9 @@ fn floor_error<C: Carrier>(
             ..Options::default()
         },
     );
-    let y = luminances(&out);
-    let blocks = res / 4;
-    let (mut got, mut want) = (vec![0.0f64; blocks * blocks], vec![0.0f64; blocks * blocks]);
-    let mut squared_relative_errors = 0.0;
-    for row in 0..res {
-        for col in 0..res {
-            // The pixel's footprint (image right = +X, image down = +Z) averaged over 6 × 6
-            // points, as the box filter averages it.
-            let n = 6;
-            let mut expected = 0.0;
-            for i in 0..n {
-                for j in 0..n {
-                    let x = ((col as f64 + (i as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0)
-                        * VIEW;
-                    let z = ((row as f64 + (j as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0)
-                        * VIEW;
-                    expected += floor_radiance(x, z) / (n * n) as f64;
-                }
-            }
-            let b = (row / 4) * blocks + col / 4;
-            squared_relative_errors += (y[row * res + col] / expected - 1.0).powi(2);
-            got[b] += y[row * res + col];
-            want[b] += expected;
-        }
-    }
-    for (b, (g, w)) in got.iter().zip(&want).enumerate() {
-        assert!(
-            (g / w - 1.0).abs() < block_tolerance,
-            "{selection:?}, block {b}: {g} vs {w}"
-        );
-    }
-    let (total_got, total_want) = (got.iter().sum::<f64>(), want.iter().sum::<f64>());
-    assert!(
-        (total_got / total_want - 1.0).abs() < 0.01,
-        "{selection:?}: mean {} vs {}",
-        total_got / (res * res) as f64,
-        total_want / (res * res) as f64
-    );
-    (squared_relative_errors / (res * res) as f64).sqrt()
+    let floor = FloorComparison::new(&luminances(&out), res, VIEW, 6, floor_radiance);
+    floor.assert_within(block_tolerance, 0.01, &format!("{selection:?}"));
+    floor.rms_relative_error
 }
 
 #[test]

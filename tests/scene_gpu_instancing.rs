@@ -686,31 +686,8 @@ fn scene_file_is_current() {
 /// file, never panics (the harness of `tests/fuzz_gltf.rs`, all cases spent on instancing).
 #[test]
 fn mutated_instancing_seed_never_panics() {
-    use fuzz_common::{case_count, mutate_json, names_source, run_cases, Outcome};
-    let seed: Value = serde_json::from_str(&std::fs::read_to_string(SEED).unwrap()).unwrap();
-    let (accepted, refused) = run_cases(
-        "gpu-instancing",
-        case_count(2000),
-        |rng, _| {
-            let mut doc = seed.clone();
-            for _ in 0..1 + rng.below(3) {
-                mutate_json(rng, &mut doc);
-            }
-            (
-                doc.to_string().into_bytes(),
-                "json mutation of gpu-instancing.gltf".into(),
-            )
-        },
-        |bytes| match Scene::load_from_slice(bytes, Path::new(NAME), Path::new(".")) {
-            Ok(_) => Outcome::Accepted,
-            Err(e) if e.message.contains("internal error") => {
-                panic!("the loader panicked (caught by its catch_unwind): {e}")
-            }
-            Err(e) => Outcome::Refused(e.to_string()),
-        },
-        names_source(NAME),
-        &[],
-    );
+    let (accepted, refused) =
+        fuzz_common::mutated_gltf_seed("gpu-instancing", SEED, NAME, fuzz_common::case_count(2000));
     assert!(
         accepted > 100 && refused > 100,
         "{accepted} accepted, {refused} refused"

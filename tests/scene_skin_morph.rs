@@ -1018,31 +1018,8 @@ fn fuzz_seed_is_current() {
 /// every seed; this one spends them all on skins and morph targets).
 #[test]
 fn mutated_skin_and_morph_seed_never_panics() {
-    use fuzz_common::{case_count, mutate_json, names_source, run_cases, Outcome};
-    let seed: Value = serde_json::from_str(&std::fs::read_to_string(SEED).unwrap()).unwrap();
-    let (accepted, refused) = run_cases(
-        "skin-morph",
-        case_count(3000),
-        |rng, _| {
-            let mut doc = seed.clone();
-            for _ in 0..1 + rng.below(3) {
-                mutate_json(rng, &mut doc);
-            }
-            (
-                doc.to_string().into_bytes(),
-                "json mutation of skin-morph.gltf".into(),
-            )
-        },
-        |bytes| match Scene::load_from_slice(bytes, Path::new(NAME), Path::new(".")) {
-            Ok(_) => Outcome::Accepted,
-            Err(e) if e.message.contains("internal error") => {
-                panic!("the loader panicked (caught by its catch_unwind): {e}")
-            }
-            Err(e) => Outcome::Refused(e.to_string()),
-        },
-        names_source(NAME),
-        &[],
-    );
+    let (accepted, refused) =
+        fuzz_common::mutated_gltf_seed("skin-morph", SEED, NAME, fuzz_common::case_count(3000));
     assert!(
         accepted > 100 && refused > 300,
         "{accepted} accepted, {refused} refused"

@@ -648,3 +648,70 @@ pub fn parallel_rectangle_factor(x: [f64; 2], z: [f64; 2], h: f64) -> f64 {
     };
     corner(x[1], z[1]) - corner(x[0], z[1]) - corner(x[1], z[0]) + corner(x[0], z[0])
 }
+
+/// A square render of the floor y = 0 seen straight down by an orthographic camera of
+/// half-extent `view` (image right = +X, image down = +Z) against its expected luminance
+/// `expected(x, z)` in cd/m², each pixel's footprint averaged over `n` × `n` points as the box
+/// filter averages it.
+pub struct FloorComparison {
+    /// Rendered luminance summed over blocks of 4 × 4 pixels (row-major).
+    pub got_blocks: Vec<f64>,
+    /// Expected luminance summed over the same blocks.
+    pub want_blocks: Vec<f64>,
+    /// RMS over the pixels of their relative errors.
+    pub rms_relative_error: f64,
+}
+
+impl FloorComparison {
+    pub fn new(
+        y: &[f64],
+        res: usize,
+        view: f64,
+        n: usize,
+        expected: impl Fn(f64, f64) -> f64,
+    ) -> Self {
+        let blocks = res / 4;
+        let mut got_blocks = vec![0.0f64; blocks * blocks];
+        let mut want_blocks = vec![0.0f64; blocks * blocks];
+        let mut squared = 0.0;
+        let at = |pixel: usize, k: usize| {
+            ((pixel as f64 + (k as f64 + 0.5) / n as f64) / res as f64 * 2.0 - 1.0) * view
+        };
+        for row in 0..res {
+            for col in 0..res {
+                let mut want = 0.0;
+                for i in 0..n {
+                    for j in 0..n {
+                        want += expected(at(col, i), at(row, j)) / (n * n) as f64;
+                    }
+                }
+                let b = (row / 4) * blocks + col / 4;
+                squared += (y[row * res + col] / want - 1.0).powi(2);
+                got_blocks[b] += y[row * res + col];
+                want_blocks[b] += want;
+            }
+        }
+        Self {
+            got_blocks,
+            want_blocks,
+            rms_relative_error: (squared / (res * res) as f64).sqrt(),
+        }
+    }
+
+    /// Asserts every block within `block_tolerance` and the whole image within `tolerance`
+    /// (relative), naming `what` on failure.
+    pub fn assert_within(&self, block_tolerance: f64, tolerance: f64, what: &str) {
+        for (b, (g, w)) in self.got_blocks.iter().zip(&self.want_blocks).enumerate() {
+            assert!(
+                (g / w - 1.0).abs() < block_tolerance,
+                "{what}, block {b}: {g} vs {w}"
+            );
+        }
+        let got: f64 = self.got_blocks.iter().sum();
+        let want: f64 = self.want_blocks.iter().sum();
+        assert!(
+            (got / want - 1.0).abs() < tolerance,
+            "{what}: image sum {got} vs {want}"
+        );
+    }
+}

@@ -354,3 +354,35 @@ pub fn names_source(source: &str) -> impl Fn(&str) -> Result<(), String> + '_ {
         Ok(())
     }
 }
+
+/// Runs `cases` cases of the glTF JSON file `seed` mutated 1–3 times each ([`mutate_json`]),
+/// loaded as `name`: each must load or fail with one line naming `name`, never panic (nor be
+/// caught panicking by the loader's own `catch_unwind`). Returns (accepted, refused).
+pub fn mutated_gltf_seed(label: &str, seed: &str, name: &str, cases: usize) -> (usize, usize) {
+    use std::path::Path;
+    use unweave::scene::Scene;
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(seed).unwrap()).unwrap();
+    run_cases(
+        label,
+        cases,
+        |rng, _| {
+            let mut mutated = doc.clone();
+            for _ in 0..1 + rng.below(3) {
+                mutate_json(rng, &mut mutated);
+            }
+            (
+                mutated.to_string().into_bytes(),
+                format!("json mutation of {label}"),
+            )
+        },
+        |bytes| match Scene::load_from_slice(bytes, Path::new(name), Path::new(".")) {
+            Ok(_) => Outcome::Accepted,
+            Err(e) if e.message.contains("internal error") => {
+                panic!("the loader panicked (caught by its catch_unwind): {e}")
+            }
+            Err(e) => Outcome::Refused(e.to_string()),
+        },
+        names_source(name),
+        &[],
+    )
+}
