@@ -665,20 +665,12 @@ const SEED: &str = concat!(
 /// `tests/fuzz_gltf.rs`.
 #[test]
 fn scene_file_is_current() {
-    let mut doc: Value = serde_json::from_str(&two_emissive_instances().to_json()).unwrap();
-    doc["asset"]["generator"] = json!(
-        "tests/scene_gpu_instancing.rs scene_file_is_current (UNWEAVE_WRITE_SEEDS=1); do not edit"
+    let doc: Value = serde_json::from_str(&two_emissive_instances().to_json()).unwrap();
+    let s = assert_scene_file_current(
+        doc,
+        SEED,
+        "tests/scene_gpu_instancing.rs scene_file_is_current",
     );
-    let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
-    if std::env::var_os("UNWEAVE_WRITE_SEEDS").is_some() {
-        std::fs::write(SEED, &text).unwrap();
-    }
-    let committed = std::fs::read_to_string(SEED).unwrap_or_default();
-    assert!(
-        committed == text,
-        "{SEED} is stale: rerun with UNWEAVE_WRITE_SEEDS=1"
-    );
-    let s = Scene::load(Path::new(SEED)).unwrap();
     assert_eq!(s.triangles.len(), 4);
 }
 

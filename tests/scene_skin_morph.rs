@@ -977,26 +977,14 @@ const SEED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/skin-morph
 /// pose worked out by hand in [`morph_targets_apply_before_skinning`].
 #[test]
 fn fuzz_seed_is_current() {
-    let (mut doc, _) = skin_doc(&Skinned {
+    let (doc, _) = skin_doc(&Skinned {
         joints: [[1, 0, 0, 0]; 3],
         weights: Weights::Float([[1.0, 0.0, 0.0, 0.0]; 3]),
         morph: Some(([[0.0; 3], [0.0, 1.0, 0.0], [0.0; 3]], 1.0)),
         animate: true,
         ..Skinned::default()
     });
-    doc["asset"]["generator"] = json!(
-        "tests/scene_skin_morph.rs fuzz_seed_is_current (UNWEAVE_WRITE_SEEDS=1); do not edit"
-    );
-    let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
-    if std::env::var_os("UNWEAVE_WRITE_SEEDS").is_some() {
-        std::fs::write(SEED, &text).unwrap();
-    }
-    let committed = std::fs::read_to_string(SEED).unwrap_or_default();
-    assert!(
-        committed == text,
-        "{SEED} is stale: rerun with UNWEAVE_WRITE_SEEDS=1"
-    );
-    let s = Scene::load(Path::new(SEED)).unwrap();
+    let s = assert_scene_file_current(doc, SEED, "tests/scene_skin_morph.rs fuzz_seed_is_current");
     let want = [
         Vec3::new(0.0, -1.0, 2.0),
         Vec3::new(0.0, 0.0, 2.0),

@@ -715,3 +715,19 @@ impl FloorComparison {
         );
     }
 }
+
+/// Checks that the committed scene file `path` is `doc` as the test `generator` writes it (with
+/// `UNWEAVE_WRITE_SEEDS=1` it is rewritten first) and returns it loaded.
+pub fn assert_scene_file_current(mut doc: Value, path: &str, generator: &str) -> Scene {
+    doc["asset"]["generator"] = json!(format!("{generator} (UNWEAVE_WRITE_SEEDS=1); do not edit"));
+    let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
+    if std::env::var_os("UNWEAVE_WRITE_SEEDS").is_some() {
+        std::fs::write(path, &text).unwrap();
+    }
+    let committed = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        committed == text,
+        "{path} is stale: rerun with UNWEAVE_WRITE_SEEDS=1"
+    );
+    Scene::load(std::path::Path::new(path)).unwrap()
+}
