@@ -276,3 +276,46 @@ fn a_quad_light_is_one_choice_and_a_folded_one_two() {
         "a folded pair is chosen by what each sends: {below:?}"
     );
 }
+
+/// Inside a closed emitter: a convex Lambertian sphere of albedo ρ within a black, inward-facing
+/// emissive sphere of luminance L (1600 facets, every receiver inside the hierarchy's bounds)
+/// reflects exactly ρ L at every point — the enclosure covers every direction and the convex
+/// object does not see itself — whatever the path depth, with either light selection.
+#[test]
+fn inside_a_closed_emitter_a_convex_object_reflects_rho_l() {
+    const L: f64 = 20.0;
+    const ALBEDO: f64 = 0.6;
+    let mut g = GltfBuilder::default();
+    let object = g.lambertian([ALBEDO as f32; 3], None, None);
+    let enclosure = g.lambertian([0.0; 3], Some(([1.0; 3], L as f32)), None);
+    g.sphere([0.0, 0.0, 0.0], 0.5, 24, 12, false, object);
+    g.sphere([0.0, 0.0, 0.0], 4.0, 40, 20, true, enclosure);
+    // A narrow view from inside the enclosure sees only the object.
+    g.camera([0.0, 0.0, 2.0], IDENTITY, 0.2);
+    let scene = g.scene();
+    for selection in [LightSelection::Bvh, LightSelection::Power] {
+        let out = render_scene::<Rgb>(
+            &scene,
+            &Options {
+                res: 8,
+                spp: 512,
+                max_depth: 4,
+                light_selection: selection,
+                ..Options::default()
+            },
+        );
+        let y = luminances(&out);
+        let mean = y.iter().sum::<f64>() / y.len() as f64;
+        assert!(
+            (mean / (ALBEDO * L) - 1.0).abs() < 5e-3,
+            "{selection:?}: {mean} vs ρL = {}",
+            ALBEDO * L
+        );
+        for (i, v) in y.iter().enumerate() {
+            assert!(
+                (v / (ALBEDO * L) - 1.0).abs() < 0.05,
+                "{selection:?}, pixel {i}: {v}"
+            );
+        }
+    }
+}
