@@ -74,6 +74,11 @@ fn stats_json_has_the_documented_keys() {
         assert!(s.get(k).is_some(), "missing {k}");
     }
     assert_eq!(s["triangles"], 36);
+    // The sampling settings, as the command line spells them (the defaults here).
+    assert_eq!(s["rr_depth"], 5);
+    assert_eq!(s["sampler"], "sobol");
+    assert_eq!(s["light_sampling"], "area");
+    assert_eq!(s["light_selection"], "bvh");
     let img = read_exr(&d.join("a.exr")).unwrap();
     assert_eq!(spp(&img), 16);
     assert!(img.chromaticities.is_some() && img.white_luminance == Some(1.0));

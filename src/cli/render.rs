@@ -118,7 +118,9 @@ pub struct RenderArgs {
     /// Continue a checkpointed render of the same scene and settings up to --spp.
     #[arg(long, value_name = "STATE")]
     pub resume: Option<PathBuf>,
-    /// Write timing and counters as JSON (render_seconds, load_seconds, build_seconds, …).
+    /// Write timing, counters and the sampling settings as JSON (render_seconds, load_seconds,
+    /// build_seconds, paths_per_second, triangles, invalid_samples, threads, max_depth,
+    /// rr_depth, sampler, light_sampling, light_selection, seed, …).
     #[arg(long)]
     pub stats: Option<PathBuf>,
     /// No progress bar.
@@ -364,6 +366,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
             "spp": out.spp,
             "mode": mode.name(),
             "threads": pool.current_num_threads(),
+            "max_depth": args.depth.max_depth,
+            "rr_depth": args.depth.rr_depth,
+            "sampler": args.sampling.sampler_name(),
+            "light_sampling": args.sampling.light_sampling_name(),
+            "light_selection": args.sampling.light_selection_name(),
+            "seed": args.seed,
         });
         unweave::io::atomic::write_atomically(stats, |w| {
             use std::io::Write;
