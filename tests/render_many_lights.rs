@@ -319,3 +319,87 @@ fn inside_a_closed_emitter_a_convex_object_reflects_rho_l() {
         }
     }
 }
+
+/// `Lights::sample` over the whole mixture — the environment and a directional light (1/(n + 1)
+/// each) and the hierarchy over a point, a spot and two emissive quads — chooses each light
+/// with the probability it reports, and an area light's reported probability is the one
+/// `area_light_of` gives the MIS weight; the probabilities sum to 1.
+#[test]
+fn the_light_mixture_chooses_each_light_with_the_probability_it_reports() {
+    use glam::Vec3;
+    use std::collections::HashMap;
+    use unweave::light::{LightRef, Lights};
+    use unweave::scene::{ColorSpec, Environment};
+    let mut g = GltfBuilder::default();
+    let floor = g.lambertian([0.5; 3], None, None);
+    let lamp = g.lambertian([0.0; 3], Some(([1.0, 0.8, 0.6], 30.0)), None);
+    let dim = g.lambertian([0.0; 3], Some(([0.2, 0.4, 1.0], 5.0)), None);
+    g.square([0.0, 0.0, 0.0], 5.0, 1, false, floor);
+    g.square([1.0, 1.0, 0.0], 0.3, 1, true, lamp);
+    g.square([-2.0, 0.7, 1.0], 0.2, 1, true, dim);
+    g.light(
+        json!({"type": "point", "intensity": 3.0}),
+        [0.5, 0.5, -1.0],
+        IDENTITY,
+    );
+    g.light(
+        json!({"type": "spot", "intensity": 8.0, "spot": {"innerConeAngle": 0.3, "outerConeAngle": 0.6}}),
+        [-1.0, 2.0, -1.0],
+        LOOK_DOWN,
+    );
+    g.light(
+        json!({"type": "directional", "intensity": 2.0}),
+        [0.0, 5.0, 0.0],
+        LOOK_DOWN,
+    );
+    g.camera([0.0, 1.0, 5.0], IDENTITY, 0.8);
+    let mut scene = g.scene();
+    scene.environment = Some(Environment::Uniform(ColorSpec::rgb(Vec3::splat(1.0))));
+    let ctx = unweave::spectrum::carrier::ColorContext::new(
+        unweave::color::RgbSpace::srgb(),
+        unweave::color::Observer::cie1931_2(),
+    );
+    let lights = Lights::<Rgb>::new(&scene, &ctx);
+    assert_eq!(lights.area.len(), 4);
+    let key = |l: LightRef| match l {
+        LightRef::Punctual(i) => format!("punctual {i}"),
+        LightRef::Area(i) => format!("area {i}"),
+        LightRef::Environment => "environment".to_owned(),
+    };
+    for (p, n) in [
+        (Vec3::new(0.2, 0.0, 0.3), Vec3::Y),
+        (Vec3::new(-2.5, 0.0, 1.2), Vec3::Y),
+        (Vec3::new(3.0, 0.0, -3.0), Vec3::Y),
+    ] {
+        let samples = 400_000;
+        let mut count: HashMap<String, (usize, f32)> = HashMap::new();
+        for k in 0..samples {
+            let u = (k as f32 + 0.5) / samples as f32;
+            let (light, pmf) = lights.sample(p, n, u).expect("every light reaches p");
+            if let LightRef::Area(i) = light {
+                let (_, mis) = lights.area_light_of(lights.area[i].triangle, p, n).unwrap();
+                assert!((mis - pmf).abs() <= 1e-6 * pmf, "area {i}: {mis} vs {pmf}");
+            }
+            let e = count.entry(key(light)).or_insert((0, pmf));
+            e.0 += 1;
+            assert!(
+                (e.1 - pmf).abs() <= 1e-6 * pmf,
+                "{}: pmf varies",
+                key(light)
+            );
+        }
+        assert_eq!(count["environment"].1, 1.0 / 3.0);
+        assert_eq!(count["punctual 2"].1, 1.0 / 3.0, "the directional light");
+        let total: f64 = count.values().map(|&(_, q)| f64::from(q)).sum();
+        assert!((total - 1.0).abs() < 1e-5, "Σ pmf = {total} at {p}");
+        for (name, &(c, q)) in &count {
+            let expect = f64::from(q) * samples as f64;
+            let sigma = (expect * (1.0 - f64::from(q))).sqrt().max(1.0);
+            // Stratified u: far tighter than binomial; 4σ is a loose bound.
+            assert!(
+                (c as f64 - expect).abs() < 4.0 * sigma,
+                "{name}: {c} vs {expect}"
+            );
+        }
+    }
+}
