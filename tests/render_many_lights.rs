@@ -403,3 +403,88 @@ fn the_light_mixture_chooses_each_light_with_the_probability_it_reports() {
         }
     }
 }
+
+/// Height of the half-lit panel of the textured-emitter test.
+const HALF_LIT_HEIGHT: f64 = 0.5;
+
+/// A 1 × 0.5 emissive panel facing the floor whose emissive texture is white on its left half
+/// (x < 0) and black on its right, each half a quad of two triangles.
+fn half_lit_panel() -> GltfBuilder {
+    let mut g = GltfBuilder::default();
+    let floor = g.lambertian([RHO as f32; 3], None, None);
+    g.square([0.0, 0.0, 0.0], 20.0, 1, false, floor);
+    let texture = g.png_texture(2, 1, &[255, 255, 255, 0, 0, 0]);
+    let panel = g.lambertian([0.0; 3], Some(([1.0; 3], 50.0)), None);
+    g.materials[panel]["emissiveTexture"] = json!({"index": texture});
+    let h = HALF_LIT_HEIGHT as f32;
+    let corners = [-0.5f32, 0.0, 0.5];
+    let mut positions = Vec::new();
+    let mut uvs = Vec::new();
+    for z in [-0.25f32, 0.25] {
+        for x in corners {
+            positions.push([x, h, z]);
+            uvs.push([x + 0.5, 2.0 * (z + 0.25)]);
+        }
+    }
+    // Facing −Y: (p1 − p0) × (p2 − p0) points down for each of these windings.
+    let triangles = [[0, 1, 3], [1, 4, 3], [1, 2, 4], [2, 5, 4]];
+    g.mesh_with_attributes(&positions, &triangles, panel, None, Some(&uvs), None);
+    g.camera_orthographic(
+        [0.0, (0.5 * HALF_LIT_HEIGHT) as f32, 0.0],
+        LOOK_DOWN,
+        1.0,
+        1.0,
+    );
+    g
+}
+
+/// An emissive texture weighs each triangle by its own part of the texture, not the texture's
+/// mean: the black half's triangles get ~1 % of the light choices (a floor of 1 % of the
+/// material's mean keeps them reachable), and the floor still reads ρ L F of the white half
+/// alone (point-to-rectangle configuration factor).
+#[test]
+fn a_half_lit_emissive_texture_spends_its_samples_on_the_lit_half() {
+    use unweave::light::{LightRef, Lights};
+    let scene = half_lit_panel().scene();
+    let ctx = unweave::spectrum::carrier::ColorContext::new(
+        unweave::color::RgbSpace::srgb(),
+        unweave::color::Observer::cie1931_2(),
+    );
+    let lights = Lights::<Rgb>::new(&scene, &ctx);
+    assert_eq!(lights.area.len(), 4);
+    // The area lights in triangle order: the panel's triangles follow the floor's two.
+    let lit: f32 = (0..4)
+        .filter(|&i| lights.area[i].triangle < 4)
+        .map(|i| lights.power_share(LightRef::Area(i)))
+        .sum();
+    assert!(lit > 0.98, "the lit half's share of the choices: {lit}");
+    let expected = |x: f64, z: f64| {
+        RHO * 50.0
+            * parallel_rectangle_factor([-0.5 - x, -x], [-0.25 - z, 0.25 - z], HALF_LIT_HEIGHT)
+    };
+    for selection in [LightSelection::Bvh, LightSelection::Power] {
+        let out = render_scene::<Rgb>(
+            &scene,
+            &Options {
+                res: 16,
+                spp: 1024,
+                max_depth: 2,
+                light_selection: selection,
+                ..Options::default()
+            },
+        );
+        let floor = FloorComparison::new(&luminances(&out), 16, 1.0, 6, expected);
+        floor.assert_within(0.03, 5e-3, &format!("half-lit panel, {selection:?}"));
+        eprintln!(
+            "half-lit panel, {selection:?}: per-pixel RMS relative error {:.4}",
+            floor.rms_relative_error
+        );
+        // 0.99 % (hierarchy) and 0.97 % (power); 2.01 % and 1.59 % when the texture's mean
+        // weighed both halves alike.
+        assert!(
+            floor.rms_relative_error < 0.013,
+            "{selection:?}: {}",
+            floor.rms_relative_error
+        );
+    }
+}

@@ -203,7 +203,19 @@ impl<C: Carrier> Lights<C> {
             let [a, b, c] = tri.map(|v| scene.positions[v as usize]);
             let tri_area = 0.5 * (b - a).cross(c - a).length();
             let sides = if m.double_sided { 2.0 } else { 1.0 };
-            let p = std::f32::consts::PI * luminance[material] * tri_area * sides;
+            if luminance[material] <= 0.0 {
+                continue;
+            }
+            // An emissive texture's triangles by their own part of it; no less than 1 % of the
+            // material's mean, so a bright feature between the few texels looked at is still
+            // sampled now and then.
+            let l = if m.emissive_texture.is_some() {
+                ColorContext::rec709_luminance(scene.triangle_emission_rgb(i))
+                    .max(0.01 * luminance[material])
+            } else {
+                luminance[material]
+            };
+            let p = std::f32::consts::PI * l * tri_area * sides;
             if p <= 0.0 {
                 continue;
             }
@@ -214,7 +226,7 @@ impl<C: Carrier> Lights<C> {
             });
             area_power.push(p.max(1e-12));
         }
-        let area_groups = quad_groups(scene, &area);
+        let area_groups = quad_groups(scene, &area, &area_power);
         let mut group_of_area = vec![0u32; area.len()];
         for (g, group) in area_groups.iter().enumerate() {
             let members = &area[group.first as usize..][..group.count as usize];
@@ -436,15 +448,16 @@ struct AreaGroup {
     first: u32,
     /// 1 or 2.
     count: u8,
-    /// The first's share of the group's area (1 for a single triangle).
+    /// The first's share of the group's power (1 for a single triangle).
     first_fraction: f32,
 }
 
 /// Groups the area lights into quads where two consecutive ones are the halves of one: the
 /// same material, an edge in common (two vertex positions) and the same plane. The hierarchy's
-/// importance could not tell such halves apart, so choosing between them by area (as within
-/// any one triangle) loses nothing, and a quad light takes one node instead of three.
-fn quad_groups(scene: &Scene, area: &[AreaTriangle]) -> Vec<AreaGroup> {
+/// importance could not tell such halves apart, so choosing between them by power (by area,
+/// within one material, unless an emissive texture varies over it) loses nothing, and a quad
+/// light takes one node instead of three.
+fn quad_groups(scene: &Scene, area: &[AreaTriangle], power: &[f32]) -> Vec<AreaGroup> {
     let mut groups = Vec::with_capacity(area.len());
     let mut k = 0;
     while k < area.len() {
@@ -466,11 +479,19 @@ fn quad_groups(scene: &Scene, area: &[AreaTriangle]) -> Vec<AreaGroup> {
                 && normal(a).dot(normal(b)) > 1.0 - 1e-6
         });
         let group = match pair {
-            Some(next) => AreaGroup {
-                first: k as u32,
-                count: 2,
-                first_fraction: area[k].area / (area[k].area + next.area),
-            },
+            Some(next) => {
+                let material = scene.triangle_materials[area[k].triangle as usize] as usize;
+                let first_fraction = if scene.materials[material].emissive_texture.is_some() {
+                    power[k] / (power[k] + power[k + 1])
+                } else {
+                    area[k].area / (area[k].area + next.area)
+                };
+                AreaGroup {
+                    first: k as u32,
+                    count: 2,
+                    first_fraction,
+                }
+            }
             None => AreaGroup {
                 first: k as u32,
                 count: 1,

@@ -225,6 +225,49 @@ impl Scene {
         m.emission.rgb * texture
     }
 
+    /// Mean emitted colour over triangle `tri` (linear Rec.709, luminance in cd/m²): its
+    /// material's emission times the emissive texture averaged over the triangle's footprint in
+    /// the texture, at the centroids of an n × n subdivision of the triangle (n² points, about
+    /// one per texel covered, n from 1 to 8), for light selection. Without an emissive texture,
+    /// the material's emission.
+    #[must_use]
+    pub fn triangle_emission_rgb(&self, tri: usize) -> Vec3 {
+        let m = &self.materials[self.triangle_materials[tri] as usize];
+        let Some(r) = &m.emissive_texture else {
+            return m.emission.rgb;
+        };
+        let texture = &self.textures[r.texture];
+        let uvs = if r.tex_coord >= 1 {
+            &self.uvs1
+        } else {
+            &self.uvs
+        };
+        let [a, b, c] = self.triangles[tri].map(|v| r.apply(uvs[v as usize]));
+        let texels = 0.5 * (b - a).perp_dot(c - a).abs() * (texture.width * texture.height) as f32;
+        let n = if texels.is_finite() {
+            (texels.sqrt().ceil() as usize).clamp(1, 8)
+        } else {
+            8
+        };
+        let at = |u: f32, v: f32| {
+            let uv = a + (b - a) * (u / n as f32) + (c - a) * (v / n as f32);
+            texture
+                .sample(uv, true, (texture.wrap_u, texture.wrap_v))
+                .truncate()
+        };
+        let mut sum = Vec3::ZERO;
+        for i in 0..n {
+            for j in 0..n - i {
+                // The upward sub-triangle's centroid, and the downward one's beside it.
+                sum += at(i as f32 + 1.0 / 3.0, j as f32 + 1.0 / 3.0);
+                if i + j + 1 < n {
+                    sum += at(i as f32 + 2.0 / 3.0, j as f32 + 2.0 / 3.0);
+                }
+            }
+        }
+        m.emission.rgb * sum / (n * n) as f32
+    }
+
     /// Axis-aligned bounds of all vertices.
     #[must_use]
     pub fn bounds(&self) -> (Vec3, Vec3) {
