@@ -879,7 +879,7 @@ fn malformed_quantized_accessors_are_refused_with_their_location() {
         |d| {
             let a = d["accessors"].as_array().unwrap().len();
             d["accessors"].as_array_mut().unwrap().push(json!({"bufferView": 2, "componentType": FLOAT, "normalized": true, "count": 4, "type": "VEC4"}));
-            d["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = json!(a);
+            d["meshes"][0]["primitives"][0]["attributes"]["COLOR_1"] = json!(a);
         },
         &["/accessors/5/normalized", "must not be true"],
     );

@@ -302,7 +302,9 @@ fn unapplied_target_attributes_and_animations_are_warned_about() {
         add_animation(g, 0);
         let uv = g.float_accessor(&[0.5; 6], "VEC2");
         let p = positions_accessor(g, &D1);
-        vec![json!({"POSITION": p, "TEXCOORD_0": uv})]
+        // TEXCOORD_0, TEXCOORD_1 and COLOR_0 targets are applied (`scene_vertex_colors`); a set
+        // unweave does not read is not.
+        vec![json!({"POSITION": p, "TEXCOORD_2": uv})]
     });
     let s = load(&doc.to_string());
     // P + D1, where the node's static transform (identity) puts it; the animation is not played.
@@ -323,7 +325,7 @@ fn unapplied_target_attributes_and_animations_are_warned_about() {
     );
     assert!(
         s.warnings.iter().any(|w| w.starts_with(
-            "sm.gltf: /meshes/0/primitives/0/targets/0/TEXCOORD_0: morphed TEXCOORD_0 not applied"
+            "sm.gltf: /meshes/0/primitives/0/targets/0/TEXCOORD_2: morphed TEXCOORD_2 not applied"
         )),
         "{:?}",
         s.warnings

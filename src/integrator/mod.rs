@@ -287,7 +287,8 @@ impl<C: Carrier> Context<'_, C> {
                         scene.textures[t.texture]
                             .lookup(t, sp.uv_for(t), true)
                             .xyz()
-                    });
+                    })
+                    * sp.vertex_color(scene).truncate();
                 first.albedo = self.ctx.rec709_to_working * base;
             }
             // -- emission hit --
@@ -467,6 +468,7 @@ impl<C: Carrier> Context<'_, C> {
                     tangent: None,
                     material: scene.triangle_materials[a.triangle as usize],
                     triangle: a.triangle,
+                    bary: Vec2::new(b1, b2),
                 };
                 let le = emitted::<C>(
                     scene,

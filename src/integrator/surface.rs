@@ -6,7 +6,7 @@ use crate::bsdf::{Bsdf, Clearcoat, Frame, MetalRoughParams, Sheen, ThinFilm};
 use crate::scene::{AlphaMode, Iridescence, Material, MaterialModel, Scene, TextureRef};
 use crate::spectrum::carrier::{Carrier, ColorContext};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
-use glam::{Vec2, Vec3, Vec4Swizzles};
+use glam::{Vec2, Vec3, Vec4, Vec4Swizzles};
 
 /// A material's colours prepared for the carrier `C`.
 #[derive(Clone, Debug)]
@@ -72,6 +72,8 @@ pub struct SurfacePoint {
     pub tangent: Option<(Vec3, f32)>,
     pub material: u32,
     pub triangle: u32,
+    /// Barycentric coordinates (b1, b2) of the hit on `triangle` (for vertex colours).
+    pub bary: Vec2,
 }
 
 impl SurfacePoint {
@@ -172,7 +174,21 @@ impl SurfacePoint {
             tangent,
             material,
             triangle: hit.triangle,
+            bary: Vec2::new(b1, b2),
         }
+    }
+
+    /// `COLOR_0` interpolated at the point (glTF 2.0 §3.7.2.1, linear RGBA), (1, 1, 1, 1) in a
+    /// scene without vertex colours.
+    #[inline]
+    pub fn vertex_color(&self, scene: &Scene) -> Vec4 {
+        if scene.colors.is_empty() {
+            return Vec4::ONE;
+        }
+        let [i0, i1, i2] = scene.triangles[self.triangle as usize].map(|v| v as usize);
+        let (b1, b2) = (self.bary.x, self.bary.y);
+        let c = &scene.colors;
+        ((1.0 - b1 - b2) * c[i0] + b1 * c[i1] + b2 * c[i2]).clamp(Vec4::ZERO, Vec4::ONE)
     }
 
     #[inline]
@@ -181,12 +197,16 @@ impl SurfacePoint {
     }
 }
 
-/// Alpha of the material at the point (glTF 2.0 §3.9.4): factor × texture alpha.
+/// Alpha of the material at the point (glTF 2.0 §3.9.2, §3.9.4): factor × texture alpha ×
+/// COLOR_0 alpha.
 #[inline]
 pub fn alpha(scene: &Scene, m: &Material, sp: &SurfacePoint) -> f32 {
     let mut a = m.base_alpha;
     if let Some(t) = &m.base_color_texture {
         a *= scene.textures[t.texture].lookup(t, sp.uv_for(t), true).w;
+    }
+    if !scene.colors.is_empty() {
+        a *= sp.vertex_color(scene).w;
     }
     a
 }
@@ -213,25 +233,30 @@ fn data_texel(scene: &Scene, t: &TextureRef, sp: &SurfacePoint) -> glam::Vec4 {
     scene.textures[t.texture].lookup(t, sp.uv_for(t), false)
 }
 
-/// `factor` × the colour texture `texture` at `sp` (sRGB-decoded, uplifted per lane like a
-/// reflectance), or `factor` without one.
+/// `factor` × the colour texture `texture` at `sp` (sRGB-decoded) × `vertex_rgb` (a linear
+/// multiplier: COLOR_0 for the base colour, 1 otherwise), the RGB product uplifted per lane like
+/// a reflectance; `factor` alone without a texture and with `vertex_rgb` = 1.
 #[inline(always)]
 fn tinted_by<C: Carrier>(
     scene: &Scene,
     ctx: &ColorContext,
     factor: SampledSpectrum,
     texture: Option<&TextureRef>,
+    vertex_rgb: Vec3,
     sp: &SurfacePoint,
     wl: &SampledWavelengths,
 ) -> SampledSpectrum {
-    match texture {
-        Some(t) => {
-            let rgb = scene.textures[t.texture]
-                .lookup(t, sp.uv_for(t), true)
-                .xyz();
-            factor * C::reflectance_texel(ctx, rgb, wl)
+    let texel = texture.map(|t| {
+        scene.textures[t.texture]
+            .lookup(t, sp.uv_for(t), true)
+            .xyz()
+    });
+    match (texel, vertex_rgb == Vec3::ONE) {
+        (None, true) => factor,
+        (Some(rgb), true) => factor * C::reflectance_texel(ctx, rgb, wl),
+        (texel, false) => {
+            factor * C::reflectance_texel(ctx, texel.unwrap_or(Vec3::ONE) * vertex_rgb, wl)
         }
-        None => factor,
     }
 }
 
@@ -248,11 +273,13 @@ pub fn shade<C: Carrier>(
     wl: &SampledWavelengths,
 ) -> Shading {
     // -- textures --
+    // glTF 2.0 §3.9.2: COLOR_0 multiplies the base colour (factor × texture).
     let base = tinted_by::<C>(
         scene,
         ctx,
         C::eval(&pm.base_color, wl),
         m.base_color_texture.as_ref(),
+        sp.vertex_color(scene).xyz(),
         sp,
         wl,
     );
@@ -474,6 +501,7 @@ fn sheen<C: Carrier>(
         ctx,
         C::eval(color, wl),
         sh.color_texture.as_ref(),
+        Vec3::ONE,
         sp,
         wl,
     );
@@ -506,6 +534,7 @@ fn diffuse_transmission<C: Carrier>(
         ctx,
         C::eval(color, wl),
         dt.color_texture.as_ref(),
+        Vec3::ONE,
         sp,
         wl,
     );

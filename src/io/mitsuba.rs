@@ -32,9 +32,9 @@
 //! `roughdielectric` with the base colour as `specular_transmittance` (unweave tints transmission
 //! only); glTF metallic-roughness → `principled` (an approximation, noted in the XML and the
 //! summary). Opaque BSDFs are wrapped in `twosided`, since unweave shades opaque surfaces on the
-//! viewer's side. Anything not expressible (textures, dispersion, volumes, alpha, double-sided
-//! emitters, smooth spot falloff) is a warning naming the object and makes the export not
-//! comparable.
+//! viewer's side. Anything not expressible (textures, `COLOR_0` vertex colours, dispersion,
+//! volumes, alpha, double-sided emitters, smooth spot falloff) is a warning naming the object and
+//! makes the export not comparable.
 
 use super::atomic::write_atomically;
 use super::{ExrImage, IoError};
@@ -636,6 +636,21 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
                 face[k] = remap[v];
             }
             faces.push(face);
+        }
+        // glTF 2.0 §3.9.2: COLOR_0 multiplies the base colour. Mitsuba 3 could read it as a
+        // `mesh_attribute` texture of the PLY's vertex colours, but only as the whole
+        // reflectance, not as a multiplier of an explicit spectrum, so it is not exported.
+        let tinted = !scene.colors.is_empty()
+            && tris.iter().any(|&t| {
+                scene.triangles[t]
+                    .iter()
+                    .any(|&v| scene.colors[v as usize] != Vec4::ONE)
+            });
+        if tinted {
+            w.not_comparable(format!(
+                "material `{}`: COLOR_0 vertex colours multiply its base colour in unweave but are not exported (constant base colour only)",
+                m.name
+            ));
         }
         let normals_ok = nrm
             .iter()

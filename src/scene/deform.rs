@@ -3,8 +3,10 @@
 //! - Morph targets (glTF 2.0 §3.7.2.2, weights from §3.7.4 "Instantiation"): each morphed
 //!   attribute is `base + Σᵢ wᵢ·targetᵢ`, for POSITION, NORMAL and TANGENT (its xyz; the
 //!   handedness w is not displaced); `wᵢ` from `node.weights`, else `mesh.weights`, else 0.
-//!   Displacements apply before skinning and node transforms. Morphed TEXCOORD_n and COLOR_n
-//!   (which clients MAY support) are not applied.
+//!   Displacements apply before skinning and node transforms. TEXCOORD_0, TEXCOORD_1 and
+//!   COLOR_0 (which clients MAY morph) are displaced too: a VEC3 colour delta has alpha 0, and the
+//!   morphed colour is clamped to [0, 1] ("MUST", §3.7.2.2). Other sets (TEXCOORD_2…, COLOR_1…)
+//!   are not read, so their targets are not applied (the loader warns).
 //! - Skins (§3.7.3): joint matrix `Jⱼ = G(joints[j]) · IBMⱼ`, with `G` the joint node's global
 //!   transform and `IBMⱼ` the inverse bind matrix (identity without `inverseBindMatrices`); a
 //!   vertex's matrix is `Σₖ WEIGHTS_n[k] · J[JOINTS_n[k]]` over every set n, and "the transform
@@ -21,7 +23,7 @@
 
 use super::accessor::{self, Buffers};
 use super::SceneError;
-use glam::{Mat3, Mat4, Vec3, Vec4};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 /// A deviation of a vertex's joint weight sum from 1 beyond which it is reported (the renormalised
 /// pose is used either way). The Khronos validator allows 2e-7 per non-zero weight; quantised
@@ -38,45 +40,85 @@ pub fn morph_weights(node: &gltf::Node<'_>, mesh: &gltf::Mesh<'_>) -> Vec<f32> {
         .unwrap_or_default()
 }
 
+/// The displacements of accessor `a` (`n` elements of `components` components, checked in
+/// `precheck`), element-major.
+fn deltas(
+    a: &gltf::Accessor<'_>,
+    n: usize,
+    components: &[usize],
+    buffers: Buffers<'_>,
+) -> Result<Vec<f32>, SceneError> {
+    let flat = accessor::read_f32(a, buffers)?;
+    let found = a.dimensions().multiplicity();
+    if !components.contains(&found) || flat.len() != found * n {
+        let want: Vec<String> = components.iter().map(|c| format!("VEC{c}")).collect();
+        return Err(SceneError::new(
+            buffers.file,
+            &format!("/accessors/{}", a.index()),
+            format!(
+                "a morph target displacement must be {} with {n} elements",
+                want.join(" or ")
+            ),
+        ));
+    }
+    Ok(flat)
+}
+
 /// The xyz displacements of accessor `a` (`n` elements, checked in `precheck`).
 fn displacements(
     a: &gltf::Accessor<'_>,
     n: usize,
     buffers: Buffers<'_>,
 ) -> Result<Vec<Vec3>, SceneError> {
-    let flat = accessor::read_f32(a, buffers)?;
-    if a.dimensions().multiplicity() != 3 || flat.len() != 3 * n {
-        return Err(SceneError::new(
-            buffers.file,
-            &format!("/accessors/{}", a.index()),
-            format!("a morph target displacement must be VEC3 with {n} elements"),
-        ));
-    }
-    Ok(flat
+    Ok(deltas(a, n, &[3], buffers)?
         .chunks_exact(3)
         .map(|c| Vec3::new(c[0], c[1], c[2]))
         .collect())
 }
 
-/// Adds `Σᵢ weights[i] · targets[i]` to `positions`, to `normals` and to the xyz of `tangents`
-/// (each when present). Targets of zero weight are not read.
+/// The vertex attributes a morph target may displace, each when the primitive has it.
+pub struct Morphed<'a> {
+    pub positions: &'a mut [Vec3],
+    pub normals: Option<&'a mut [Vec3]>,
+    pub tangents: Option<&'a mut [Vec4]>,
+    /// TEXCOORD_0 and TEXCOORD_1.
+    pub uvs: [Option<&'a mut [Vec2]>; 2],
+    /// COLOR_0, linear RGBA.
+    pub colors: Option<&'a mut [Vec4]>,
+}
+
+/// Attributes of morph targets that the `gltf` crate's `MorphTarget` does not name (it knows
+/// POSITION, NORMAL and TANGENT): per target, the accessors of its TEXCOORD_0, TEXCOORD_1 and
+/// COLOR_0 displacements, read from the file's JSON.
+pub type ExtraTargets<'a> = Vec<[Option<gltf::Accessor<'a>>; 3]>;
+
+/// Adds `Σᵢ weights[i] · targets[i]` to the positions, normals, xyz of the tangents, UV sets 0
+/// and 1 and COLOR_0 of `v` (each when present; a VEC3 colour delta leaves alpha alone), then
+/// clamps the colours to [0, 1] (§3.7.2.2). Targets of zero weight are not read.
 ///
 /// # Errors
-/// A target accessor that does not read (see `accessor`), and morphed positions that are not
-/// finite.
+/// A target accessor that does not read (see `accessor`).
 pub fn apply_morph(
     prim: &gltf::Primitive<'_>,
     weights: &[f32],
+    extra: &ExtraTargets<'_>,
     buffers: Buffers<'_>,
-    positions: &mut [Vec3],
-    mut normals: Option<&mut [Vec3]>,
-    mut tangents: Option<&mut [Vec4]>,
+    v: Morphed<'_>,
 ) -> Result<(), SceneError> {
+    let Morphed {
+        positions,
+        mut normals,
+        mut tangents,
+        mut uvs,
+        mut colors,
+    } = v;
     let n = positions.len();
-    for (target, &w) in prim.morph_targets().zip(weights) {
+    let mut colors_displaced = false;
+    for (t, (target, &w)) in prim.morph_targets().zip(weights).enumerate() {
         if w == 0.0 {
             continue;
         }
+        let [uv0, uv1, color] = extra.get(t).cloned().unwrap_or_default();
         if let Some(a) = target.positions() {
             for (p, d) in positions.iter_mut().zip(displacements(&a, n, buffers)?) {
                 *p += w * d;
@@ -91,6 +133,33 @@ pub fn apply_morph(
             for (t, d) in tangents.iter_mut().zip(displacements(&a, n, buffers)?) {
                 *t += (w * d).extend(0.0);
             }
+        }
+        for (a, uv) in [uv0, uv1].into_iter().zip(uvs.iter_mut()) {
+            let (Some(a), Some(uv)) = (a, uv.as_deref_mut()) else {
+                continue;
+            };
+            for (t, d) in uv
+                .iter_mut()
+                .zip(deltas(&a, n, &[2], buffers)?.chunks_exact(2))
+            {
+                *t += w * Vec2::new(d[0], d[1]);
+            }
+        }
+        if let (Some(a), Some(colors)) = (color, colors.as_deref_mut()) {
+            let k = a.dimensions().multiplicity();
+            for (c, d) in colors
+                .iter_mut()
+                .zip(deltas(&a, n, &[3, 4], buffers)?.chunks_exact(k))
+            {
+                let alpha = if k == 4 { d[3] } else { 0.0 };
+                *c += w * Vec4::new(d[0], d[1], d[2], alpha);
+            }
+            colors_displaced = true;
+        }
+    }
+    if let (true, Some(colors)) = (colors_displaced, colors) {
+        for c in colors {
+            *c = c.clamp(Vec4::ZERO, Vec4::ONE);
         }
     }
     Ok(())

@@ -232,9 +232,11 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     };
     let bytes: &[u8] = &bytes;
     let mut unapplied_targets = Vec::new();
+    let mut extra_target_indices = std::collections::HashMap::new();
     if let Ok(root) = serde_json::from_slice::<serde_json::Value>(json) {
         super::precheck::check(&root, file)?;
         unapplied_targets = super::precheck::unapplied_target_attributes(&root);
+        extra_target_indices = super::precheck::extra_target_accessors(&root);
     }
     let gltf = match parse_and_validate(bytes) {
         Ok(g) => g,
@@ -286,7 +288,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     }
     if let Some(first) = unapplied_targets.first() {
         warnings.push(format!(
-            "{}: {first}: morphed {} not applied (only POSITION, NORMAL and TANGENT are; {} such target attribute{} in the file)",
+            "{}: {first}: morphed {} not applied (unweave applies POSITION, NORMAL, TANGENT, TEXCOORD_0, TEXCOORD_1 and COLOR_0; {} such target attribute{} in the file)",
             file.display(),
             first.rsplit('/').next().unwrap_or_default(),
             unapplied_targets.len(),
@@ -460,6 +462,22 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         }
     }
 
+    // Morph target accessors of TEXCOORD_0/1 and COLOR_0 (see `deform::ExtraTargets`).
+    let accessors: Vec<gltf::Accessor<'_>> = if extra_target_indices.is_empty() {
+        Vec::new()
+    } else {
+        gltf.document.accessors().collect()
+    };
+    let extra_targets = extra_target_indices
+        .into_iter()
+        .map(|(key, targets)| {
+            let resolved = targets
+                .iter()
+                .map(|t| t.map(|i| i.and_then(|i| accessors.get(i).cloned())))
+                .collect();
+            (key, resolved)
+        })
+        .collect();
     let variants = match gltf.document.extension_value(super::variants_ext::NAME) {
         Some(ext) => super::variants_ext::variant_names(ext, file)?,
         None => Vec::new(),
@@ -475,6 +493,10 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         uvs: Vec::new(),
         uvs1: Vec::new(),
         tangents: Vec::new(),
+        colors: Vec::new(),
+        has_colors: false,
+        clamped_colors: ClampedColors::default(),
+        extra_targets,
         triangles: Vec::new(),
         triangle_materials: Vec::new(),
         lights: Vec::new(),
@@ -527,6 +549,15 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
             super::deform::WEIGHT_SUM_TOLERANCE
         ));
     }
+    if let Some((pointer, v, value)) = &builder.clamped_colors.first {
+        warnings.push(format!(
+            "{}: {pointer}: COLOR_0 {v} is {value}, outside [0, 1]; clamped as glTF 2.0 §3.7.2.1 requires ({} component{} clamped in the file)",
+            file.display(),
+            builder.clamped_colors.count,
+            if builder.clamped_colors.count == 1 { "" } else { "s" }
+        ));
+    }
+    debug_assert!(builder.colors.is_empty() || builder.colors.len() == builder.positions.len());
     if builder.stats.degenerate_triangles > 0 {
         warnings.push(format!(
             "{}: skipped {} degenerate (zero-area) triangles",
@@ -554,6 +585,7 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         uvs: builder.uvs,
         uvs1: builder.uvs1,
         tangents: builder.tangents,
+        colors: builder.colors,
         triangles: builder.triangles,
         triangle_materials: builder.triangle_materials,
         materials,
@@ -905,6 +937,14 @@ fn load_material(
     Ok(mat)
 }
 
+/// COLOR_0 components clamped to [0, 1]: how many, and the first (accessor pointer, vertex,
+/// value).
+#[derive(Default)]
+struct ClampedColors {
+    count: usize,
+    first: Option<(String, usize, f32)>,
+}
+
 struct Builder<'a> {
     file: &'a Path,
     document: &'a gltf::Document,
@@ -915,6 +955,14 @@ struct Builder<'a> {
     uvs: Vec<Vec2>,
     uvs1: Vec<Vec2>,
     tangents: Vec<Vec4>,
+    /// COLOR_0 per vertex (empty until a primitive has one; then 1 for vertices without).
+    colors: Vec<Vec4>,
+    /// True once a primitive with COLOR_0 was added (from then on `colors` has every vertex).
+    has_colors: bool,
+    /// FLOAT COLOR_0 components outside [0, 1], clamped.
+    clamped_colors: ClampedColors,
+    /// Per (mesh, primitive) with TEXCOORD_0/1 or COLOR_0 morph targets: their accessors.
+    extra_targets: std::collections::HashMap<(usize, usize), super::deform::ExtraTargets<'a>>,
     triangles: Vec<[u32; 3]>,
     triangle_materials: Vec<u32>,
     lights: Vec<PunctualLight>,
@@ -1117,6 +1165,48 @@ impl<'a> Builder<'a> {
         ))
     }
 
+    /// COLOR_0 of `prim` as linear RGBA (VEC3: alpha 1), FLOAT values outside [0, 1] clamped
+    /// (glTF 2.0 §3.7.2.1: "MUST be clamped") and counted.
+    ///
+    /// # Errors
+    /// A type other than VEC3/VEC4 (the component types are checked in `precheck`) and
+    /// non-finite values, naming the accessor.
+    fn read_colors(&mut self, prim: &gltf::Primitive<'_>) -> Result<Option<Vec<Vec4>>, SceneError> {
+        let Some(a) = prim.get(&gltf::Semantic::Colors(0)) else {
+            return Ok(None);
+        };
+        let pointer = format!("/accessors/{}", a.index());
+        let k = a.dimensions().multiplicity();
+        if k != 3 && k != 4 {
+            return Err(self.err(
+                &pointer,
+                format!("COLOR_0 needs 3 or 4 components per element (VEC3 or VEC4), found {k}"),
+            ));
+        }
+        let flat = accessor::read_f32(&a, self.buffers())?;
+        let mut out = Vec::with_capacity(flat.len() / k);
+        for (v, c) in flat.chunks_exact(k).enumerate() {
+            let mut rgba = Vec4::new(c[0], c[1], c[2], if k == 4 { c[3] } else { 1.0 });
+            if !rgba.is_finite() {
+                return Err(self.err(
+                    &pointer,
+                    format!("COLOR_0 {v} is not finite ({rgba}); expected linear RGB(A) in [0, 1]"),
+                ));
+            }
+            for x in rgba.as_mut() {
+                if !(0.0..=1.0).contains(x) {
+                    self.clamped_colors.count += 1;
+                    self.clamped_colors
+                        .first
+                        .get_or_insert_with(|| (pointer.clone(), v, *x));
+                    *x = x.clamp(0.0, 1.0);
+                }
+            }
+            out.push(rgba);
+        }
+        Ok(Some(out))
+    }
+
     /// The triangles of `mesh` instanced by `node` (global transform `world`), posed by the
     /// node's morph weights and skin (see `deform`).
     fn add_mesh(
@@ -1225,15 +1315,16 @@ impl<'a> Builder<'a> {
             let mut normals: Option<Vec<Vec3>> = self
                 .read_attribute::<3>(&prim, gltf::Semantic::Normals, "NORMAL")?
                 .map(vec3s);
-            let uvs: Option<Vec<Vec2>> = self
+            let mut uvs: Option<Vec<Vec2>> = self
                 .read_attribute::<2>(&prim, gltf::Semantic::TexCoords(0), "TEXCOORD_0")?
                 .map(vec2s);
-            let uvs1: Option<Vec<Vec2>> = self
+            let mut uvs1: Option<Vec<Vec2>> = self
                 .read_attribute::<2>(&prim, gltf::Semantic::TexCoords(1), "TEXCOORD_1")?
                 .map(vec2s);
             let mut tangents: Option<Vec<Vec4>> = self
                 .read_attribute::<4>(&prim, gltf::Semantic::Tangents, "TANGENT")?
                 .map(|t| t.into_iter().map(Vec4::from_array).collect());
+            let mut colors = self.read_colors(&prim)?;
             for (set, uv) in [(0, &uvs), (1, &uvs1)] {
                 let Some(uv) = uv else { continue };
                 if let Some(i) = uv.iter().position(|t| !t.is_finite()) {
@@ -1251,6 +1342,7 @@ impl<'a> Builder<'a> {
                 ("TEXCOORD_0", uvs.as_ref().map(Vec::len)),
                 ("TEXCOORD_1", uvs1.as_ref().map(Vec::len)),
                 ("TANGENT", tangents.as_ref().map(Vec::len)),
+                ("COLOR_0", colors.as_ref().map(Vec::len)),
             ] {
                 if let Some(len) = len {
                     if len != n {
@@ -1308,15 +1400,51 @@ impl<'a> Builder<'a> {
             }
             // -- pose: morph targets, then the skin or the node transform --
             if !morph_weights.is_empty() {
+                let no_extra = Vec::new();
+                let extra = self
+                    .extra_targets
+                    .get(&(mesh.index(), prim.index()))
+                    .unwrap_or(&no_extra);
                 super::deform::apply_morph(
                     &prim,
                     &morph_weights,
+                    extra,
                     buffers,
-                    &mut positions,
-                    normals.as_deref_mut(),
-                    tangents.as_deref_mut(),
+                    super::deform::Morphed {
+                        positions: &mut positions,
+                        normals: normals.as_deref_mut(),
+                        tangents: tangents.as_deref_mut(),
+                        uvs: [uvs.as_deref_mut(), uvs1.as_deref_mut()],
+                        colors: colors.as_deref_mut(),
+                    },
                 )?;
+                for (set, uv) in [(0, &uvs), (1, &uvs1)] {
+                    if let Some(i) = uv
+                        .as_ref()
+                        .and_then(|u| u.iter().position(|t| !t.is_finite()))
+                    {
+                        return Err(self.err(
+                            &format!("{pointer}/targets"),
+                            format!("TEXCOORD_{set} {i} is not finite once morphed"),
+                        ));
+                    }
+                }
+                if let Some(i) = colors
+                    .as_ref()
+                    .and_then(|c| c.iter().position(|c| !c.is_finite()))
+                {
+                    return Err(self.err(
+                        &format!("{pointer}/targets"),
+                        format!("COLOR_0 {i} is not finite once morphed"),
+                    ));
+                }
             }
+            // Vertex colours are stored for the whole scene once any primitive has them.
+            if colors.is_some() && !self.has_colors {
+                self.has_colors = true;
+                self.colors.resize(self.positions.len(), Vec4::ONE);
+            }
+            let store_colors = self.has_colors;
             let skinned = match &joints {
                 Some((joints, skin_pointer)) => Some(super::deform::Placement::Skinned(
                     super::deform::vertex_matrices(
@@ -1398,6 +1526,12 @@ impl<'a> Builder<'a> {
                         })),
                         None => self.tangents.extend(std::iter::repeat_n(Vec4::ZERO, n)),
                     }
+                    if store_colors {
+                        match &colors {
+                            Some(c) => self.colors.extend_from_slice(c),
+                            None => self.colors.extend(std::iter::repeat_n(Vec4::ONE, n)),
+                        }
+                    }
                 }
                 for tri in indices.chunks_exact(3) {
                     let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
@@ -1419,6 +1553,10 @@ impl<'a> Builder<'a> {
                             self.uvs1
                                 .push(uvs1.as_ref().or(uvs.as_ref()).map_or(Vec2::ZERO, |u| u[v]));
                             self.tangents.push(Vec4::ZERO);
+                            if store_colors {
+                                self.colors
+                                    .push(colors.as_ref().map_or(Vec4::ONE, |c| c[v]));
+                            }
                         }
                         [start, start + 1, start + 2]
                     } else {

@@ -122,6 +122,10 @@ pub struct Scene {
     pub uvs1: Vec<Vec2>,
     /// World-space tangents with handedness in w (zero when absent).
     pub tangents: Vec<Vec4>,
+    /// `COLOR_0` per vertex, linear Rec.709 RGBA in [0, 1] (glTF 2.0 §3.7.2.1; VEC3 has alpha 1),
+    /// a multiplier of the base colour and its alpha (§3.9.2). Empty when no primitive has
+    /// COLOR_0; otherwise one per vertex, (1, 1, 1, 1) for primitives without it.
+    pub colors: Vec<Vec4>,
     /// Vertex indices of each triangle.
     pub triangles: Vec<[u32; 3]>,
     /// Material index of each triangle.

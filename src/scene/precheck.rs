@@ -71,6 +71,17 @@ fn attribute_types(name: &str, quantized: bool) -> Option<Vec<(&'static str, u64
             ("VEC2", UNSIGNED_SHORT, true),
         ],
         (n, true) if n.starts_with("TEXCOORD_") => integers("VEC2", &[false, true]),
+        // §3.7.2.1; KHR_mesh_quantization does not extend it. COLOR_1… are not read.
+        ("COLOR_0", _) => ["VEC3", "VEC4"]
+            .into_iter()
+            .flat_map(|t| {
+                [
+                    (t, FLOAT, false),
+                    (t, UNSIGNED_BYTE, true),
+                    (t, UNSIGNED_SHORT, true),
+                ]
+            })
+            .collect(),
         // §3.7.3.3; KHR_mesh_quantization does not extend them.
         (n, _) if n.starts_with("JOINTS_") => {
             vec![
@@ -98,9 +109,20 @@ fn attribute_section(name: &str) -> &'static str {
 
 /// The (type, componentType, normalized) a morph target displacement the renderer applies may
 /// have: glTF 2.0 §3.7.2.2, or with `quantized` the "Extending Morph Target Attributes" table of
-/// `KHR_mesh_quantization`. None for target attributes the renderer does not apply.
+/// `KHR_mesh_quantization` (which extends POSITION, NORMAL and TANGENT only). None for target
+/// attributes the renderer does not apply (TEXCOORD_2…, COLOR_1…, custom `_` ones).
 fn target_types(name: &str, quantized: bool) -> Option<Vec<(&'static str, u64, bool)>> {
     let mut v = vec![("VEC3", FLOAT, false)];
+    // TEXCOORD_n and COLOR_n deltas: float, or any normalized 8- or 16-bit integer (§3.7.2.2).
+    let deltas = |ty: &'static str| {
+        [
+            (ty, FLOAT, false),
+            (ty, BYTE, true),
+            (ty, SHORT, true),
+            (ty, UNSIGNED_BYTE, true),
+            (ty, UNSIGNED_SHORT, true),
+        ]
+    };
     match name {
         "POSITION" | "NORMAL" | "TANGENT" if quantized => {
             v.extend([("VEC3", BYTE, true), ("VEC3", SHORT, true)]);
@@ -109,9 +131,35 @@ fn target_types(name: &str, quantized: bool) -> Option<Vec<(&'static str, u64, b
             }
         }
         "POSITION" | "NORMAL" | "TANGENT" => {}
+        "TEXCOORD_0" | "TEXCOORD_1" => v = deltas("VEC2").to_vec(),
+        "COLOR_0" => v = [deltas("VEC3"), deltas("VEC4")].concat(),
         _ => return None,
     }
     Some(v)
+}
+
+/// For each primitive (by mesh and primitive index) with morph targets, per target the accessors
+/// of its TEXCOORD_0, TEXCOORD_1 and COLOR_0 displacements (the `gltf` crate's `MorphTarget`
+/// names only POSITION, NORMAL and TANGENT). Indices are checked by [`check`].
+#[must_use]
+pub fn extra_target_accessors(
+    root: &Value,
+) -> std::collections::HashMap<(usize, usize), Vec<[Option<usize>; 3]>> {
+    let mut out = std::collections::HashMap::new();
+    for (m, mesh) in each(root, "meshes") {
+        for (k, prim) in each(mesh, "primitives") {
+            let targets: Vec<[Option<usize>; 3]> = each(prim, "targets")
+                .map(|(_, t)| {
+                    ["TEXCOORD_0", "TEXCOORD_1", "COLOR_0"]
+                        .map(|name| t.get(name).and_then(Value::as_u64).map(|i| i as usize))
+                })
+                .collect();
+            if targets.iter().flatten().any(Option::is_some) {
+                out.insert((m, k), targets);
+            }
+        }
+    }
+    out
 }
 
 /// `(type, componentType, normalized)` as glTF names it, e.g. `VEC3 normalized BYTE`.
@@ -413,7 +461,11 @@ impl Check<'_> {
                             "`/accessors/{i}` is {}; a {name} displacement must be one of {} (glTF 2.0 §3.7.2.2{})",
                             type_name(ty, ct, normalized),
                             expected.join(", "),
-                            if quantized { ", KHR_mesh_quantization" } else { "" }
+                            if quantized && matches!(name.as_str(), "POSITION" | "NORMAL" | "TANGENT") {
+                                ", KHR_mesh_quantization"
+                            } else {
+                                ""
+                            }
                         ),
                     ));
                 }
@@ -514,7 +566,8 @@ fn each<'a>(object: &'a Value, key: &str) -> impl Iterator<Item = (usize, &'a Va
 }
 
 /// JSON pointers of the morph target attributes the renderer does not apply (glTF 2.0 §3.7.2.2:
-/// clients MAY support morphed TEXCOORD_n and COLOR_n), in document order.
+/// clients MAY support morphed TEXCOORD_n and COLOR_n; unweave applies TEXCOORD_0, TEXCOORD_1
+/// and COLOR_0, the sets it reads), in document order.
 #[must_use]
 pub fn unapplied_target_attributes(root: &Value) -> Vec<String> {
     let mut out = Vec::new();
@@ -668,7 +721,10 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
                             "`/accessors/{i}` is {found}; {name} must be one of {} (glTF 2.0 {}{}){hint}",
                             expected.join(", "),
                             attribute_section(name),
-                            if quantized && attribute_section(name) == "§3.7.2.1" {
+                            if quantized
+                                && attribute_section(name) == "§3.7.2.1"
+                                && !name.starts_with("COLOR_")
+                            {
                                 ", KHR_mesh_quantization"
                             } else {
                                 ""

@@ -226,6 +226,54 @@ impl GltfBuilder {
         }
     }
 
+    /// An accessor of `count` elements of glTF `kind` (`"VEC2"`, …) with `componentType`
+    /// `component` (5120 BYTE … 5126 FLOAT) and `normalized`, over `bytes` as a new buffer view
+    /// with an optional `byteStride`; returns the accessor.
+    pub fn typed_accessor(
+        &mut self,
+        bytes: &[u8],
+        stride: Option<usize>,
+        count: usize,
+        kind: &str,
+        component: u32,
+        normalized: bool,
+    ) -> usize {
+        let view = self.raw_view(bytes, stride);
+        let mut a =
+            json!({"bufferView": view, "componentType": component, "count": count, "type": kind});
+        if normalized {
+            a["normalized"] = json!(true);
+        }
+        self.raw_accessor(a)
+    }
+
+    /// The first primitive of the mesh added last, to edit.
+    pub fn last_primitive_mut(&mut self) -> &mut Value {
+        &mut self.meshes.last_mut().expect("a mesh")["primitives"][0]
+    }
+
+    /// Sets attribute `name` of the last mesh's first primitive to accessor `accessor`.
+    pub fn set_attribute(&mut self, name: &str, accessor: usize) {
+        self.last_primitive_mut()["attributes"][name] = json!(accessor);
+    }
+
+    /// Appends a morph target (attribute name → accessor, as glTF JSON) to the last mesh's first
+    /// primitive; returns the target's index.
+    pub fn morph_target(&mut self, target: Value) -> usize {
+        let prim = self.last_primitive_mut();
+        if prim.get("targets").is_none() {
+            prim["targets"] = json!([]);
+        }
+        let targets = prim["targets"].as_array_mut().expect("an array");
+        targets.push(target);
+        targets.len() - 1
+    }
+
+    /// Sets the last mesh's default morph `weights`.
+    pub fn mesh_weights(&mut self, weights: &[f32]) {
+        self.meshes.last_mut().expect("a mesh")["weights"] = json!(weights);
+    }
+
     /// An 8-bit RGB PNG of `width` × `height` texels (row-major, top row first) embedded as a
     /// data URI, and a texture using it with nearest-neighbour filtering. Returns the texture
     /// index.
