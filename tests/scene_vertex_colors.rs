@@ -512,3 +512,73 @@ fn albedo_aov_includes_the_vertex_color() {
     albedo_aov::<Rgb>();
     albedo_aov::<Spectral>();
 }
+
+#[test]
+fn mitsuba_export_marks_vertex_colored_materials_not_comparable() {
+    use unweave::io::mitsuba::{build, ExportOptions, SpectraMode};
+    let opts = ExportOptions {
+        spp: 4,
+        width: 8,
+        height: 8,
+        max_depth: 2,
+        rr_depth: 2,
+        spectra: SpectraMode::Explicit,
+    };
+    let export = |colors: Option<[f32; 3]>| {
+        let mut g = GltfBuilder::default();
+        let m = lambertian(&mut g, RHO, 1.0);
+        plane(&mut g, m, true, None);
+        if let Some(c) = colors {
+            float_colors(&mut g, &[c; 4]);
+        }
+        let s = g.scene();
+        build(&s, &s.cameras[0], &opts)
+    };
+    let tinted = export(Some(COLOR));
+    assert!(!tinted.comparable);
+    assert!(
+        tinted
+            .warnings
+            .iter()
+            .any(|w| w.contains("COLOR_0 vertex colours")),
+        "{:?}",
+        tinted.warnings
+    );
+    // All-white COLOR_0 changes nothing and stays comparable, as does a plane without it.
+    for e in [export(Some([1.0; 3])), export(None)] {
+        assert!(e.comparable, "{:?}", e.warnings);
+    }
+}
+
+/// An all-white COLOR_0 (as Blender writes on the shared CornellBox.glb's light) shades bit for
+/// bit like none, under either carrier, with a texture and alpha blending in play.
+fn white_is_no_color<C: Carrier>() {
+    let render = |white: bool| {
+        let mut g = GltfBuilder::default();
+        let m = lambertian(&mut g, 0.7, 0.6);
+        g.materials[m]["alphaMode"] = json!("BLEND");
+        let t = g.png_texture(2, 1, &[200, 100, 50, 20, 180, 90]);
+        g.materials[m]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": t});
+        let uvs = [[0.1, 0.2], [0.9, 0.2], [0.9, 0.8], [0.1, 0.8]];
+        plane(&mut g, m, true, Some(&uvs));
+        if white {
+            float_colors(&mut g, &[[1.0f32; 4]; 4]);
+        }
+        render_scene::<C>(&g.scene(), &options(8, 8))
+    };
+    let (with, without) = (render(true), render(false));
+    let bits = |o: &unweave::integrator::RenderOutput| -> Vec<u32> {
+        o.rgb
+            .iter()
+            .chain(&o.albedo)
+            .flat_map(|v| v.to_array().map(f32::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(&with), bits(&without));
+}
+
+#[test]
+fn all_white_color_0_renders_bit_identically_to_none() {
+    white_is_no_color::<Rgb>();
+    white_is_no_color::<Spectral>();
+}

@@ -188,7 +188,10 @@ impl SurfacePoint {
         let [i0, i1, i2] = scene.triangles[self.triangle as usize].map(|v| v as usize);
         let (b1, b2) = (self.bary.x, self.bary.y);
         let c = &scene.colors;
-        ((1.0 - b1 - b2) * c[i0] + b1 * c[i1] + b2 * c[i2]).clamp(Vec4::ZERO, Vec4::ONE)
+        // c₀ + b₁(c₁ − c₀) + b₂(c₂ − c₀): exactly c₀ where the three are equal (a constant or
+        // all-white COLOR_0 then shades bit for bit like none).
+        let (c0, c1, c2) = (c[i0], c[i1], c[i2]);
+        (c0 + b1 * (c1 - c0) + b2 * (c2 - c0)).clamp(Vec4::ZERO, Vec4::ONE)
     }
 
     #[inline]
