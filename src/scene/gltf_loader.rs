@@ -84,6 +84,8 @@ const MAX_NODE_DEPTH: usize = 256;
 /// of position, normal, two UV sets and tangent, 168 B; indices, material, packed triangle and
 /// BVH, about 80 B).
 const BYTES_PER_TRIANGLE: u64 = 256;
+/// What a triangle costs more when the file has `COLOR_0` (three own vertices' RGBA, 48 B).
+const COLOR_BYTES_PER_TRIANGLE: u64 = 48;
 
 /// Triangles of one instance of `mesh`, from its accessors' counts (nothing read).
 fn mesh_triangles(mesh: &gltf::Mesh<'_>) -> u64 {
@@ -448,7 +450,18 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     for n in &roots {
         instanced = instanced.saturating_add(count_triangles(n, 0, &gltf.document));
     }
-    let needed = instanced.saturating_mul(BYTES_PER_TRIANGLE);
+    let has_colors = gltf
+        .document
+        .meshes()
+        .flat_map(|m| m.primitives())
+        .any(|p| p.get(&gltf::Semantic::Colors(0)).is_some());
+    let per_triangle = BYTES_PER_TRIANGLE
+        + if has_colors {
+            COLOR_BYTES_PER_TRIANGLE
+        } else {
+            0
+        };
+    let needed = instanced.saturating_mul(per_triangle);
     if let Some(available) = available_memory_bytes() {
         if needed > available {
             return Err(err(

@@ -4,6 +4,11 @@
 //! A spectrum reference is a built-in name, a CSV path relative to the glTF file, or an inline
 //! `{ "wavelengths": [...], "values": [...] }` (nm). Sellmeier coefficients take λ in µm (C in
 //! µm²), Cauchy `{ "A", "B" }` with B in µm², as glass catalogues publish them.
+//!
+//! A `reflectance` replaces the base colour factor's spectrum only: the base colour texture and
+//! `COLOR_0` still multiply it (their RGB product uplifted per lane, `integrator::surface`), for
+//! every `model` that has a base colour (`lambertian` albedo, `dielectric` transmission tint, the
+//! glTF BRDF); `conductor` has none and ignores both.
 
 use super::material::{Ior, MaterialModel};
 use super::{ColorSpec, SceneError};
