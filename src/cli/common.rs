@@ -98,8 +98,8 @@ pub enum LightSelectionArg {
     /// By what each light can send to the shaded point, through a light hierarchy (pbrt-v4's
     /// BVH light sampler): far less noise in scenes of many lights at different distances.
     Bvh,
-    /// In proportion to each light's power wherever the shaded point is (as Mitsuba 3 picks an
-    /// emitter uniformly and a mesh emitter's triangle by area).
+    /// In proportion to each light's power, wherever the shaded point is (for comparison;
+    /// Mitsuba 3 picks among its emitters uniformly).
     Power,
 }
 
