@@ -740,14 +740,7 @@ fn a_quad_moved_by_its_joint_renders_where_the_joint_put_it() {
 /// `doc` loads; edited by `edit` it must be refused with every fragment of `expected`.
 #[track_caller]
 fn refused(doc: &Value, edit: impl FnOnce(&mut Value), expected: &[&str]) {
-    load(&doc.to_string());
-    let mut doc = doc.clone();
-    edit(&mut doc);
-    let e = load_error(&doc.to_string(), NAME);
-    for x in expected {
-        assert!(e.contains(x), "expected `{x}` in: {e}");
-    }
-    println!("{e}");
+    assert_edit_refused(doc, NAME, edit, expected);
 }
 
 #[test]

@@ -666,6 +666,29 @@ pub fn mean_luminance(out: &RenderOutput) -> f64 {
     out.rgb.iter().map(|c| c.dot(k) as f64).sum::<f64>() / out.rgb.len() as f64
 }
 
+/// `doc` loads as `name`; edited by `edit` it must be refused in one line containing every
+/// fragment of `expected` (e.g. the JSON pointer and what was expected there).
+#[track_caller]
+pub fn assert_edit_refused(
+    doc: &Value,
+    name: &str,
+    edit: impl FnOnce(&mut Value),
+    expected: &[&str],
+) {
+    if let Err(e) =
+        Scene::load_from_slice(doc.to_string().as_bytes(), Path::new(name), Path::new("."))
+    {
+        panic!("the unedited document must load: {e}");
+    }
+    let mut doc = doc.clone();
+    edit(&mut doc);
+    let e = load_error(&doc.to_string(), name);
+    for x in expected {
+        assert!(e.contains(x), "expected `{x}` in: {e}");
+    }
+    println!("{e}");
+}
+
 /// The error of loading glTF text `doc` as file `name`, which must be refused (not accepted, not
 /// a panic) with one line starting with the file name.
 #[track_caller]
