@@ -22,6 +22,7 @@
 //! stored as 4-wide arrays so that one pass weighs them all (pbrt-v4's tree is binary).
 
 use glam::{BVec4A, Quat, Vec3, Vec4};
+use rayon::prelude::*;
 use std::f32::consts::PI;
 
 /// Bounds of the light a set of emitters sends out.
@@ -316,7 +317,12 @@ impl LightBvh {
             .map(|(i, b)| (i as u32, *b))
             .collect();
         if !items.is_empty() {
-            bvh.build_node(&mut items, 0, 0);
+            let mut builder = Builder::default();
+            builder.build_node(&mut items, 0, 0);
+            bvh.nodes = builder.nodes;
+            for (light, trail) in builder.trails {
+                bvh.trail[light as usize] = trail;
+            }
         }
         bvh
     }
@@ -325,70 +331,6 @@ impl LightBvh {
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
-    }
-
-    /// The node over `items` (at least one), its lights' trails starting with `trail`; returns
-    /// its index and the union of its lights' bounds.
-    fn build_node(
-        &mut self,
-        items: &mut [(u32, LightBounds)],
-        trail: u64,
-        depth: u32,
-    ) -> (usize, LightBounds) {
-        // Two levels of binary splits make up to four children.
-        let split = |items: &mut [(u32, LightBounds)]| -> usize {
-            let mid = if items.len() <= 2 {
-                None
-            } else if depth < SAOH_MAX_DEPTH {
-                saoh_split(items)
-            } else {
-                None
-            };
-            mid.unwrap_or(items.len() / 2)
-        };
-        let mut groups: Vec<&mut [(u32, LightBounds)]> = Vec::with_capacity(4);
-        if items.len() <= 4 {
-            // Every light is a child of its own, however the lights would be split.
-            groups.extend(items.chunks_mut(1));
-        } else {
-            let mid = split(items);
-            let (a, b) = items.split_at_mut(mid);
-            for half in [a, b] {
-                if half.len() == 1 {
-                    groups.push(half);
-                } else {
-                    let mid = split(half);
-                    let (c, d) = half.split_at_mut(mid);
-                    groups.push(c);
-                    groups.push(d);
-                }
-            }
-        }
-        debug_assert!(depth < 32, "light trail overflow at depth {depth}");
-        let index = self.nodes.len();
-        self.nodes.push(Node {
-            children: Bounds4::EMPTY,
-            entry: [0; 4],
-            leaf_mask: 0,
-            count: groups.len() as u8,
-        });
-        let mut node_bounds: Option<LightBounds> = None;
-        for (k, group) in groups.into_iter().enumerate() {
-            let child_trail = trail | ((k as u64) << (2 * depth));
-            let (entry, bounds) = if let [(light, bounds)] = group {
-                self.trail[*light as usize] = child_trail;
-                self.nodes[index].leaf_mask |= 1 << k;
-                (*light, *bounds)
-            } else {
-                let (child, bounds) = self.build_node(group, child_trail, depth + 1);
-                (child as u32, bounds)
-            };
-            let node = &mut self.nodes[index];
-            node.children.set(k, &bounds);
-            node.entry[k] = entry;
-            node_bounds = Some(node_bounds.map_or(bounds, |b| b.union(&bounds)));
-        }
-        (index, node_bounds.expect("a node has a child"))
     }
 
     /// Chooses a light for the receiver at `p` (normal `n`, or zero) from u ∈ [0, 1): its index,
@@ -461,6 +403,121 @@ impl LightBvh {
             node = &self.nodes[node.entry[k] as usize];
             bits >>= 2;
         }
+    }
+}
+
+/// Subtrees of more lights than this are built in parallel.
+const PARALLEL_MIN_LIGHTS: usize = 16384;
+
+/// The tree under construction: nodes (children after their parent) and each light's trail.
+#[derive(Default)]
+struct Builder {
+    nodes: Vec<Node>,
+    trails: Vec<(u32, u64)>,
+}
+
+impl Builder {
+    /// The node over `items` (at least one), its lights' trails starting with `trail`; returns
+    /// its index and the union of its lights' bounds.
+    fn build_node(
+        &mut self,
+        items: &mut [(u32, LightBounds)],
+        trail: u64,
+        depth: u32,
+    ) -> (usize, LightBounds) {
+        let items_len = items.len();
+        // Two levels of binary splits make up to four children.
+        let split = |items: &mut [(u32, LightBounds)]| -> usize {
+            let mid = if items.len() <= 2 {
+                None
+            } else if depth < SAOH_MAX_DEPTH {
+                saoh_split(items)
+            } else {
+                None
+            };
+            mid.unwrap_or(items.len() / 2)
+        };
+        let mut groups: Vec<&mut [(u32, LightBounds)]> = Vec::with_capacity(4);
+        if items.len() <= 4 {
+            // Every light is a child of its own, however the lights would be split.
+            groups.extend(items.chunks_mut(1));
+        } else {
+            let mid = split(items);
+            let (a, b) = items.split_at_mut(mid);
+            for half in [a, b] {
+                if half.len() == 1 {
+                    groups.push(half);
+                } else {
+                    let mid = split(half);
+                    let (c, d) = half.split_at_mut(mid);
+                    groups.push(c);
+                    groups.push(d);
+                }
+            }
+        }
+        debug_assert!(depth < 32, "light trail overflow at depth {depth}");
+        let index = self.nodes.len();
+        self.nodes.push(Node {
+            children: Bounds4::EMPTY,
+            entry: [0; 4],
+            leaf_mask: 0,
+            count: groups.len() as u8,
+        });
+        // Large subtrees are built on the worker threads, each into a builder of its own, and
+        // appended; the tree is the same whatever the number of threads.
+        let parallel = items_len > PARALLEL_MIN_LIGHTS;
+        let child_trail = |k: usize| trail | ((k as u64) << (2 * depth));
+        let subtrees: Vec<Option<(Builder, LightBounds)>> = if parallel {
+            groups
+                .par_iter_mut()
+                .enumerate()
+                .map(|(k, group)| {
+                    (group.len() > 1).then(|| {
+                        let mut sub = Builder::default();
+                        let (_, bounds) = sub.build_node(group, child_trail(k), depth + 1);
+                        (sub, bounds)
+                    })
+                })
+                .collect()
+        } else {
+            (0..groups.len()).map(|_| None).collect()
+        };
+        let mut node_bounds: Option<LightBounds> = None;
+        for (k, (group, subtree)) in groups.into_iter().zip(subtrees).enumerate() {
+            let (entry, bounds) = match (group, subtree) {
+                ([(light, bounds)], _) => {
+                    self.trails.push((*light, child_trail(k)));
+                    self.nodes[index].leaf_mask |= 1 << k;
+                    (*light, *bounds)
+                }
+                (_, Some((sub, bounds))) => (self.append(sub) as u32, bounds),
+                (group, None) => {
+                    let (child, bounds) = self.build_node(group, child_trail(k), depth + 1);
+                    (child as u32, bounds)
+                }
+            };
+            let node = &mut self.nodes[index];
+            node.children.set(k, &bounds);
+            node.entry[k] = entry;
+            node_bounds = Some(node_bounds.map_or(bounds, |b| b.union(&bounds)));
+        }
+        (index, node_bounds.expect("a node has a child"))
+    }
+
+    /// Appends the tree `sub` built on its own (node indices from 0) and returns the index of
+    /// its root here.
+    fn append(&mut self, sub: Builder) -> usize {
+        let offset = self.nodes.len();
+        self.nodes.extend(sub.nodes.into_iter().map(|mut node| {
+            for k in 0..usize::from(node.count) {
+                if node.leaf_mask & (1 << k) == 0 {
+                    node.entry[k] += offset as u32;
+                }
+            }
+            node
+        }));
+        self.trails.extend(sub.trails);
+        offset
     }
 }
 
@@ -805,6 +862,31 @@ mod tests {
         let one = LightBvh::build(&[LightBounds::spot(Vec3::ZERO, Vec3::Z, 0.1, 0.2, 1.0)]);
         assert_eq!(one.sample(-Vec3::Z, Vec3::ZERO, 0.3), Some((0, 1.0, 0.3)));
         assert_eq!(one.pmf(-Vec3::Z, Vec3::ZERO, 0), 1.0);
+    }
+
+    /// A tree large enough to be built in parallel (its subtrees appended with their node
+    /// indices offset) samples as it reports: every sample's probability is `pmf`'s for it.
+    #[test]
+    fn a_tree_built_in_parallel_samples_as_it_reports() {
+        let mut rng = Rng(5);
+        let bounds = lights(&mut rng, 3 * PARALLEL_MIN_LIGHTS);
+        let bvh = LightBvh::build(&bounds);
+        assert!(bvh.trail.iter().all(|&t| t != u64::MAX));
+        for _ in 0..4 {
+            let (p, n) = (rng.vec(12.0), rng.unit());
+            let mut total = 0.0f64;
+            for k in 0..2000 {
+                let u = (k as f32 + 0.5) / 2000.0;
+                if let Some((i, q, _)) = bvh.sample(p, n, u) {
+                    let want = bvh.pmf(p, n, i);
+                    assert!((q - want).abs() <= 1e-5 * want, "light {i}: {q} vs {want}");
+                }
+            }
+            for i in 0..bounds.len() {
+                total += f64::from(bvh.pmf(p, n, i));
+            }
+            assert!(total <= 1.0 + 1e-4 && total > 0.5, "Σ pmf = {total}");
+        }
     }
 
     #[test]
