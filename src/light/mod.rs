@@ -154,22 +154,26 @@ impl<C: Carrier> Lights<C> {
             let direction = l.direction.normalize_or(Vec3::NEG_Z);
             // pbrt-v4 bounds point and spot lights alike by Φ = 4π I.
             let phi = 4.0 * std::f32::consts::PI * photometric.max(0.0);
-            match l.kind {
-                PunctualKind::Point => bounds.push(LightBounds::point(l.position, phi)),
+            let bound = match l.kind {
+                PunctualKind::Point => Some(LightBounds::point(l.position, phi)),
                 PunctualKind::Spot {
                     inner_cone_rad,
                     outer_cone_rad,
-                } => bounds.push(LightBounds::spot(
+                } => Some(LightBounds::spot(
                     l.position,
                     direction,
                     inner_cone_rad,
                     outer_cone_rad,
                     phi,
                 )),
-                PunctualKind::Directional => infinite.push(LightRef::Punctual(punctual.len())),
-            }
-            if l.kind != PunctualKind::Directional {
-                bounded_punctual.push(punctual.len());
+                PunctualKind::Directional => None,
+            };
+            match bound {
+                Some(b) => {
+                    bounds.push(b);
+                    bounded_punctual.push(punctual.len());
+                }
+                None => infinite.push(LightRef::Punctual(punctual.len())),
             }
             punctual.push(Punctual {
                 kind: l.kind,
@@ -454,9 +458,9 @@ struct AreaGroup {
 
 /// Groups the area lights into quads where two consecutive ones are the halves of one: the
 /// same material, an edge in common (two vertex positions) and the same plane. The hierarchy's
-/// importance could not tell such halves apart, so choosing between them by power (by area,
-/// within one material, unless an emissive texture varies over it) loses nothing, and a quad
-/// light takes one node instead of three.
+/// importance could not tell such halves apart, so choosing between them by power (by area
+/// unless an emissive texture varies over the quad) loses nothing, and a quad light takes one
+/// node instead of three.
 fn quad_groups(scene: &Scene, area: &[AreaTriangle], power: &[f32]) -> Vec<AreaGroup> {
     let mut groups = Vec::with_capacity(area.len());
     let mut k = 0;
@@ -479,19 +483,11 @@ fn quad_groups(scene: &Scene, area: &[AreaTriangle], power: &[f32]) -> Vec<AreaG
                 && normal(a).dot(normal(b)) > 1.0 - 1e-6
         });
         let group = match pair {
-            Some(next) => {
-                let material = scene.triangle_materials[area[k].triangle as usize] as usize;
-                let first_fraction = if scene.materials[material].emissive_texture.is_some() {
-                    power[k] / (power[k] + power[k + 1])
-                } else {
-                    area[k].area / (area[k].area + next.area)
-                };
-                AreaGroup {
-                    first: k as u32,
-                    count: 2,
-                    first_fraction,
-                }
-            }
+            Some(_) => AreaGroup {
+                first: k as u32,
+                count: 2,
+                first_fraction: power[k] / (power[k] + power[k + 1]),
+            },
             None => AreaGroup {
                 first: k as u32,
                 count: 1,

@@ -246,8 +246,11 @@ impl Scene {
         } else {
             &self.uvs
         };
-        let [a, b, c] = self.triangles[tri].map(|v| r.apply(uvs[v as usize]));
-        let texels = 0.5 * (b - a).perp_dot(c - a).abs() * (texture.width * texture.height) as f32;
+        let [a, b, c] = self.triangles[tri].map(|v| uvs[v as usize]);
+        // The footprint in texels, after the texture transform.
+        let [ta, tb, tc] = [a, b, c].map(|uv| r.apply(uv));
+        let texels =
+            0.5 * (tb - ta).perp_dot(tc - ta).abs() * (texture.width * texture.height) as f32;
         let n = if texels.is_finite() {
             (texels.sqrt().ceil() as usize).clamp(1, 8)
         } else {
@@ -255,9 +258,7 @@ impl Scene {
         };
         let at = |u: f32, v: f32| {
             let uv = a + (b - a) * (u / n as f32) + (c - a) * (v / n as f32);
-            texture
-                .sample(uv, true, (texture.wrap_u, texture.wrap_v))
-                .truncate()
+            texture.lookup(r, uv, true).truncate()
         };
         let mut sum = Vec3::ZERO;
         for i in 0..n {
