@@ -88,8 +88,9 @@ fn double_sided_lamp_lights_the_floor_the_same() {
 }
 
 /// Solid-angle sampling is unbiased too (spectral, one- and double-sided), and near the lamp it
-/// is what it is for: the pixels' RMS error at equal samples falls to under half of area
-/// sampling's (measured 0.53 % against 1.74 %).
+/// is what it is for: the pixels' RMS error at equal samples falls to a fifth of area
+/// sampling's (measured 0.35 % against 1.74 %; 0.53 % without the receiver's cosine warp, which
+/// this bound rejects).
 #[test]
 fn solid_angle_sampling_agrees_and_is_less_noisy() {
     floor_under_a_lamp::<Spectral>(false, TriangleSampling::SolidAngle);
@@ -97,7 +98,7 @@ fn solid_angle_sampling_agrees_and_is_less_noisy() {
     let by_area = floor_under_a_lamp::<Rgb>(false, TriangleSampling::Area);
     let by_solid_angle = floor_under_a_lamp::<Rgb>(false, TriangleSampling::SolidAngle);
     assert!(
-        by_solid_angle < 0.5 * by_area,
+        by_solid_angle < 0.25 * by_area,
         "RMS relative error {by_solid_angle} (solid angle) vs {by_area} (area)"
     );
 }

@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
-"""Noise of `--light-selection power` against `bvh` on one scene (docs/performance.md, issue 7).
+"""Noise and time of two settings of one render option on one scene (docs/performance.md, issue 7).
 
-Renders a reference with the light hierarchy at REF_SPP, then each selection at SPP with three seeds,
-and prints the mean RMSE of XYZ against the reference (cd/m²) and the mean render seconds of each.
-The reference is unbiased for both selections; its own noise is in both RMSEs alike.
+By default it compares `--light-selection power` with `bvh`; `--vary OPTION=A,B` compares other
+values of another option (e.g. `--vary light-sampling=area,solid-angle`). Renders a reference with
+the last value at REF_SPP, then each value at SPP with three seeds, and prints the mean RMSE of XYZ
+against the reference (cd/m²) and the mean render seconds of each. The reference is unbiased for
+every value; its own noise is in all RMSEs alike.
 
-    .venv/bin/python tools/light_selection_study.py UNWEAVE SCENE WxH SPP REF_SPP [render options…]
+    .venv/bin/python tools/light_selection_study.py UNWEAVE SCENE WxH SPP REF_SPP \
+        [--vary OPTION=A,B] [render options…]
 """
 
 import json
@@ -25,27 +28,32 @@ def main():
         sys.exit(__doc__)
     binary, scene, res, spp, ref_spp = sys.argv[1:6]
     extra = sys.argv[6:]
+    option, values = "light-selection", ["power", "bvh"]
+    if len(extra) >= 2 and extra[0] == "--vary":
+        option, _, listed = extra[1].partition("=")
+        values = listed.split(",")
+        extra = extra[2:]
     with tempfile.TemporaryDirectory() as tmp:
         exr, stats = os.path.join(tmp, "r.exr"), os.path.join(tmp, "stats.json")
 
-        def run(selection, n, seed):
+        def run(value, n, seed):
             subprocess.run(
                 [binary, "render", scene, "--res", res, "--spp", str(n), "--seed", str(seed),
-                 "--light-selection", selection, "-o", exr, "-q", "--stats", stats] + extra,
+                 f"--{option}", value, "-o", exr, "-q", "--stats", stats] + extra,
                 check=True, stderr=subprocess.DEVNULL)
             with open(stats) as f:
                 return json.load(f)["render_seconds"]
 
-        run("bvh", ref_spp, 999)
+        run(values[-1], ref_spp, 999)
         ref = read_unweave_xyz(exr)
         name = os.path.basename(scene)
-        for selection in ["power", "bvh"]:
+        for value in values:
             r = []
             for seed in range(3):
-                t = run(selection, spp, seed)
+                t = run(value, spp, seed)
                 r.append((rmse(read_unweave_xyz(exr), ref), t))
             r = np.array(r)
-            print(f"{name} {selection}: RMSE {r[:, 0].mean():.5g} cd/m2, render {r[:, 1].mean():.3f} s "
+            print(f"{name} --{option} {value}: RMSE {r[:, 0].mean():.5g} cd/m2, render {r[:, 1].mean():.3f} s "
                   f"(reference mean Y {ref[..., 1].mean():.5g} cd/m2)")
 
 

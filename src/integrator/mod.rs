@@ -215,7 +215,7 @@ impl<C: Carrier> Context<'_, C> {
             let tri = self.scene.triangles[sp.triangle as usize];
             let v = tri.map(|i| self.scene.positions[i as usize]);
             if let Some(seen) = solid_angle_strategy(strategy, from, v, light.area) {
-                return pmf / seen.solid_angle_sr;
+                return pmf * seen.pdf_cosine_weighted((sp.p - from).normalize(), from_n);
             }
         }
         let d = sp.p - from;
@@ -423,8 +423,13 @@ impl<C: Carrier> Context<'_, C> {
                 let [p0, p1, p2] = tri.map(|v| scene.positions[v as usize]);
                 let by_solid_angle =
                     solid_angle_strategy(self.settings.light_sampling, sp.p, [p0, p1, p2], a.area);
+                // By solid angle: (b1, b2, density in sr⁻¹) with the receiver's cosine warp.
+                let by_solid_angle = match by_solid_angle {
+                    Some(seen) => Some(seen.sample_cosine_weighted(u_point, sp.ng)?),
+                    None => None,
+                };
                 let (b1, b2) = match by_solid_angle {
-                    Some(seen) => seen.sample(u_point)?,
+                    Some((b1, b2, _)) => (b1, b2),
                     None => sample_triangle_barycentrics(u_point),
                 };
                 let q = (1.0 - b1 - b2) * p0 + b1 * p1 + b2 * p2;
@@ -442,7 +447,7 @@ impl<C: Carrier> Context<'_, C> {
                     return None;
                 }
                 let pdf_light = match by_solid_angle {
-                    Some(seen) => pmf / seen.solid_angle_sr,
+                    Some((_, _, pdf_sr)) => pmf * pdf_sr,
                     None => area_pdf_solid_angle(pmf, a.area, dist2, cos_l),
                 };
                 if pdf_light == 0.0 {

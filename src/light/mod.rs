@@ -531,10 +531,12 @@ pub enum TriangleSampling {
     /// where the light is small as seen from the receiver.
     #[default]
     Area,
-    /// Uniformly in the solid angle the triangle subtends (Arvo 1995) where the receiver is near
-    /// it (within [`SOLID_ANGLE_NEAR`] × its area, squared distance), by area elsewhere: far less
-    /// noise beside large or close lights (a third of the error on the floor under a lamp), at
-    /// the cost of a `sin_cos`, an `atan2` and a few normalisations per light sample there.
+    /// In the solid angle the triangle subtends (Arvo 1995), warped towards the receiver's
+    /// cosine (pbrt-v4's bilinear warp), where the receiver is near it (within
+    /// [`SOLID_ANGLE_NEAR`] × its area, squared distance), by area elsewhere: far less noise
+    /// beside large or close lights (a fifth of the error on the floor under a lamp), at the cost
+    /// of a `sin_cos`, an `atan2` and a few normalisations per light sample there, and of the
+    /// inverse map for the MIS weight of a BSDF-sampled hit there.
     SolidAngle,
 }
 
