@@ -67,6 +67,7 @@ fn stats_json_has_the_documented_keys() {
         "render_seconds",
         "load_seconds",
         "build_seconds",
+        "lights_seconds",
         "paths_per_second",
         "triangles",
         "invalid_samples",

@@ -183,7 +183,7 @@ class Unweave:
             raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}):\n{err.decode(errors='replace')}")
         with open(stats) as f:
             s = json.load(f)
-        return {"render_seconds": s["render_seconds"], "load_build_seconds": s["load_seconds"] + s["build_seconds"],
+        return {"render_seconds": s["render_seconds"], "load_build_seconds": s["load_seconds"] + s["build_seconds"] + s.get("lights_seconds", 0.0),
                 "wall_seconds": wall, "cpu_seconds": ru.ru_utime + ru.ru_stime, "peak_rss_kb": ru.ru_maxrss,
                 "triangles": s.get("triangles")}
 

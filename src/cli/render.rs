@@ -119,7 +119,8 @@ pub struct RenderArgs {
     #[arg(long, value_name = "STATE")]
     pub resume: Option<PathBuf>,
     /// Write timing, counters and the sampling settings as JSON (render_seconds, load_seconds,
-    /// build_seconds, paths_per_second, triangles, invalid_samples, threads, max_depth,
+    /// build_seconds (the BVH), lights_seconds (light hierarchy, material and wavelength
+    /// tables), paths_per_second, triangles, invalid_samples, threads, max_depth,
     /// rr_depth, sampler, light_sampling, light_selection, seed, …).
     #[arg(long)]
     pub stats: Option<PathBuf>,
@@ -311,11 +312,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
         checkpoint_path: &checkpoint_path,
         settings_hash: &settings_hash,
     };
-    pool.install(|| match mode {
+    let lights_seconds = pool.install(|| match mode {
         RenderMode::Spectral => job.run::<Spectral>(&mut film),
         RenderMode::Rgb => job.run::<Rgb>(&mut film),
     })?;
-    let render_seconds = t_render.elapsed().as_secs_f64();
+    let render_seconds = t_render.elapsed().as_secs_f64() - lights_seconds;
     bar.finish_and_clear();
     let interrupted = INTERRUPTED.load(Ordering::SeqCst);
     if args.checkpoint.is_some() || interrupted {
@@ -346,7 +347,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         crate::cli::display::display_file(&args.output, png, &args.display)?;
     }
     note!(
-        "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s), {:.2} M paths/s{}",
+        "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s, lights {lights_seconds:.2} s), {:.2} M paths/s{}",
         args.output.display(),
         out.spp,
         mode.name(),
@@ -358,6 +359,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             "render_seconds": render_seconds,
             "load_seconds": load_seconds,
             "build_seconds": build_seconds,
+            "lights_seconds": lights_seconds,
             "paths_per_second": paths_per_second,
             "triangles": scene.triangles.len(),
             "invalid_samples": out.invalid_samples,
@@ -411,10 +413,13 @@ struct Progressive<'a> {
 }
 
 impl Progressive<'_> {
-    /// Adds the remaining samples to `film` with carrier `C`.
-    fn run<C: Carrier>(&self, film: &mut Film) -> Result<()> {
+    /// Adds the remaining samples to `film` with carrier `C`; returns the seconds spent
+    /// preparing the renderer (light hierarchy, materials, wavelength guide) before sampling.
+    fn run<C: Carrier>(&self, film: &mut Film) -> Result<f64> {
+        let t_prepare = Instant::now();
         let renderer =
             Renderer::<C>::new(self.scene, self.accel, self.ctx, self.camera, self.settings);
+        let prepare_seconds = t_prepare.elapsed().as_secs_f64();
         if renderer.has_no_lights() {
             note!(
                 "warning: {}: the scene has no lights or emissive materials; the image will be black",
@@ -435,7 +440,7 @@ impl Progressive<'_> {
                 }
             }
         }
-        Ok(())
+        Ok(prepare_seconds)
     }
 }
 
