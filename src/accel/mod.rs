@@ -8,13 +8,22 @@
 //! precision-related constants are relative to the scene's size whatever its units, and the
 //! triangles are stored in `primitive_indices` order so that a node's primitives are
 //! consecutive. Distances returned are in world units.
+//!
+//! One ray's traversal is a chain of dependent loads (node, its children, their triangles); in a
+//! BVH larger than the caches each link waits on memory. [`Accel::closest_hits`] traces many
+//! rays by stepping [`INTERLEAVED_RAYS`] traversals in turn, each step ending with a prefetch of
+//! what that ray reads next, so one ray's miss overlaps with the other rays' work (the idea of
+//! asynchronous memory-access chaining, Kocberber et al. 2015, applied to BVH traversal). It
+//! gives every ray exactly the hit [`Accel::closest_hit`] gives it.
 
 mod node_test;
 mod triangles;
 
 use glam::{UVec2, Vec3, Vec3A};
 use node_test::NodeRay;
-use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::node::CwBvhNode;
+use obvhs::cwbvh::{CwBvh, Traversal};
+use obvhs::faststack::FastStack;
 use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
 use std::time::Duration;
@@ -45,6 +54,19 @@ pub struct Accel {
     scale: f32,
 }
 
+/// Traversals [`Accel::closest_hits`] keeps in flight: enough to cover a miss to memory with
+/// other rays' node and triangle tests. On the 1 M-triangle spheres scene, 12 trace 1.27× the
+/// rays per second of one at a time (`examples/ray_throughput.rs`); 8 and 16 did about as well
+/// in a first trial, 4 less.
+pub const INTERLEAVED_RAYS: usize = 12;
+
+/// Above this many bytes of nodes and triangles [`Accel::prefers_batches`]. Measured with
+/// `examples/ray_throughput.rs`: batches trace 0.65× the rays per second of single rays on the
+/// Cornell box (36 triangles), 0.83–0.88× at 4–19 k triangles, 0.93× on ToyCar (109 k
+/// triangles, ≈ 4.5 MB), 1.27× on the spheres (1.04 M, ≈ 45 MB). Where between the last two the
+/// gain starts is not measured; 16 MiB is about 370 k triangles.
+const CACHE_RESIDENT_BYTES: usize = 16 << 20;
+
 /// Calls `test(first, mask8)` for each run of eight primitive slots of a CWBVH node's primitive
 /// group that has a hit bit, consuming the whole group (the `traverse!` macro hands primitives out
 /// one at a time; taking the rest of the group at once lets the triangle test run eight wide).
@@ -61,6 +83,33 @@ macro_rules! for_primitive_octets {
             }
         }
     }};
+}
+
+/// One ray's closest-hit traversal in progress, for [`Accel::closest_hits`].
+struct InFlight {
+    ray: NodeRay,
+    sheared: ShearedRay,
+    state: Traversal,
+    best: Option<(usize, TriangleHit)>,
+    /// The node to test at the next step (already prefetched).
+    next_node: Option<u32>,
+    /// Index of the ray in the caller's slice.
+    index: usize,
+}
+
+/// Starts loading the cache lines of node `i` (a node is 80 bytes, so it spans two).
+#[inline(always)]
+fn prefetch_node(nodes: &[CwBvhNode], i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(node) = nodes.get(i) {
+        let p: *const CwBvhNode = node;
+        // SAFETY: a prefetch is a hint that never faults.
+        unsafe {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            _mm_prefetch::<_MM_HINT_T0>(p.cast());
+            _mm_prefetch::<_MM_HINT_T0>(p.cast::<i8>().add(64));
+        }
+    }
 }
 
 impl Accel {
@@ -165,6 +214,119 @@ impl Accel {
             }
         );
         best.map(|(slot, hit)| self.world_hit(slot, hit))
+    }
+
+    /// True when the BVH is so large that tracing rays in batches ([`Self::closest_hits`]) pays
+    /// (above 16 MiB of nodes and triangles); below that, one ray at a time is faster.
+    #[must_use]
+    pub fn prefers_batches(&self) -> bool {
+        let bytes = self.bvh.nodes.len() * std::mem::size_of::<CwBvhNode>()
+            + self.original.len() * (9 * std::mem::size_of::<f32>() + std::mem::size_of::<u32>());
+        bytes > CACHE_RESIDENT_BYTES
+    }
+
+    /// The closest hit of each ray `(origin, unit direction)` (t < ∞) into `hits`, the same as
+    /// [`Self::closest_hit`] gives it, traced [`INTERLEAVED_RAYS`] at a time (module docs).
+    ///
+    /// # Panics
+    /// If `hits` is shorter than `rays`.
+    pub fn closest_hits(&self, rays: &[(Vec3, Vec3)], hits: &mut [Option<Hit>]) {
+        assert!(hits.len() >= rays.len(), "one hit slot per ray");
+        if self.triangles.is_empty() {
+            hits[..rays.len()].fill(None);
+            return;
+        }
+        let start = |index: usize| {
+            let (origin, direction) = rays[index];
+            let (ray, sheared) = self.local_ray(origin, direction, f32::INFINITY);
+            InFlight {
+                ray,
+                sheared,
+                state: self.bvh.new_traversal(Vec3A::from(direction)),
+                best: None,
+                next_node: None,
+                index,
+            }
+        };
+        let mut flight: Vec<InFlight> = (0..rays.len().min(INTERLEAVED_RAYS)).map(start).collect();
+        let mut next = flight.len();
+        while !flight.is_empty() {
+            let mut k = 0;
+            while k < flight.len() {
+                if self.step(&mut flight[k]) {
+                    let done = &flight[k];
+                    hits[done.index] = done.best.map(|(slot, hit)| self.world_hit(slot, hit));
+                    if next < rays.len() {
+                        flight[k] = start(next);
+                        next += 1;
+                    } else {
+                        flight.swap_remove(k);
+                        continue;
+                    }
+                }
+                k += 1;
+            }
+        }
+    }
+
+    /// One step of an interleaved traversal: test the prefetched node (and prefetch the
+    /// triangles it hits, to be tested at the next step), or test those triangles, then choose
+    /// the next node and prefetch it. The order of nodes and triangles is that of obvhs's
+    /// `traverse!` in [`Self::closest_hit`]. True when the traversal is over.
+    #[inline(always)]
+    fn step(&self, f: &mut InFlight) -> bool {
+        let state = &mut f.state;
+        if let Some(i) = f.next_node.take() {
+            let node = &self.bvh.nodes[i as usize];
+            let hitmask = f.ray.intersect(node, state.oct_inv4);
+            state.current_group.x = node.child_base_idx;
+            state.primitive_group.x = node.primitive_base_idx;
+            state.current_group.y = (hitmask & 0xff00_0000) | u32::from(node.imask);
+            state.primitive_group.y = hitmask & 0x00ff_ffff;
+            if state.primitive_group.y != 0 {
+                let first = state.primitive_group.x + state.primitive_group.y.trailing_zeros();
+                self.triangles.prefetch(first as usize);
+                return false;
+            }
+        }
+        let group = state.primitive_group.y;
+        if group != 0 {
+            state.primitive_group.y = 0;
+            for octet in 0..3u32 {
+                let mask = (group >> (8 * octet)) & 0xff;
+                if mask != 0 {
+                    let first = (state.primitive_group.x + 8 * octet) as usize;
+                    if let Some((j, hit)) =
+                        self.triangles
+                            .intersect8(first, mask, &f.sheared, f.ray.t_min, f.ray.t_max)
+                    {
+                        f.ray.t_max = hit.t;
+                        f.best = Some((first + j as usize, hit));
+                    }
+                }
+            }
+        }
+        loop {
+            let hits_imask = state.current_group.y;
+            if hits_imask & 0xff00_0000 != 0 {
+                // The nearest child left in the group, as `traverse!` picks it.
+                let child_index_offset = 31 - hits_imask.leading_zeros();
+                state.current_group.y &= !(1u32 << child_index_offset);
+                if state.current_group.y & 0xff00_0000 != 0 {
+                    state.stack.push(state.current_group);
+                }
+                let slot_index = (child_index_offset - 24) ^ (state.oct_inv4 & 0xff);
+                let relative_index = (hits_imask & !(u32::MAX << slot_index)).count_ones();
+                let child = state.current_group.x + relative_index;
+                prefetch_node(&self.bvh.nodes, child as usize);
+                f.next_node = Some(child);
+                return false;
+            }
+            if state.stack.is_empty() {
+                return true;
+            }
+            state.current_group = state.stack.pop_fast();
+        }
     }
 
     /// True when nothing blocks the segment from `origin` along `direction` up to `t_max`.
@@ -299,6 +461,66 @@ mod tests {
             }
         }
         assert_eq!(misses, 0, "{misses} of {total} edge/vertex rays missed");
+    }
+
+    /// Batched tracing gives every ray bit for bit the hit of one-at-a-time tracing, for batches
+    /// shorter and longer than the interleave, on a BVH deep enough to have many nodes.
+    #[test]
+    fn batches_hit_what_single_rays_hit() {
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for i in 0..3000u32 {
+            let c = Vec3::new(rnd(), rnd(), rnd()) * 4.0 - 2.0;
+            for _ in 0..3 {
+                positions.push(c + 0.15 * (Vec3::new(rnd(), rnd(), rnd()) - 0.5));
+            }
+            triangles.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        let accel = Accel::build(&positions, &triangles);
+        assert!(
+            accel.bvh.nodes.len() > 100,
+            "{} nodes",
+            accel.bvh.nodes.len()
+        );
+        for n in [0, 1, INTERLEAVED_RAYS - 1, INTERLEAVED_RAYS + 1, 5000] {
+            let rays: Vec<(Vec3, Vec3)> = (0..n)
+                .map(|_| {
+                    let origin = Vec3::new(rnd(), rnd(), rnd()) * 4.0 - 2.0;
+                    let d = Vec3::new(rnd(), rnd(), rnd()) - 0.5;
+                    (origin, d.normalize_or(Vec3::Z))
+                })
+                .collect();
+            let mut hits = vec![None; n];
+            accel.closest_hits(&rays, &mut hits);
+            let mut hit_count = 0;
+            for (&(o, d), batched) in rays.iter().zip(&hits) {
+                let single = accel.closest_hit(o, d, f32::INFINITY);
+                assert_eq!(*batched, single, "ray {o} {d}");
+                hit_count += usize::from(single.is_some());
+            }
+            if n == 5000 {
+                assert!(hit_count > 500 && hit_count < 4900, "{hit_count} hits");
+            }
+        }
+        let empty = Accel::build(&[], &[]);
+        let mut hits = vec![
+            Some(Hit {
+                triangle: 0,
+                t: 1.0,
+                b1: 0.0,
+                b2: 0.0
+            });
+            2
+        ];
+        empty.closest_hits(&[(Vec3::ZERO, Vec3::Z); 2], &mut hits);
+        assert_eq!(hits, [None, None]);
     }
 
     #[test]

@@ -326,6 +326,7 @@ fn compare_one(
         sampler: args.sampling.sampler_kind(),
         light_sampling: args.sampling.triangle_sampling(),
         light_selection: args.sampling.light_selection(),
+        ray_batches: unweave::integrator::RayBatches::Auto,
     };
     let observer = Observer::cie1931_2();
     let total = (width * height) as u64 * args.spp * (1 + spaces.len() as u64);

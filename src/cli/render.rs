@@ -259,6 +259,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         sampler: args.sampling.sampler_kind(),
         light_sampling: args.sampling.triangle_sampling(),
         light_selection: args.sampling.light_selection(),
+        ray_batches: unweave::integrator::RayBatches::Auto,
     };
     let ctx = ColorContext::new(working, observer);
     let mode = match args.mode {

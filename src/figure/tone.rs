@@ -232,6 +232,7 @@ pub fn render_hdr(
         sampler: crate::integrator::SamplerKind::default(),
         light_sampling: crate::light::TriangleSampling::default(),
         light_selection: crate::light::LightSelection::default(),
+        ray_batches: crate::integrator::RayBatches::Auto,
     };
     let out = render::<Spectral>(
         &scene,

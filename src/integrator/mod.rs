@@ -24,7 +24,7 @@ mod surface;
 pub use sampler::{Sampler, SamplerKind};
 pub use surface::PreparedMaterial;
 
-use crate::accel::Accel;
+use crate::accel::{Accel, Hit};
 use crate::film::{PixelFilter, PixelSum};
 use crate::light::{
     area_pdf_solid_angle, sample_triangle_barycentrics, solid_angle_strategy, spot_falloff,
@@ -67,6 +67,21 @@ pub struct RenderSettings {
     pub light_sampling: TriangleSampling,
     /// How next-event estimation chooses the light to sample.
     pub light_selection: LightSelection,
+    /// Whether camera paths are traced a bounce at a time with batched rays; the image is the
+    /// same either way, only the speed differs.
+    pub ray_batches: RayBatches,
+}
+
+/// How the renderer traces its paths' rays (the image is the same bit for bit).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RayBatches {
+    /// Batched when the BVH is too large for the caches ([`Accel::prefers_batches`]).
+    #[default]
+    Auto,
+    /// Each row's paths a bounce at a time, their rays traced together.
+    Always,
+    /// One path at a time, one ray at a time.
+    Never,
 }
 
 /// What a render produces, in the working space with luminance in cd/m².
@@ -115,6 +130,56 @@ struct FirstHit {
     material: Option<u32>,
 }
 
+/// One camera path between two bounces: the ray to trace next and everything
+/// [`Context::bounce`] needs to continue from its hit. Tracing one path to its end
+/// ([`Context::radiance`]) and tracing a row of them a bounce at a time with batched rays
+/// ([`Context::radiance_of_paths`]) run the same bounces, so both give the same image bit for bit.
+#[derive(Clone)]
+struct Path {
+    /// The ray to trace next: origin and unit direction.
+    origin: Vec3,
+    dir: Vec3,
+    /// Radiance gathered so far (W·sr⁻¹·m⁻²·nm⁻¹ per wavelength, or working RGB).
+    radiance: SampledSpectrum,
+    throughput: SampledSpectrum,
+    /// Product of η² over refractions, for Russian roulette (pbrt-v4's `etaScale`).
+    eta_scale: f32,
+    /// The previous vertex: its point, geometric normal, BSDF pdf and whether it was specular.
+    prev_p: Vec3,
+    prev_n: Vec3,
+    prev_pdf_bsdf: f32,
+    prev_delta: bool,
+    first: FirstHit,
+    /// Vertex index of the next hit (1 for the camera ray's).
+    depth: u32,
+    sampler: Sampler,
+    wl: SampledWavelengths,
+}
+
+impl Path {
+    /// A path starting with the camera ray `origin + t · dir`.
+    fn new(origin: Vec3, dir: Vec3, sampler: Sampler, wl: SampledWavelengths) -> Self {
+        Self {
+            origin,
+            dir,
+            radiance: SampledSpectrum::ZERO,
+            throughput: SampledSpectrum::ONE,
+            eta_scale: 1.0,
+            prev_p: origin,
+            prev_n: Vec3::ZERO,
+            prev_pdf_bsdf: 0.0,
+            prev_delta: true,
+            first: FirstHit {
+                depth: f32::INFINITY,
+                ..FirstHit::default()
+            },
+            depth: 1,
+            sampler,
+            wl,
+        }
+    }
+}
+
 impl<C: Carrier> Context<'_, C> {
     #[inline]
     fn offset(&self, p: Vec3, n: Vec3, toward: Vec3) -> Vec3 {
@@ -126,18 +191,20 @@ impl<C: Carrier> Context<'_, C> {
         }
     }
 
-    /// Closest hit that is not cut out by alpha, and its distance.
+    /// The surface point of `hit`, the closest hit of the ray `origin + t · dir`, or, where
+    /// alpha cuts it out, of the first surface behind it that is not; and its distance.
     #[inline(always)]
-    fn intersect(
+    fn surface_hit(
         &self,
         origin: Vec3,
         dir: Vec3,
+        hit: Option<Hit>,
         sampler: &mut Sampler,
     ) -> Option<(SurfacePoint, f32)> {
+        let hit = hit?;
         if self.has_alpha {
-            return self.intersect_through_alpha(origin, dir, sampler);
+            return self.surface_hit_through_alpha(origin, dir, hit, sampler);
         }
-        let hit = self.accel.closest_hit(origin, dir, f32::INFINITY)?;
         let m =
             &self.scene.materials[self.scene.triangle_materials[hit.triangle as usize] as usize];
         Some((
@@ -146,19 +213,19 @@ impl<C: Carrier> Context<'_, C> {
         ))
     }
 
-    /// [`Self::intersect`] in a scene with alpha-masked or blended materials: up to
+    /// [`Self::surface_hit`] in a scene with alpha-masked or blended materials: up to
     /// `MAX_TRANSPARENT_LAYERS` cut-out surfaces are stepped through.
     #[inline(never)]
-    fn intersect_through_alpha(
+    fn surface_hit_through_alpha(
         &self,
         mut origin: Vec3,
         dir: Vec3,
+        mut hit: Hit,
         sampler: &mut Sampler,
     ) -> Option<(SurfacePoint, f32)> {
         let mut travelled = 0.0;
         let mut layers = 1;
         loop {
-            let hit = self.accel.closest_hit(origin, dir, f32::INFINITY)?;
             let m = &self.scene.materials
                 [self.scene.triangle_materials[hit.triangle as usize] as usize];
             let sp = SurfacePoint::new(self.scene, &hit, origin, dir, m.normal_texture.is_some());
@@ -170,6 +237,7 @@ impl<C: Carrier> Context<'_, C> {
             }
             origin = self.offset(sp.p, sp.ng, dir);
             layers += 1;
+            hit = self.accel.closest_hit(origin, dir, f32::INFINITY)?;
         }
     }
 
@@ -227,47 +295,69 @@ impl<C: Carrier> Context<'_, C> {
         )
     }
 
-    /// One camera path: film value and first-hit AOVs.
-    fn radiance(
-        &self,
-        dir0: Vec3,
-        origin0: Vec3,
-        sampler: &mut Sampler,
-        wl: &mut SampledWavelengths,
-    ) -> (SampledSpectrum, FirstHit) {
-        let scene = self.scene;
-        let mut radiance = SampledSpectrum::ZERO;
-        let mut throughput = SampledSpectrum::ONE;
-        let mut eta_scale = 1.0f32;
-        let mut origin = origin0;
-        let mut dir = dir0;
-        let mut prev_p = origin0;
-        let mut prev_n = Vec3::ZERO;
-        let mut prev_pdf_bsdf = 0.0f32;
-        let mut prev_delta = true;
-        let mut first = FirstHit {
-            depth: f32::INFINITY,
-            ..FirstHit::default()
-        };
-        let max_depth = self.settings.max_depth;
-        let mut depth = 1u32;
+    /// One camera path traced to its end, one ray at a time: film value and first-hit AOVs.
+    #[inline(always)]
+    fn radiance(&self, path: &mut Path) {
         loop {
-            let Some((sp, dist)) = self.intersect(origin, dir, sampler) else {
-                if self.lights.environment.is_some() {
-                    radiance +=
-                        throughput * self.environment_seen(dir, prev_delta, prev_pdf_bsdf, wl);
+            let hit = self.accel.closest_hit(path.origin, path.dir, f32::INFINITY);
+            if !self.bounce(path, hit) {
+                return;
+            }
+        }
+    }
+
+    /// Many camera paths traced to their ends a bounce at a time, each bounce's rays traced
+    /// together ([`Accel::closest_hits`]), which pays in scenes too large for the caches.
+    fn radiance_of_paths(&self, paths: &mut [Path]) {
+        let mut active: Vec<usize> = (0..paths.len()).collect();
+        let mut rays = Vec::with_capacity(paths.len());
+        let mut hits = vec![None; paths.len()];
+        while !active.is_empty() {
+            rays.clear();
+            rays.extend(active.iter().map(|&i| (paths[i].origin, paths[i].dir)));
+            self.accel.closest_hits(&rays, &mut hits[..rays.len()]);
+            let mut kept = 0;
+            for k in 0..active.len() {
+                let i = active[k];
+                if self.bounce(&mut paths[i], hits[k]) {
+                    active[kept] = i;
+                    kept += 1;
                 }
-                break;
+            }
+            active.truncate(kept);
+        }
+    }
+
+    /// Continues `path` from `hit`, the closest hit of its ray: emission, next-event estimation,
+    /// the BSDF sample and Russian roulette. False when the path ends there; otherwise its next
+    /// ray is set.
+    #[inline(always)]
+    fn bounce(&self, path: &mut Path, hit: Option<Hit>) -> bool {
+        let scene = self.scene;
+        let max_depth = self.settings.max_depth;
+        'bounce: {
+            let Some((sp, dist)) = self.surface_hit(path.origin, path.dir, hit, &mut path.sampler)
+            else {
+                if self.lights.environment.is_some() {
+                    path.radiance += path.throughput
+                        * self.environment_seen(
+                            path.dir,
+                            path.prev_delta,
+                            path.prev_pdf_bsdf,
+                            &path.wl,
+                        );
+                }
+                break 'bounce false;
             };
             let m = &scene.materials[sp.material as usize];
             let pm = &self.materials[sp.material as usize];
-            let wo = -dir;
+            let wo = -path.dir;
             let geometric_front = sp.n_face.dot(wo) > 0.0;
             // -- absorption inside a volume (KHR_materials_volume), leaving through a back face --
             if !geometric_front {
                 if let Some(sigma) = &pm.sigma_a {
                     let distance = m.attenuation.as_ref().map_or(1.0, |a| a.distance);
-                    let c = C::eval(sigma, wl);
+                    let c = C::eval(sigma, &path.wl);
                     // σ_a = −ln(c)/d: transmittance over `dist` is c^(dist/d).
                     let lnc = SampledSpectrum(glam::Vec4::new(
                         c[0].max(1e-6).ln(),
@@ -275,13 +365,13 @@ impl<C: Carrier> Context<'_, C> {
                         c[2].max(1e-6).ln(),
                         c[3].max(1e-6).ln(),
                     ));
-                    throughput *= (lnc * (dist / distance)).exp();
+                    path.throughput *= (lnc * (dist / distance)).exp();
                 }
             }
-            if depth == 1 {
-                first.depth = dist;
-                first.normal = sp.ns;
-                first.material = Some(sp.material);
+            if path.depth == 1 {
+                path.first.depth = dist;
+                path.first.normal = sp.ns;
+                path.first.material = Some(sp.material);
                 let base = m.base_color.rgb
                     * m.base_color_texture.as_ref().map_or(Vec3::ONE, |t| {
                         scene.textures[t.texture]
@@ -289,81 +379,81 @@ impl<C: Carrier> Context<'_, C> {
                             .xyz()
                     })
                     * sp.vertex_color(scene).truncate();
-                first.albedo = self.ctx.rec709_to_working * base;
+                path.first.albedo = self.ctx.rec709_to_working * base;
             }
             // -- emission hit --
-            let le = emitted::<C>(scene, self.ctx, m, pm, &sp, geometric_front, wo, wl);
+            let le = emitted::<C>(scene, self.ctx, m, pm, &sp, geometric_front, wo, &path.wl);
             if !le.is_black() {
-                let weight = if prev_delta {
+                let weight = if path.prev_delta {
                     1.0
                 } else {
-                    let pdf_light = self.area_light_pdf(&sp, prev_p, prev_n);
-                    power_heuristic(prev_pdf_bsdf, pdf_light)
+                    let pdf_light = self.area_light_pdf(&sp, path.prev_p, path.prev_n);
+                    power_heuristic(path.prev_pdf_bsdf, pdf_light)
                 };
-                radiance += throughput * le * weight;
+                path.radiance += path.throughput * le * weight;
             }
-            if depth >= max_depth {
-                break;
+            if path.depth >= max_depth {
+                break 'bounce false;
             }
-            let shading = shade::<C>(scene, self.ctx, m, pm, &sp, wo, wl);
+            let shading = shade::<C>(scene, self.ctx, m, pm, &sp, wo, &path.wl);
             let wo_local = shading.frame.to_local(wo);
             if wo_local.z == 0.0 {
-                break;
+                break 'bounce false;
             }
             // -- emitter sampling --
             if !shading.bsdf.is_delta() {
-                let u_light = sampler.next_1d();
-                let u_point = sampler.next_2d();
+                let u_light = path.sampler.next_1d();
+                let u_point = path.sampler.next_2d();
                 if let Some(contrib) =
-                    self.sample_light(&sp, &shading, wo_local, u_light, u_point, wl)
+                    self.sample_light(&sp, &shading, wo_local, u_light, u_point, &path.wl)
                 {
-                    radiance += throughput * contrib;
+                    path.radiance += path.throughput * contrib;
                 }
             } else {
                 // Keep the dimension layout identical whether or not a light is sampled.
-                let _ = (sampler.next_1d(), sampler.next_2d());
+                let _ = (path.sampler.next_1d(), path.sampler.next_2d());
             }
             // -- BSDF sampling --
-            let u_lobe = sampler.next_1d();
-            let u_dir = sampler.next_2d();
+            let u_lobe = path.sampler.next_1d();
+            let u_dir = path.sampler.next_2d();
             let Some(bs) = shading.bsdf.sample(wo_local, u_lobe, u_dir) else {
-                break;
+                break 'bounce false;
             };
             if bs.weight.is_black() {
-                break;
+                break 'bounce false;
             }
             let wi = shading.frame.to_world(bs.wi_local);
             // Reject directions that the geometric normal puts on the wrong side.
             let geo_reflect = sp.ng.dot(wi) * sp.ng.dot(wo) > 0.0;
             if geo_reflect == bs.is_transmission {
-                break;
+                break 'bounce false;
             }
-            throughput *= bs.weight;
+            path.throughput *= bs.weight;
             if bs.is_transmission {
-                eta_scale *= bs.eta * bs.eta;
+                path.eta_scale *= bs.eta * bs.eta;
                 // Only a refraction (η ≠ 1) through a dispersive interface bends each wavelength
                 // its own way; a thin wall or a lambertian transmission (η = 1) does not.
                 if bs.eta != 1.0 && shading.bsdf.is_dispersive() {
-                    C::terminate_secondary(wl);
+                    C::terminate_secondary(&mut path.wl);
                 }
             }
-            prev_delta = bs.is_delta;
-            prev_pdf_bsdf = bs.pdf;
-            prev_p = sp.p;
-            prev_n = sp.ng;
-            origin = self.offset(sp.p, sp.ng, wi);
-            dir = wi;
-            depth += 1;
+            path.prev_delta = bs.is_delta;
+            path.prev_pdf_bsdf = bs.pdf;
+            path.prev_p = sp.p;
+            path.prev_n = sp.ng;
+            path.origin = self.offset(sp.p, sp.ng, wi);
+            path.dir = wi;
+            path.depth += 1;
             // -- Russian roulette --
-            if depth > self.settings.rr_depth {
-                let q = ((throughput * eta_scale).max_element()).min(0.95);
-                if sampler.next_1d() >= q {
-                    break;
+            if path.depth > self.settings.rr_depth {
+                let q = ((path.throughput * path.eta_scale).max_element()).min(0.95);
+                if path.sampler.next_1d() >= q {
+                    break 'bounce false;
                 }
-                throughput = throughput / q;
+                path.throughput = path.throughput / q;
             }
+            true
         }
-        (radiance, first)
     }
 
     /// Next-event estimation from `sp`: contribution f · L · w / pdf (without throughput).
@@ -578,6 +668,20 @@ pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
     }
 }
 
+/// One row of a [`Film`] being rendered by one thread.
+struct FilmRow<'a> {
+    /// Row index, top row 0.
+    y: usize,
+    /// The film's height, pixels.
+    height: usize,
+    pixels: &'a mut [FilmPixel],
+    /// Spectral bands per pixel (0 = none) and their sums, `bands` per pixel.
+    bands: usize,
+    band_sums: &'a mut [f64],
+    /// Samples dropped for a NaN, infinite or negative radiance.
+    invalid: u64,
+}
+
 /// A renderer: the scene's lights and materials prepared for carrier `C`, ready to add samples
 /// to a [`Film`]. Build once, then call [`Renderer::render_samples`] for as many sample ranges as
 /// needed (progressive passes, checkpoints, split renders).
@@ -647,70 +751,121 @@ impl<'a, C: Carrier> Renderer<'a, C> {
         samples: std::ops::Range<u64>,
         progress: &(dyn Fn(u64) + Sync),
     ) {
-        let settings = self.context.settings;
-        let (w, h) = (film.width, film.height);
-        let aspect = w as f32 / h as f32;
-        let ctx = self.context.ctx;
+        let w = film.width;
         let invalid = AtomicU64::new(0);
         let spp = samples.end.saturating_sub(samples.start);
         let bands = film.spectral_bands;
-        let band_width_nm =
-            (crate::spectrum::LAMBDA_MAX_NM - crate::spectrum::LAMBDA_MIN_NM) / bands.max(1) as f32;
         let band_row_len = film.band_row_len();
+        let batched = match self.context.settings.ray_batches {
+            RayBatches::Auto => self.context.accel.prefers_batches(),
+            RayBatches::Always => true,
+            RayBatches::Never => false,
+        };
+        let height = film.height;
         film.pixels
             .par_chunks_mut(w)
             .zip(film.bands.par_chunks_mut(band_row_len))
             .enumerate()
-            .for_each(|(y, (row, band_row))| {
-                let mut bad = 0u64;
-                for (x, px) in row.iter_mut().enumerate() {
-                    let pixel_index = (y * w + x) as u64;
-                    for s in samples.clone() {
-                        let mut sampler =
-                            Sampler::with_kind(settings.sampler, settings.seed, pixel_index, s);
-                        let offset = settings.filter.sample_offset(sampler.next_2d());
-                        let mut wl =
-                            C::sample_wavelengths(&self.context.wavelengths, sampler.next_1d());
-                        let film_pos =
-                            Vec2::new(x as f32 + 0.5 + offset.x, y as f32 + 0.5 + offset.y);
-                        let ndc = Vec2::new(
-                            2.0 * film_pos.x / w as f32 - 1.0,
-                            1.0 - 2.0 * film_pos.y / h as f32,
-                        );
-                        let (origin, dir) = self.camera.ray(ndc, aspect);
-                        let (l, first) = self.context.radiance(dir, origin, &mut sampler, &mut wl);
-                        if !l.is_finite() || l.has_negative() {
-                            bad += 1;
-                            px.sum.count += 1;
-                            continue;
-                        }
-                        px.sum.add(C::to_film(ctx, l, &wl));
-                        px.albedo += first.albedo.as_dvec3();
-                        px.normal += first.normal.as_dvec3();
-                        if s == 0 {
-                            px.depth = first.depth;
-                            px.material = first.material.map_or(-1.0, |m| m as f32);
-                        }
-                        if bands > 0 {
-                            // Mean spectral radiance per band: Σ L(λᵢ)/pdfᵢ/4 over λᵢ in the band / width.
-                            let b = &mut band_row[x * bands..(x + 1) * bands];
-                            for i in 0..crate::spectrum::N_SAMPLES {
-                                if wl.pdf[i] > 0.0 {
-                                    let k = (((wl.lambda_nm[i] - crate::spectrum::LAMBDA_MIN_NM)
-                                        / band_width_nm)
-                                        as usize)
-                                        .min(bands - 1);
-                                    b[k] += (l[i] / wl.pdf[i] * 0.25 / band_width_nm) as f64;
-                                }
-                            }
-                        }
-                    }
+            .for_each(|(y, (pixels, band_sums))| {
+                let mut row = FilmRow {
+                    y,
+                    height,
+                    pixels,
+                    bands,
+                    band_sums,
+                    invalid: 0,
+                };
+                if batched {
+                    self.render_row_batched(&mut row, samples.clone());
+                } else {
+                    self.render_row(&mut row, samples.clone());
                 }
-                invalid.fetch_add(bad, Ordering::Relaxed);
+                invalid.fetch_add(row.invalid, Ordering::Relaxed);
                 progress(w as u64 * spp);
             });
         film.invalid_samples += invalid.load(Ordering::Relaxed);
         film.spp += spp;
+    }
+
+    /// A row's samples, one path at a time.
+    #[inline(never)]
+    fn render_row(&self, row: &mut FilmRow, samples: std::ops::Range<u64>) {
+        for x in 0..row.pixels.len() {
+            for s in samples.clone() {
+                let mut path = self.camera_path(row, x, s);
+                self.context.radiance(&mut path);
+                self.add_to_film(row, x, s, &path);
+            }
+        }
+    }
+
+    /// A row's samples, the row's paths a bounce at a time with their rays traced together
+    /// ([`Accel::closest_hits`]); each pixel still gets its samples in increasing order, so the
+    /// film is the same as [`Self::render_row`]'s.
+    #[inline(never)]
+    fn render_row_batched(&self, row: &mut FilmRow, samples: std::ops::Range<u64>) {
+        let mut paths = Vec::with_capacity(row.pixels.len());
+        for s in samples {
+            paths.clear();
+            paths.extend((0..row.pixels.len()).map(|x| self.camera_path(row, x, s)));
+            self.context.radiance_of_paths(&mut paths);
+            for (x, path) in paths.iter().enumerate() {
+                self.add_to_film(row, x, s, path);
+            }
+        }
+    }
+
+    /// The camera ray of pixel x of `row`, sample `s`, with its sampler and wavelengths.
+    #[inline(always)]
+    fn camera_path(&self, row: &FilmRow, x: usize, s: u64) -> Path {
+        let settings = self.context.settings;
+        let (w, h) = (row.pixels.len(), row.height);
+        let pixel_index = (row.y * w + x) as u64;
+        let mut sampler = Sampler::with_kind(settings.sampler, settings.seed, pixel_index, s);
+        let offset = settings.filter.sample_offset(sampler.next_2d());
+        let wl = C::sample_wavelengths(&self.context.wavelengths, sampler.next_1d());
+        let film_pos = Vec2::new(x as f32 + 0.5 + offset.x, row.y as f32 + 0.5 + offset.y);
+        let ndc = Vec2::new(
+            2.0 * film_pos.x / w as f32 - 1.0,
+            1.0 - 2.0 * film_pos.y / h as f32,
+        );
+        let (origin, dir) = self.camera.ray(ndc, w as f32 / h as f32);
+        Path::new(origin, dir, sampler, wl)
+    }
+
+    /// Adds the finished `path` of pixel x of `row`, sample `s`, to the film; a NaN, infinite
+    /// or negative radiance is counted and dropped.
+    #[inline(always)]
+    fn add_to_film(&self, row: &mut FilmRow, x: usize, s: u64, path: &Path) {
+        let (l, first, wl) = (path.radiance, &path.first, &path.wl);
+        let px = &mut row.pixels[x];
+        if !l.is_finite() || l.has_negative() {
+            row.invalid += 1;
+            px.sum.count += 1;
+            return;
+        }
+        px.sum.add(C::to_film(self.context.ctx, l, wl));
+        px.albedo += first.albedo.as_dvec3();
+        px.normal += first.normal.as_dvec3();
+        if s == 0 {
+            px.depth = first.depth;
+            px.material = first.material.map_or(-1.0, |m| m as f32);
+        }
+        let bands = row.bands;
+        if bands > 0 {
+            // Mean spectral radiance per band: Σ L(λᵢ)/pdfᵢ/4 over λᵢ in the band / width.
+            let band_width_nm =
+                (crate::spectrum::LAMBDA_MAX_NM - crate::spectrum::LAMBDA_MIN_NM) / bands as f32;
+            let b = &mut row.band_sums[x * bands..(x + 1) * bands];
+            for i in 0..crate::spectrum::N_SAMPLES {
+                if wl.pdf[i] > 0.0 {
+                    let k = (((wl.lambda_nm[i] - crate::spectrum::LAMBDA_MIN_NM) / band_width_nm)
+                        as usize)
+                        .min(bands - 1);
+                    b[k] += (l[i] / wl.pdf[i] * 0.25 / band_width_nm) as f64;
+                }
+            }
+        }
     }
 }
 

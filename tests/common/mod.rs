@@ -599,6 +599,7 @@ pub struct Options {
     pub seed: u64,
     pub light_sampling: unweave::light::TriangleSampling,
     pub light_selection: unweave::light::LightSelection,
+    pub ray_batches: unweave::integrator::RayBatches,
 }
 
 impl Default for Options {
@@ -611,6 +612,7 @@ impl Default for Options {
             seed: 1,
             light_sampling: unweave::light::TriangleSampling::Area,
             light_selection: unweave::light::LightSelection::default(),
+            ray_batches: unweave::integrator::RayBatches::Auto,
         }
     }
 }
@@ -641,6 +643,7 @@ pub fn render_scene_sized<C: Carrier>(
         sampler: unweave::integrator::SamplerKind::default(),
         light_sampling: o.light_sampling,
         light_selection: o.light_selection,
+        ray_batches: o.ray_batches,
     };
     let camera = scene.camera(None).unwrap().clone();
     render::<C>(
