@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Second half of the project's test command (README, "Testing"; it follows `cargo test --release`):
 # the Khronos glTF-Validator over the committed scenes, then, when the Python environment from
-# tools/requirements.txt is in .venv, the Mitsuba 3 cross-check (docs/crosscheck.md), the export
+# tools/requirements.txt is in .venv, the colorimetry cross-check against colour-science
+# (docs/colorimetry.md, ~10 s), the Mitsuba 3 cross-check (docs/crosscheck.md), the export
 # of the shared third-party scenes, and the distributed-render test (docs/distributed.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,6 +12,7 @@ if command -v npm >/dev/null; then
 fi
 if [ -x .venv/bin/python ]; then
     cargo build --release
+    .venv/bin/python tools/colour_check.py "${CARGO_TARGET_DIR:-target}/release/unweave"
     .venv/bin/python tools/mitsuba_check.py --ci --report target/crosscheck
     .venv/bin/python tools/mitsuba_check.py --load-shared ../shared/data/gltf
     if [ -f tools/test_render_distributed.py ]; then
