@@ -154,6 +154,50 @@ fn emissive_blackbody_cct_and_efficacy() {
 }
 
 #[test]
+fn emissive_luminance_uses_v_lambda_whatever_the_observer() {
+    // Luminance is K_m ∫ L V(λ) dλ (CIE 015:2018 §7.2): for L = 1 W·sr⁻¹·m⁻²·nm⁻¹ at every
+    // wavelength, 683 × Σ V over 360–830 nm at 1 nm, with V the CIE 1924 table in
+    // ../shared/data/lef. It must not depend on --observer (the 10° observer's Y is ~10 % higher).
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/lef/cie1924_photopic_v.csv"
+    );
+    let sum_v: f64 = std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("wavelength"))
+        .map(|l| l.split(',').nth(1).unwrap().trim().parse::<f64>().unwrap())
+        .sum();
+    let want = 683.0 * sum_v;
+    for observer in ["cie1931-2", "cie1964-10", "cie2015-2"] {
+        let v = json(&[
+            "color",
+            "spectrum",
+            "constant:1",
+            "--emissive",
+            "--observer",
+            observer,
+            "--json",
+        ]);
+        let y = v["luminance_cd_m2"].as_f64().unwrap();
+        assert!((y / want - 1.0).abs() < 1e-9, "{observer}: {y} vs {want}");
+    }
+    let ten = json(&[
+        "color",
+        "spectrum",
+        "constant:1",
+        "--emissive",
+        "--observer",
+        "cie1964-10",
+        "--json",
+    ]);
+    assert!(
+        arr(&ten["XYZ"])[1] > 1.05 * want,
+        "Y10 is the 10° tristimulus value"
+    );
+}
+
+#[test]
 fn convert_matches_reference_matrices_and_ictcp() {
     let r = reference();
     // sRGB red → XYZ is the first column of the derived sRGB matrix.

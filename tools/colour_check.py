@@ -527,9 +527,9 @@ def check_emission(uw: Unweave, rep: Report, rng: np.random.Generator, tmp: str,
         padded = colour.SpectralDistribution(np.concatenate([[0.0], spd, [0.0]]),
                                              np.arange(359.0, 832.0))
         lum = colour.luminous_flux(padded, lef, K_m=K_M_LM_PER_W)
-        if obs == "cie1931-2":
-            rep.check("emission luminance cd/m2", 1e-9, 1e-6).add(
-                out["luminance_cd_m2"], lum, label)
+        # Luminance is V(lambda)-weighted whatever observer gives XYZ.
+        rep.check("emission luminance cd/m2 (V(λ), any observer)", 1e-9, 1e-6).add(
+            out["luminance_cd_m2"], lum, label)
         eff = colour.luminous_efficacy(padded, lef)
         rep.check("luminous efficacy lm/W", 1e-9, 1e-6).add(
             out["luminous_efficacy_lm_w"], eff, label)

@@ -36,7 +36,8 @@ macro_rules! say {
 #[command(
     after_help = "Defaults: illuminant D65, observer CIE 1931 2°. Units: for a reflectance, XYZ has \
 Y = 100 for the perfect diffuser under the illuminant; for an emission (--emissive, spectral radiance in \
-W·sr⁻¹·m⁻²·nm⁻¹), Y is luminance in cd/m² (K_m = 683 lm/W). Wavelengths in nm, 360–830. \
+W·sr⁻¹·m⁻²·nm⁻¹), XYZ is absolute (K_m = 683 lm/W) and, with the CIE 1931 2° observer (ȳ = V(λ)), \
+Y is luminance in cd/m². Wavelengths in nm, 360–830. \
 `unweave color <command> --help` explains each command's conventions."
 )]
 pub struct ColorArgs {
@@ -60,7 +61,10 @@ enum ColorCommand {
     /// Emission (--emissive): REF is a spectral radiance in W·sr⁻¹·m⁻²·nm⁻¹ (the built-in
     /// illuminants are relative and are taken at their scale: the CIE tables and daylight:<K>
     /// are 100 at 560 nm, blackbody:<K> is 1 at its maximum over 360–830 nm); XYZ is absolute,
-    /// K_m = 683 lm/W, so Y is luminance in cd/m². Luminous efficacy in lm/W is over 360–830 nm;
+    /// K_m = 683 lm/W, so with the CIE 1931 2° observer Y is luminance in cd/m² (with another
+    /// observer Y is that observer's tristimulus value, not a photometric quantity); the
+    /// luminance line/key is always K_m ∫ L V(λ) dλ with V(λ) = CIE 1924 (= CIE 1931 ȳ),
+    /// whatever --observer is. Luminous efficacy in lm/W is over 360–830 nm;
     /// CCT (K) is the minimum-distance CCT in CIE 1960 uv (null beyond 1000–100000 K).
     ///
     /// JSON keys: XYZ, xyY, uv_prime, Lab, srgb_linear, srgb_encoded, dominant_wavelength_nm,
@@ -336,6 +340,8 @@ fn emission(
 ) -> anyhow::Result<()> {
     let xyz = photometry::K_M_LM_PER_W * observer.spectrum_to_xyz(eval);
     let xyy = xyz_to_xyy(xyz);
+    // Luminance is defined with V(λ) (CIE 015:2018 §7.2), not with the chosen observer's ȳ.
+    let luminance_cd_m2 = photometry::luminance_cd_m2(eval);
     let efficacy = photometry::luminous_efficacy_lm_per_w(eval);
     let cct = if xyz.y > 0.0 {
         cct_duv_with(observer, xyy.truncate()).ok()
@@ -346,7 +352,7 @@ fn emission(
         let v = json!({
             "XYZ": xyz.to_array(),
             "xyY": xyy.to_array(),
-            "luminance_cd_m2": xyz.y,
+            "luminance_cd_m2": luminance_cd_m2,
             "luminous_efficacy_lm_w": efficacy,
             "cct_k": cct.map(|c| c.cct_k),
         });
@@ -359,9 +365,14 @@ fn emission(
         a.reference,
         observer.name()
     );
-    say!(o, "XYZ           {}   (Y = luminance, cd/m²)", fmt3(xyz));
+    let y_note = if observer.name() == "cie1931-2" {
+        "Y = luminance, cd/m²"
+    } else {
+        "absolute, K_m = 683 lm/W; Y is not V(λ)-weighted"
+    };
+    say!(o, "XYZ           {}   ({y_note})", fmt3(xyz));
     say!(o, "xyY           {}", fmt3(xyy));
-    say!(o, "luminance     {:.6} cd/m²", xyz.y);
+    say!(o, "luminance     {luminance_cd_m2:.6} cd/m²   (V(λ))");
     say!(
         o,
         "efficacy      {efficacy:.3} lm/W (luminous efficacy of radiation, 360–830 nm)"
