@@ -191,7 +191,7 @@ class Report:
 
     def print(self, verbose: bool) -> bool:
         width = max(len(c.name) for c in self.checks.values())
-        print(f"{'quantity':<{width}}  {'n':>4}  {'max |Δ|':>9}  {'max rel':>9}  "
+        print(f"{'quantity':<{width}}  {'n':>4}  {'over':>4}  {'max |Δ|':>9}  {'max rel':>9}  "
               f"{'tolerance':<19}  result")
         ok = True
         for c in self.checks.values():
@@ -201,7 +201,7 @@ class Report:
                 status = "info" if c.ok else "info (exceeds)"
             else:
                 ok &= c.ok
-            print(f"{c.name:<{width}}  {c.n:>4}  {c.max_abs:9.2e}  {c.max_rel:9.2e}  "
+            print(f"{c.name:<{width}}  {c.n:>4}  {c.fail:>4}  {c.max_abs:9.2e}  {c.max_rel:9.2e}  "
                   f"{tol:<19}  {status}")
             if (not c.ok and not c.info) or (verbose and c.worst):
                 print(f"    worst: {c.worst}")

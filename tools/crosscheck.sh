@@ -2,7 +2,7 @@
 # Second half of the project's test command (README, "Testing"; it follows `cargo test --release`):
 # the Khronos glTF-Validator over the committed scenes, then, when the Python environment from
 # tools/requirements.txt is in .venv, the colorimetry cross-check against colour-science
-# (docs/colorimetry.md, ~10 s), the Mitsuba 3 cross-check (docs/crosscheck.md), the export
+# (docs/colorimetry.md, ~5 s), the Mitsuba 3 cross-check (docs/crosscheck.md), the export
 # of the shared third-party scenes, and the distributed-render test (docs/distributed.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
