@@ -1251,3 +1251,284 @@ fn glb_chunks_of_unknown_type_are_ignored() {
         );
     }
 }
+
+// -- values of the wrong JSON type --
+
+/// JSON that parses but does not fit the glTF 2.0 schema (glTF 2.0 §5: `accessor.count` is an
+/// integer, `node.matrix` 16 numbers, `baseColorFactor` 4 numbers) is located by its JSON
+/// pointer; serde's line and column alone named a character of a one-line file
+/// (`invalid type: string "three", expected u64 at line 1 column 5103`).
+#[test]
+fn values_of_the_wrong_type_are_located_by_json_pointer() {
+    assert_refused(
+        |d| d["accessors"][0]["count"] = json!("three"),
+        &["robust.gltf: /accessors/0/count: ", "expected u64"],
+    );
+    assert_refused(
+        |d| d["nodes"][0]["matrix"] = json!([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0]),
+        &["robust.gltf: /nodes/0/matrix: ", "invalid length 15"],
+    );
+    assert_refused(
+        |d| d["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = json!("red"),
+        &[
+            "robust.gltf: /materials/0/pbrMetallicRoughness/baseColorFactor: ",
+            "invalid type: string \"red\"",
+        ],
+    );
+    // In a pretty-printed file the line is the one holding the value, found here in the text.
+    let mut doc = triangle_doc();
+    doc["nodes"][0]["name"] = json!(5);
+    let text = serde_json::to_string_pretty(&doc).unwrap();
+    let line = 1 + text
+        .lines()
+        .position(|l| l.trim_start().starts_with("\"name\": 5"))
+        .expect("the edited member");
+    let e = Scene::load_from_slice(text.as_bytes(), Path::new("pretty.gltf"), Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("pretty.gltf: /nodes/0/name: invalid type: integer `5`, expected a string")
+            && e.contains(&format!("(line {line}, column ")),
+        "{e}"
+    );
+    // A top-level array is not a glTF document at all.
+    let e = Scene::load_from_slice(b"[1, 2]", Path::new("array.gltf"), Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("the top level must be a JSON object"), "{e}");
+}
+
+// -- outputs of the wrong kind --
+
+/// An output whose name says another format, or that names a directory where a file belongs
+/// (or a file where a directory belongs), is refused before any work: `render -o x.png` wrote
+/// OpenEXR bytes into `x.png`, `lut bake -o b.png` a text .cube, and a directory gave only
+/// "Is a directory (os error 21)" after the render.
+#[test]
+fn outputs_of_the_wrong_kind_are_refused_up_front() {
+    let inputs = scratch("kind-in");
+    let d = scratch("kind");
+    let exr = inputs.join("r.exr");
+    let exr = exr.to_str().unwrap();
+    run_ok(&["render", "--res", "8x8", "--spp", "1", "-q", "-o", exr]);
+    let strip = inputs.join("strip.png");
+    let strip = strip.to_str().unwrap();
+    run_ok(&["lut", "identity", "--size", "2", "-o", strip]);
+    let out = |name: &str| d.join(name).to_str().unwrap().to_owned();
+    let (png, txt, cube_png, merged_png) = (out("r.png"), out("l.txt"), out("b.png"), out("m.png"));
+    let strip_exr = out("s.exr");
+    let render = ["render", "--res", "8x8", "--spp", "1", "-q", "-o"];
+    let with = |head: &[&'static str], tail: &str| {
+        let mut a: Vec<String> = head.iter().map(|s| (*s).to_owned()).collect();
+        a.push(tail.to_owned());
+        a
+    };
+    let cases: Vec<(Vec<String>, String)> = vec![
+        (
+            with(&render, &png),
+            format!("{png}: render writes an OpenEXR image; name the output *.exr"),
+        ),
+        (
+            vec!["merge".into(), exr.into(), "-o".into(), merged_png.clone()],
+            format!("{merged_png}: merge writes an OpenEXR image; name the output *.exr"),
+        ),
+        (
+            with(&["lut", "identity", "--size", "2", "-o"], &strip_exr),
+            format!("{strip_exr}: lut identity writes a PNG image; name the output *.png"),
+        ),
+        (
+            with(&["lut", "bake", "--size", "3", "-o"], &cube_png),
+            format!("{cube_png}: lut bake writes an Adobe .cube LUT; name the output *.cube"),
+        ),
+        (
+            vec![
+                "lut".into(),
+                "from-image".into(),
+                strip.into(),
+                "-o".into(),
+                txt.clone(),
+            ],
+            format!("{txt}: lut from-image writes an Adobe .cube LUT; name the output *.cube"),
+        ),
+        (
+            with(&["figure", "photometric", "-o"], &out("no/f.svg")),
+            format!(
+                "{}: the output directory {} does not exist",
+                out("no/f.svg"),
+                out("no")
+            ),
+        ),
+    ];
+    for (args, expected) in &cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_cli_refused(&d, &args, expected);
+    }
+    // A directory where the file belongs: refused before rendering, the directory untouched.
+    let dir = inputs.join("a-dir.exr");
+    std::fs::create_dir(&dir).unwrap();
+    let dir_s = dir.to_str().unwrap();
+    assert_cli_refused(
+        &d,
+        &with(&render, dir_s)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+        &format!("{dir_s}: is a directory; expected the name of the file to write"),
+    );
+    assert!(dir.is_dir() && std::fs::read_dir(&dir).unwrap().next().is_none());
+    // A file where the directory belongs: named as such, and left as it was.
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/punctual.gltf");
+    for (args, what) in [
+        (
+            vec![
+                "compare", scene, "--res", "4x4", "--spp", "1", "-q", "-o", exr,
+            ],
+            "the renders and the report",
+        ),
+        (
+            vec!["metamer", "--under", "D65", "--against", "A", "-o", exr],
+            "the spectra and the report",
+        ),
+        (
+            vec!["export-mitsuba", scene, "-o", exr],
+            "scene.xml and meshes/",
+        ),
+    ] {
+        let before = std::fs::read(exr).unwrap();
+        assert_cli_refused(
+            &d,
+            &args,
+            &format!("{exr}: is a file; -o names the directory to write {what} into"),
+        );
+        assert_eq!(
+            std::fs::read(exr).unwrap(),
+            before,
+            "{args:?} changed the file"
+        );
+    }
+}
+
+// -- illuminants --
+
+/// A spectrum that gives the shape of a light (`--environment-spectrum`, `compare --lights`,
+/// `metamer --under`/`--against`, `color spectrum --illuminant`) is scaled to carry a
+/// luminance, so it must be non-negative and not zero over 360–830 nm, as the glTF loader
+/// requires of `UNWEAVE_spectral` emission (`emission_spectra_must_be_positive_somewhere_and_negative_nowhere`).
+/// A negative one used to be rendered (15 of 64 samples dropped as invalid), and a zero one gave
+/// `--environment 10` no light at all, or a failed exposure after the whole `compare` render.
+#[test]
+fn illuminant_spectra_that_are_negative_or_zero_are_refused() {
+    let inputs = scratch("illum-in");
+    let d = scratch("illum");
+    let neg = inputs.join("neg.csv");
+    std::fs::write(&neg, "wavelength_nm,value\n400,-0.5\n500,1\n").unwrap();
+    let zero = inputs.join("zero.csv");
+    std::fs::write(&zero, "wavelength_nm,value\n400,0\n500,0\n").unwrap();
+    let (neg, zero) = (neg.to_str().unwrap(), zero.to_str().unwrap());
+    let negative = "an emission spectrum must be non-negative over 360–830 nm (min -0.5)";
+    let dark = "the emission spectrum is zero over 360–830 nm";
+    let exr = d.join("e.exr");
+    let exr = exr.to_str().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/punctual.gltf");
+    let cmp = d.join("cmp");
+    let met = d.join("met");
+    let (cmp, met) = (cmp.to_str().unwrap(), met.to_str().unwrap());
+    for (csv, expected) in [(neg, negative), (zero, dark)] {
+        let env = [
+            "render",
+            "--res",
+            "4x4",
+            "--spp",
+            "1",
+            "-q",
+            "--environment",
+            "10",
+        ];
+        let mut args = env.to_vec();
+        args.extend(["--environment-spectrum", csv, "-o", exr]);
+        assert_cli_refused(
+            &d,
+            &args,
+            &format!("--environment-spectrum {csv}: {expected}"),
+        );
+        assert_cli_refused(
+            &d,
+            &[
+                "compare", scene, "--res", "4x4", "--spp", "1", "-q", "--lights", csv, "-o", cmp,
+            ],
+            &format!("--lights {csv}: `{csv}` cannot be an illuminant: {expected}"),
+        );
+        assert_cli_refused(
+            &d,
+            &["metamer", "--under", csv, "-o", met],
+            &format!("--under {csv}: `{csv}` cannot be an illuminant: {expected}"),
+        );
+        assert_cli_refused(
+            &d,
+            &["metamer", "--under", "D65", "--against", csv, "-o", met],
+            &format!("--against {csv}: `{csv}` cannot be an illuminant: {expected}"),
+        );
+    }
+    assert_cli_refused(
+        &d,
+        &[
+            "color",
+            "spectrum",
+            "colorchecker:dark_skin",
+            "--illuminant",
+            neg,
+        ],
+        &format!("--illuminant `{neg}`: {negative}"),
+    );
+}
+
+// -- negative numbers --
+
+/// A negative number given to an option that takes a number reaches the option's own range
+/// check; clap used to read it as an unknown flag (`unexpected argument '-1' found`).
+#[test]
+fn negative_numbers_reach_the_range_checks() {
+    let d = scratch("negative");
+    let exr = d.join("n.exr");
+    let exr = exr.to_str().unwrap();
+    let base = ["render", "-q", "-o", exr];
+    for (extra, expected) in [
+        (
+            ["--environment", "-1"],
+            "--environment: expected a luminance in cd/m² (0–1e20), found -1",
+        ),
+        (
+            ["--checkpoint", "-1"],
+            "--checkpoint -1: expected a positive number of seconds",
+        ),
+        (
+            ["--res", "-5x5"],
+            "--res -5x5: width `-5` is not a whole number",
+        ),
+        (["--spp", "-1"], "invalid value '-1' for '--spp <SPP>'"),
+    ] {
+        let mut args = base.to_vec();
+        args.extend(extra);
+        // A small frame for the options that do not set it (the checks come before rendering).
+        for (flag, value) in [("--res", "4x4"), ("--spp", "1")] {
+            if extra[0] != flag {
+                args.extend([flag, value]);
+            }
+        }
+        assert_cli_refused(&d, &args, expected);
+    }
+}
+
+/// `color convert` refuses a result that is not finite (CIELAB L* = 1e300 overflows XYZ)
+/// instead of printing `NaN NaN NaN` with exit status 0.
+#[test]
+fn colour_conversion_without_a_finite_result_is_refused() {
+    let d = scratch("convert");
+    assert_cli_refused(
+        &d,
+        &[
+            "color", "convert", "--from", "lab", "--to", "srgb", "1e300", "1", "1",
+        ],
+        "1e300 1.0 1.0 in lab has no finite value in srgb",
+    );
+}

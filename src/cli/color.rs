@@ -213,12 +213,22 @@ fn spectrum(a: &SpectrumArgs, o: &mut String) -> anyhow::Result<()> {
     let spd = load(&a.reference, "spectrum")?;
     let eval = |l: f64| f64::from(spd.eval(l as f32));
     if a.emissive {
+        let (lo, _) = spd.range_on_domain();
+        if lo < 0.0 {
+            note!(
+                "warning: {}: emission has negative values (min {lo}); they are counted as they are",
+                a.reference
+            );
+        }
         return emission(a, observer, &eval, o);
     }
     for w in spd.reflectance_warnings(&a.reference) {
         note!("warning: {w}");
     }
     let illum = load(&a.illuminant, "--illuminant")?;
+    illum
+        .check_emission_shape()
+        .with_context(|| format!("--illuminant `{}`", a.illuminant))?;
     let illum_eval = |l: f64| f64::from(illum.eval(l as f32));
     let white = observer.white_point_xyz(illum_eval);
     if white.y <= 0.0 {
@@ -477,6 +487,16 @@ fn convert(a: &ConvertArgs, o: &mut String) -> anyhow::Result<()> {
             a.adapt,
         ),
     };
+    if !out.is_finite() {
+        bail!(
+            "{:?} {:?} {:?} in {} has no finite value in {} (the input is beyond the range these conversions can represent)",
+            a.values[0],
+            a.values[1],
+            a.values[2],
+            a.from,
+            a.to
+        );
+    }
     if a.json {
         say!(o, "{}", json!({ "value": out.to_array() }));
     } else {

@@ -15,7 +15,7 @@ pub struct EnvironmentArgs {
     /// Surround the scene with a uniform environment of this luminance, in cd/m², lighting it
     /// from every direction that leaves it and seen behind it (glTF has no environment light).
     /// For scale: a daylit sky is of the order of 1000–10000 cd/m².
-    #[arg(long, value_name = "CD_M2")]
+    #[arg(long, value_name = "CD_M2", allow_negative_numbers = true)]
     pub environment: Option<f32>,
     /// Spectral shape of --environment: a built-in name (D65, daylight:6500, blackbody:5000, …)
     /// or a CSV `wavelength_nm,value` (default: the working space's white, D65 for sRGB).
@@ -35,7 +35,8 @@ pub struct EnvironmentArgs {
         long,
         value_name = "FACTOR",
         default_value_t = 1.0,
-        requires = "environment_map"
+        requires = "environment_map",
+        allow_negative_numbers = true
     )]
     pub environment_scale: f32,
     /// Rotate --environment-map about +Y by this angle in degrees (counter-clockwise seen from
@@ -229,10 +230,13 @@ impl EnvironmentArgs {
             bail!("--environment: expected a luminance in cd/m² (0–1e20), found {luminance_cd_m2}");
         }
         let spectrum = match &self.environment_spectrum {
-            Some(reference) => Some(
-                Spectrum::from_reference(reference, Path::new("."))
-                    .map_err(|e| anyhow::anyhow!("--environment-spectrum: {e}"))?,
-            ),
+            Some(reference) => {
+                let s = Spectrum::from_reference(reference, Path::new("."))
+                    .map_err(|e| anyhow::anyhow!("--environment-spectrum: {e}"))?;
+                s.check_emission_shape()
+                    .map_err(|e| anyhow::anyhow!("--environment-spectrum {reference}: {e}"))?;
+                Some(s)
+            }
             None => None,
         };
         Ok(Some(Environment::Uniform(ColorSpec {
@@ -307,8 +311,15 @@ pub fn resolution(
     }
 }
 
-/// Fails early when `path`'s directory does not exist or is not writable (before hours of work).
+/// Fails early when `path`'s directory does not exist or is not writable, or `path` is itself a
+/// directory (before hours of work).
 pub fn check_writable(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        bail!(
+            "{}: is a directory; expected the name of the file to write",
+            path.display()
+        );
+    }
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -325,4 +336,38 @@ pub fn check_writable(path: &Path) -> Result<()> {
         .with_context(|| format!("{}: the output directory is not writable", path.display()))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
+}
+
+/// Fails unless `path` ends in `.<extension>` (any case): `what` names the format written, so a
+/// PNG is not silently given an EXR's bytes.
+pub fn check_extension(path: &Path, extension: &str, what: &str) -> Result<()> {
+    let ok = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case(extension));
+    if !ok {
+        bail!(
+            "{}: {what} writes {}; name the output *.{extension}",
+            path.display(),
+            match extension {
+                "exr" => "an OpenEXR image",
+                "png" => "a PNG image",
+                "cube" => "an Adobe .cube LUT",
+                _ => "a file of another kind",
+            }
+        );
+    }
+    Ok(())
+}
+
+/// The progress bar of the renders: samples done, rate in millions of samples per second, ETA.
+pub fn progress_style(template: &str) -> indicatif::ProgressStyle {
+    indicatif::ProgressStyle::with_template(template)
+        .expect("valid template")
+        .with_key(
+            "rate",
+            |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.2} M samples/s", state.per_sec() / 1e6);
+            },
+        )
 }

@@ -5,7 +5,7 @@ use crate::cli::common::{resolution, DepthArgs, EnvironmentArgs, SamplingArgs, V
 use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -38,10 +38,10 @@ pub struct CompareArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Samples per pixel, the same for every render.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
     pub spp: u64,
     /// Resolution WxH (default: 384 wide at the camera's aspect ratio).
-    #[arg(long, value_name = "WxH")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
     pub res: Option<String>,
     /// Sampler seed, the same for every render.
     #[arg(long, default_value_t = 0)]
@@ -160,6 +160,12 @@ struct View<'a> {
 /// Creates `dir` and its missing parents, appending each one this call made to `created`
 /// (outermost first).
 fn create_dir(dir: &Path, created: &mut Vec<PathBuf>) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        anyhow::bail!(
+            "{}: is a file; -o names the directory to write the renders and the report into",
+            dir.display()
+        );
+    }
     let mut missing: Vec<PathBuf> = dir
         .ancestors()
         .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
@@ -334,12 +340,9 @@ fn compare_one(
     } else {
         ProgressBar::new(total)
     };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {msg} {wide_bar} {percent}% {per_sec}, ETA {eta}",
-        )
-        .expect("valid template"),
-    );
+    bar.set_style(crate::cli::common::progress_style(
+        "{spinner} [{elapsed_precise}] {msg} {wide_bar} {percent}% {rate}, ETA {eta}",
+    ));
     let cancel = AtomicBool::new(false);
     let progress = |n: u64| bar.inc(n);
 

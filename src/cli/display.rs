@@ -2,7 +2,7 @@
 //! strip → .cube, baking, applying). [`DisplayOptions`] is the reusable option set that
 //! `unweave render --png` flattens in.
 
-use crate::cli::common::check_writable;
+use crate::cli::common::{check_extension, check_writable};
 use crate::cli::output::note;
 use std::path::{Path, PathBuf};
 
@@ -77,7 +77,9 @@ pub struct DisplayOptions {
     /// auto:log-average[,key=], auto:histogram[,p=][,low=,high=], auto:lighting.
     #[arg(long, value_name = "METHOD", default_value = "auto:log-average")]
     pub exposure: Exposure,
-    /// Tone curve NAME[:param=value,...] (see the list below).
+    /// Tone curve NAME[:param=value,...]: clip, reinhard, reinhard-extended, drago, hable2010,
+    /// hable-piecewise, day, lottes, aces-narkowicz, aces-hill, agx, khronos-pbr-neutral,
+    /// frostbite (parameters and defaults: `unweave display --help`).
     #[arg(long, value_name = "CURVE", default_value = "khronos-pbr-neutral")]
     pub tonemap: ToneCurve,
     /// Apply the tone curve per RGB channel or to luminance.
@@ -316,12 +318,14 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 bail!("--bits {bits}: expected 8 or 16");
             }
             check_writable(&output)?;
+            check_extension(&output, "png", "lut identity")?;
             let (w, h, rgb) = identity_strip(size, bits);
             write_png(&output, w, h, &rgb, bits, PngColour::Srgb)?;
             note!("wrote {} ({w}×{h}, {size}³ identity)", output.display());
         }
         LutCommand::FromImage { input, output } => {
             check_writable(&output)?;
+            check_extension(&output, "cube", "lut from-image")?;
             let png = read_png(&input)?;
             let lut = lut_from_strip(&input, png.width, png.height, &png.rgb, png.bits)?;
             let title = format!(
@@ -358,6 +362,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             }
             let transform = options.to_transform()?;
             check_writable(&output)?;
+            check_extension(&output, "cube", "lut bake")?;
             let lut = bake_lut(&transform, shaper, size, scene_max);
             let title = format!(
                 "unweave bake: {:?} on {}",

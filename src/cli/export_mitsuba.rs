@@ -30,10 +30,10 @@ pub struct ExportMitsubaArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Samples per pixel written as the XML default.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
     pub spp: u32,
     /// Film resolution WxH (default: the camera's aspect ratio, 512 wide, as `unweave render`).
-    #[arg(long, value_name = "WxH")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
     pub res: Option<String>,
     #[command(flatten)]
     pub depth: DepthArgs,
@@ -58,6 +58,12 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
         bail!("--spp 0: must be at least 1");
     }
     args.depth.check()?;
+    if args.output.exists() && !args.output.is_dir() {
+        bail!(
+            "{}: is a file; -o names the directory to write scene.xml and meshes/ into",
+            args.output.display()
+        );
+    }
     let mut scene = Scene::load(&args.scene)?;
     scene.environment = args.environment.environment()?;
     args.variant.apply(&mut scene)?;

@@ -134,5 +134,6 @@ pub fn run(args: FigureArgs) -> Result<()> {
         return Ok(());
     }
     let figure = Figure::from_name(&args.name)?;
+    crate::cli::common::check_writable(&args.output)?;
     write_one(figure, &options, &args.output)
 }

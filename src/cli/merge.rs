@@ -32,6 +32,7 @@ pub fn run(args: MergeArgs) -> Result<()> {
         );
     }
     crate::cli::common::check_writable(&args.output)?;
+    crate::cli::common::check_extension(&args.output, "exr", "merge")?;
     let merged = unweave::io::merge::merge_files(&args.parts, &args.output)?;
     for w in &merged.warnings {
         note!("warning: {w}");

@@ -182,6 +182,12 @@ pub fn run(args: MetamerArgs) -> Result<()> {
     }
 
     // -- files --
+    if args.output.exists() && !args.output.is_dir() {
+        bail!(
+            "{}: is a file; -o names the directory to write the spectra and the report into",
+            args.output.display()
+        );
+    }
     let spectra = args.output.join("spectra");
     std::fs::create_dir_all(&spectra)
         .with_context(|| format!("{}: cannot create the directory", spectra.display()))?;

@@ -1,12 +1,13 @@
 //! `unweave render`: glTF scene → scene-referred EXR (luminance in cd/m²), with a PNG preview.
 
 use crate::cli::common::{
-    check_writable, resolution, DepthArgs, EnvironmentArgs, SamplingArgs, VariantArgs,
+    check_extension, check_writable, progress_style, resolution, DepthArgs, EnvironmentArgs,
+    SamplingArgs, VariantArgs,
 };
 use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -67,13 +68,13 @@ pub struct RenderArgs {
     #[arg(long, value_enum, default_value_t = ModeArg::Spectral)]
     pub mode: ModeArg,
     /// Samples per pixel.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
     pub spp: u64,
     /// Render only the sample indices START..END (for splitting a frame; spp is then END−START).
     #[arg(long, value_name = "START..END")]
     pub sample_range: Option<String>,
     /// Resolution WxH in pixels (default: the camera's aspect ratio, 512 wide).
-    #[arg(long, value_name = "WxH")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
     pub res: Option<String>,
     /// Seed of the deterministic sampler (same seed and spp → the same image, on any machine).
     #[arg(long, default_value_t = 0)]
@@ -113,7 +114,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub spectral_bands: usize,
     /// Write a resumable checkpoint (beside the output, `<output>.ckpt`) every SECONDS.
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub checkpoint: Option<f64>,
     /// Continue a checkpointed render of the same scene and settings up to --spp.
     #[arg(long, value_name = "STATE")]
@@ -175,6 +176,7 @@ fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
 /// Runs `unweave render`.
 pub fn run(args: RenderArgs) -> Result<()> {
     check_writable(&args.output)?;
+    check_extension(&args.output, "exr", "render")?;
     for p in [&args.png, &args.stats].into_iter().flatten() {
         check_writable(p)?;
     }
@@ -292,10 +294,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
     } else {
         ProgressBar::new(total)
     };
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent}% {human_pos}/{human_len} samples, {per_sec}, ETA {eta}")
-            .expect("valid template"),
-    );
+    bar.set_style(progress_style(
+        "{spinner} [{elapsed_precise}] {wide_bar} {percent}% {human_pos}/{human_len} samples, {rate}, ETA {eta}",
+    ));
     install_interrupt_handler();
     let checkpoint_path = args.output.with_extension("ckpt");
     let t_render = Instant::now();

@@ -302,10 +302,12 @@ impl CubeFile {
             }
             let fields: Vec<&str> = line.split_whitespace().collect();
             let keyword = fields[0];
+            // `nan`, `inf` and `infinity` parse as numbers: a table entry, refused as not finite.
             let starts_numeric = keyword
                 .chars()
                 .next()
-                .is_some_and(|c| c.is_ascii_digit() || c == '-' || c == '+' || c == '.');
+                .is_some_and(|c| c.is_ascii_digit() || c == '-' || c == '+' || c == '.')
+                || keyword.parse::<f64>().is_ok();
             if starts_numeric {
                 let v = numbers(line_no, &fields, 3, "a table entry")?;
                 if data.is_empty() {
@@ -850,6 +852,14 @@ mod tests {
             (
                 "LUT_3D_SIZE 2\n0 0 0\n1 0 0\n0 1\n",
                 "look.cube:4: a table entry needs 3 numbers, found 2",
+            ),
+            (
+                "LUT_3D_SIZE 2\n0 0 0\nnan 1 1\n",
+                "look.cube:3: a table entry: \"nan\" is not a finite number",
+            ),
+            (
+                "LUT_3D_SIZE 2\n0 0 0\n1 inf 1\n",
+                "look.cube:3: a table entry: \"inf\" is not a finite number",
             ),
             (
                 "# c\nLUT_3D_SIZE 300\n",

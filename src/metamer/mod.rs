@@ -66,6 +66,14 @@ pub enum MetamerError {
         /// Why.
         source: SpectrumError,
     },
+    /// A spectrum that cannot be an illuminant: negative somewhere over 360–830 nm, or zero there.
+    #[error("`{reference}` cannot be an illuminant: {source}")]
+    NotAnEmission {
+        /// As given.
+        reference: String,
+        /// Which rule of [`Spectrum::check_emission_shape`] fails.
+        source: SpectrumError,
+    },
     /// A reflectance name given where an illuminant is expected.
     #[error("`{0}` is a reflectance, not an illuminant; give an SPD (D65, A, F11, laser, blackbody:3200, a CSV)")]
     NotAnIlluminant(String),
@@ -128,7 +136,8 @@ pub enum MetamerError {
 ///
 /// # Errors
 /// [`MetamerError::NotASpectrum`] for an unknown name or a bad CSV, [`MetamerError::NotAnIlluminant`]
-/// for a built-in reflectance (`colorchecker:…`).
+/// for a built-in reflectance (`colorchecker:…`), [`MetamerError::NotAnEmission`] for a spectrum
+/// negative somewhere or zero everywhere over 360–830 nm.
 pub fn resolve_illuminant(reference: &str, base_dir: &Path) -> Result<Spectrum, MetamerError> {
     let lower = reference.to_ascii_lowercase();
     if lower == "laser" || lower == "laser-projector" {
@@ -142,10 +151,19 @@ pub fn resolve_illuminant(reference: &str, base_dir: &Path) -> Result<Spectrum, 
     if lower.starts_with("colorchecker:") {
         return Err(MetamerError::NotAnIlluminant(reference.into()));
     }
-    Spectrum::from_reference(reference, base_dir).map_err(|source| MetamerError::NotASpectrum {
-        reference: reference.into(),
-        source,
-    })
+    let spectrum = Spectrum::from_reference(reference, base_dir).map_err(|source| {
+        MetamerError::NotASpectrum {
+            reference: reference.into(),
+            source,
+        }
+    })?;
+    spectrum
+        .check_emission_shape()
+        .map_err(|source| MetamerError::NotAnEmission {
+            reference: reference.into(),
+            source,
+        })?;
+    Ok(spectrum)
 }
 
 /// The linear map from grid reflectance samples to XYZ (perfect diffuser Y = 100) under one

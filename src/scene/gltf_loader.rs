@@ -165,6 +165,151 @@ fn json_error_location(bytes: &[u8]) -> Option<String> {
     }
 }
 
+/// For JSON that parses but does not fit the glTF schema (a string where a number belongs, a
+/// matrix of 15 numbers), the JSON pointer of the value serde stopped at, and serde's message
+/// with its line and column (which name a character, not a member, and in a one-line file say
+/// little). `None` when the JSON itself is malformed or the position cannot be placed.
+fn json_value_error_location(json: &[u8], e: &serde_json::Error) -> Option<(String, String)> {
+    if e.is_syntax() || e.is_eof() || e.line() == 0 {
+        return None;
+    }
+    let root = serde_json::from_slice::<serde_json::Value>(json).ok()?;
+    if !root.is_object() {
+        return Some((
+            String::new(),
+            "not a glTF 2.0 document: the top level must be a JSON object".to_owned(),
+        ));
+    }
+    // serde_json counts lines from 1 and columns from 1 in bytes; the column is the last byte read.
+    let line_start = if e.line() == 1 {
+        0
+    } else {
+        json.iter()
+            .enumerate()
+            .filter(|(_, b)| **b == b'\n')
+            .nth(e.line() - 2)?
+            .0
+            + 1
+    };
+    let offset = line_start + e.column().saturating_sub(1);
+    let pointer = pointer_at_offset(json, offset)?;
+    let text = e.to_string();
+    let message = text
+        .rfind(" at line ")
+        .map_or(text.as_str(), |cut| &text[..cut]);
+    Some((
+        pointer,
+        format!("{message} (line {}, column {})", e.line(), e.column()),
+    ))
+}
+
+/// The JSON pointer (RFC 6901) of the innermost value of the well-formed JSON text `json` whose
+/// bytes contain `offset`.
+fn pointer_at_offset(json: &[u8], offset: usize) -> Option<String> {
+    struct Scan<'a> {
+        bytes: &'a [u8],
+        at: usize,
+        target: usize,
+        found: Option<String>,
+    }
+    impl Scan<'_> {
+        fn peek(&mut self) -> Option<u8> {
+            while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.bytes.get(self.at) {
+                self.at += 1;
+            }
+            self.bytes.get(self.at).copied()
+        }
+        /// Skips a string starting at `"`, returning its raw contents.
+        fn string(&mut self) -> Option<&[u8]> {
+            let start = self.at + 1;
+            self.at = start;
+            loop {
+                match *self.bytes.get(self.at)? {
+                    b'\\' => self.at += 2,
+                    b'"' => break,
+                    _ => self.at += 1,
+                }
+            }
+            self.at += 1;
+            self.bytes.get(start..self.at - 1)
+        }
+        /// Scans one value; values finish before the containers around them, so the first
+        /// one found to contain the target is the innermost.
+        fn value(&mut self, path: &mut String) -> Option<()> {
+            let start = self.at;
+            match self.peek()? {
+                b'{' => {
+                    self.at += 1;
+                    loop {
+                        match self.peek()? {
+                            b'}' => break,
+                            b',' => self.at += 1,
+                            b'"' => {
+                                let key = String::from_utf8_lossy(self.string()?)
+                                    .replace('~', "~0")
+                                    .replace('/', "~1");
+                                if self.peek()? != b':' {
+                                    return None;
+                                }
+                                self.at += 1;
+                                let len = path.len();
+                                path.push('/');
+                                path.push_str(&key);
+                                self.value(path)?;
+                                path.truncate(len);
+                            }
+                            _ => return None,
+                        }
+                    }
+                    self.at += 1;
+                }
+                b'[' => {
+                    self.at += 1;
+                    let mut index = 0usize;
+                    loop {
+                        match self.peek()? {
+                            b']' => break,
+                            b',' => self.at += 1,
+                            _ => {
+                                let len = path.len();
+                                path.push_str(&format!("/{index}"));
+                                self.value(path)?;
+                                path.truncate(len);
+                                index += 1;
+                            }
+                        }
+                    }
+                    self.at += 1;
+                }
+                b'"' => {
+                    self.string()?;
+                }
+                _ => {
+                    while !matches!(
+                        self.bytes.get(self.at),
+                        None | Some(b',' | b'}' | b']' | b' ' | b'\t' | b'\n' | b'\r')
+                    ) {
+                        self.at += 1;
+                    }
+                }
+            }
+            if self.found.is_none() && (start..self.at).contains(&self.target) {
+                self.found = Some(path.clone());
+            }
+            Some(())
+        }
+    }
+    let mut scan = Scan {
+        bytes: json,
+        at: 0,
+        target: offset,
+        found: None,
+    };
+    let mut path = String::new();
+    scan.value(&mut path)?;
+    scan.found
+}
+
 /// `meshes[0].primitives[1].indices` → `/meshes/0/primitives/1/indices`.
 fn pointer_from_gltf_path(path: &str) -> String {
     let mut out = String::new();
@@ -255,6 +400,11 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
             ));
         }
         Err(e) => {
+            if let gltf::Error::Deserialize(de) = &e {
+                if let Some((pointer, message)) = json_value_error_location(json, de) {
+                    return Err(err(&pointer, message));
+                }
+            }
             let detail = json_error_location(bytes).unwrap_or_else(|| e.to_string());
             return Err(err("", format!("not a valid glTF 2.0 file: {detail}")));
         }

@@ -80,25 +80,9 @@ impl Context<'_> {
     /// glTF luminance (cd/m²), intensity (cd) or illuminance (lux) — a negative spectrum would be
     /// scaled to a positive luminance and a zero one cannot be scaled at all.
     fn emission_spectrum(&mut self, value: &Value, pointer: &str) -> Result<Spectrum, SceneError> {
-        use crate::spectrum::{LAMBDA_MAX_NM, LAMBDA_MIN_NM};
         let s = self.spectrum(value, pointer)?;
-        let (lo, hi) = s.range_on_domain();
-        if lo.is_nan() || lo < 0.0 {
-            return Err(self.err(
-                pointer,
-                format!(
-                    "an emission spectrum must be non-negative over {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm (min {lo})"
-                ),
-            ));
-        }
-        if hi <= 0.0 {
-            return Err(self.err(
-                pointer,
-                format!(
-                    "the emission spectrum is zero over {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm, so it cannot carry a luminance"
-                ),
-            ));
-        }
+        s.check_emission_shape()
+            .map_err(|e| self.err(pointer, e.to_string()))?;
         Ok(s)
     }
 

@@ -155,7 +155,11 @@ mod tests {
         assert!(message("wavelength_nm,v\n400,abc\n").contains("`abc` is not a number"));
         assert!(message("wavelength_nm,v\n500,1\n400,1\n").contains("must increase"));
         assert!(message("400,0.1\n").contains("header"));
-        assert!(message("wavelength_nm,v\n").contains("no data rows"));
-        assert!(message("").contains("empty file"));
+        // Whole-file problems name the file without a line (it used to print `bad.csv:0:`).
+        assert_eq!(
+            message("wavelength_nm,v\n"),
+            "bad.csv: no data rows after the header"
+        );
+        assert!(message("").starts_with("bad.csv: empty file"));
     }
 }

@@ -33,8 +33,8 @@ use std::sync::Arc;
 /// Errors from building or loading a spectrum.
 #[derive(Debug, thiserror::Error)]
 pub enum SpectrumError {
-    /// A malformed spectral CSV (file and 1-based line).
-    #[error("{file}:{line}: {message}")]
+    /// A malformed spectral CSV (file and 1-based line; no line when it concerns the whole file).
+    #[error("{file}{}: {message}", line_suffix(*.line))]
     Csv {
         /// The file, as given.
         file: String,
@@ -77,6 +77,15 @@ pub enum SpectrumError {
     /// Inconsistent tabulated data.
     #[error("{0}")]
     Invalid(String),
+}
+
+/// `:<line>` for a CSV error on a line, nothing for one about the whole file (line 0).
+fn line_suffix(line: usize) -> String {
+    if line == 0 {
+        String::new()
+    } else {
+        format!(":{line}")
+    }
 }
 
 /// A continuous spectral function of wavelength (nm).
@@ -219,6 +228,29 @@ impl Spectrum {
         (lo, hi)
     }
 
+    /// Checks that this spectrum can give the shape of an emission (a light's SPD, an
+    /// illuminant, an environment), which is then scaled to carry a luminance in cd/m², an
+    /// intensity in cd or an illuminance in lux: non-negative over 360–830 nm (a negative
+    /// spectrum would be scaled to a positive luminance) and not zero there (a zero one cannot be
+    /// scaled at all). Sampled as [`Spectrum::range_on_domain`].
+    ///
+    /// # Errors
+    /// [`SpectrumError::Invalid`] saying which rule fails, with the smallest value found.
+    pub fn check_emission_shape(&self) -> Result<(), SpectrumError> {
+        let (lo, hi) = self.range_on_domain();
+        if lo.is_nan() || lo < 0.0 {
+            return Err(SpectrumError::Invalid(format!(
+                "an emission spectrum must be non-negative over {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm (min {lo})"
+            )));
+        }
+        if hi <= 0.0 {
+            return Err(SpectrumError::Invalid(format!(
+                "the emission spectrum is zero over {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm, so it cannot carry a luminance"
+            )));
+        }
+        Ok(())
+    }
+
     /// Resolves a spectrum reference: a built-in name (`D65`, `F11`, `blackbody:3200`,
     /// `daylight:5000`, `colorchecker:dark_skin`, … — see [`builtin::names`]) or a path to a
     /// one-column spectral CSV, relative to `base_dir`.
@@ -233,7 +265,12 @@ impl Spectrum {
         let looks_like_path = reference.contains('/')
             || reference.contains('\\')
             || reference.to_ascii_lowercase().ends_with(".csv");
-        let path = base_dir.join(reference);
+        // Relative to the working directory: the path as the user gave it, without a `./`.
+        let path = if base_dir == Path::new(".") {
+            Path::new(reference).to_path_buf()
+        } else {
+            base_dir.join(reference)
+        };
         if looks_like_path || path.is_file() {
             return Self::from_csv_file(&path);
         }
@@ -319,6 +356,37 @@ impl Spectrum {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The emission rules (non-negative over 360–830 nm, not zero there), on cases whose
+    /// answer is known without computation: D65 (CIE 015:2018 Table 5, positive over the
+    /// domain), a table dipping to −0.5, a zero table and one that is non-zero only below 360 nm.
+    #[test]
+    fn emission_shape_rules() {
+        assert!(Spectrum::from_reference("D65", Path::new("."))
+            .unwrap()
+            .check_emission_shape()
+            .is_ok());
+        let table = |w: Vec<f32>, v: Vec<f32>| Spectrum::tabulated(w, v).unwrap();
+        let e = table(vec![400.0, 500.0, 600.0], vec![1.0, -0.5, 1.0])
+            .check_emission_shape()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("must be non-negative") && e.contains("min -0.5"),
+            "{e}"
+        );
+        for zero in [
+            table(vec![400.0, 500.0], vec![0.0, 0.0]),
+            table(vec![300.0, 340.0, 350.0], vec![1.0, 1.0, 0.0]),
+        ] {
+            let e = zero.check_emission_shape().unwrap_err().to_string();
+            assert!(e.contains("is zero over 360–830 nm"), "{e}");
+        }
+        // A narrow line inside the domain is an emission.
+        assert!(table(vec![531.0, 532.0, 533.0], vec![0.0, 1.0, 0.0])
+            .check_emission_shape()
+            .is_ok());
+    }
 
     #[test]
     fn blackbody_reference_radiance() {
