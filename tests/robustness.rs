@@ -1532,3 +1532,56 @@ fn colour_conversion_without_a_finite_result_is_refused() {
         "1e300 1.0 1.0 in lab has no finite value in srgb",
     );
 }
+
+/// A run that fails leaves the files it would have replaced as they were (outputs are written to
+/// a temporary name and renamed); a `--png` preview that fails after the render says that the
+/// EXR is written, and names the preview, not the EXR, as what failed.
+#[test]
+fn existing_outputs_survive_a_failed_run() {
+    let d = scratch("keep");
+    let exr = d.join("keep.exr");
+    let png = d.join("keep.png");
+    let (exr_s, png_s) = (exr.to_str().unwrap(), png.to_str().unwrap());
+    run_ok(&["render", "--res", "8x8", "--spp", "1", "-q", "-o", exr_s]);
+    std::fs::write(&png, b"the user's picture").unwrap();
+    let before = std::fs::read(&exr).unwrap();
+    let scene = d.join("broken.gltf");
+    std::fs::write(
+        &scene,
+        br#"{"asset": {"version": "2.0"}, "nodes": [{"mesh": 7}]}"#,
+    )
+    .unwrap();
+    let out = bin()
+        .args(["render", scene.to_str().unwrap(), "-q", "-o", exr_s])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert_eq!(
+        std::fs::read(&exr).unwrap(),
+        before,
+        "the failed render replaced the EXR"
+    );
+    let out = bin()
+        .args([
+            "render", "--res", "8x8", "--spp", "2", "-q", "-o", exr_s, "--png", png_s,
+        ])
+        .arg("--exposure=auto:log-average,key=1e300")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains(&format!(
+            "error: {png_s}: no preview written ({exr_s} is written and complete): "
+        )),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&png).unwrap(), b"the user's picture");
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}

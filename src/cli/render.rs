@@ -344,7 +344,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
     }
     write_exr(&args.output, &exr)?;
     if let Some(png) = &args.png {
-        crate::cli::display::display_file(&args.output, png, &args.display)?;
+        // The render is kept: a preview that fails (an exposure the image makes unusable) says so.
+        crate::cli::display::display_file(&args.output, png, &args.display).with_context(|| {
+            format!(
+                "{}: no preview written ({} is written and complete)",
+                png.display(),
+                args.output.display()
+            )
+        })?;
     }
     note!(
         "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s), {:.2} M paths/s{}",
