@@ -97,6 +97,12 @@ fn spp_and_sample_range_limits() {
         &["--sample-range", "0-4"],
         &["--sample-range 0-4", "expected START..END"],
     );
+    // The range sets the spp; a --spp beside it was silently ignored.
+    assert_render_refused(
+        &dir,
+        &["--sample-range", "0..4", "--spp", "8"],
+        &["'--sample-range <START..END>' cannot be used with '--spp <SPP>'"],
+    );
 }
 
 #[test]

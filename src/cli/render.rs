@@ -70,8 +70,9 @@ pub struct RenderArgs {
     /// Samples per pixel.
     #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
     pub spp: u64,
-    /// Render only the sample indices START..END (for splitting a frame; spp is then END−START).
-    #[arg(long, value_name = "START..END")]
+    /// Render only the sample indices START..END (for splitting a frame; spp is then END−START,
+    /// so --spp is refused beside it).
+    #[arg(long, value_name = "START..END", conflicts_with = "spp")]
     pub sample_range: Option<String>,
     /// Resolution WxH in pixels (default: the camera's aspect ratio, 512 wide).
     #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
