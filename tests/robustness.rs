@@ -1585,3 +1585,20 @@ fn existing_outputs_survive_a_failed_run() {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+/// An index past the end names the array's length in English: "(1 entry)", "(2 entries)".
+#[test]
+fn index_errors_count_entries_in_english() {
+    assert_refused(
+        |d| d["meshes"][0]["primitives"][0]["material"] = json!(5),
+        &["/meshes/0/primitives/0/material: 5 is not an index into `materials` (1 entry)"],
+    );
+    assert_refused(
+        |d| {
+            let m = d["materials"][0].clone();
+            d["materials"].as_array_mut().unwrap().push(m);
+            d["meshes"][0]["primitives"][0]["material"] = json!(5);
+        },
+        &["5 is not an index into `materials` (2 entries)"],
+    );
+}

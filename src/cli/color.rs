@@ -37,7 +37,12 @@ macro_rules! say {
     after_help = "Defaults: illuminant D65, observer CIE 1931 2°. Units: for a reflectance, XYZ has \
 Y = 100 for the perfect diffuser under the illuminant; for an emission (--emissive, spectral radiance in \
 W·sr⁻¹·m⁻²·nm⁻¹), Y is luminance in cd/m² (K_m = 683 lm/W). Wavelengths in nm, 360–830. \
-`unweave color <command> --help` explains each command's conventions."
+`unweave color <command> --help` explains each command's conventions.\n\n\
+EXAMPLES:\n  \
+unweave color spectrum colorchecker:dark_skin --illuminant A\n  \
+unweave color spectrum blackbody:3200 --emissive --json\n  \
+unweave color convert --from srgb --to lab 0.2 0.5 0.8\n  \
+unweave color delta-e 50 2.6772 -79.7751 50 0 -82.7485   # Sharma et al. 2005, pair 1: 2.0425"
 )]
 pub struct ColorArgs {
     #[command(subcommand)]

@@ -249,6 +249,12 @@ pub fn run(args: DisplayArgs) -> anyhow::Result<()> {
 /// Arguments of `unweave lut`.
 // `main.rs` wires `Command::Lut(cli::display::LutArgs)` → [`run_lut`]; until then unused.
 #[derive(Args, Debug)]
+#[command(after_help = "EXAMPLES:\n  \
+unweave lut identity --size 33 -o strip.png            # grade strip.png in an image editor, then\n  \
+unweave lut from-image strip.png -o look.cube\n  \
+unweave display render.exr -o graded.png --lut look.cube      # applied to the encoded sRGB signal\n  \
+unweave lut bake --tonemap agx -o agx.cube\n  \
+unweave display render.exr -o agx.png --lut agx.cube --baked  # the same transform from the LUT")]
 pub struct LutArgs {
     #[command(subcommand)]
     command: LutCommand,

@@ -124,7 +124,14 @@ pub(super) fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
                 .ok_or_else(|| {
                     err(
                         &at,
-                        format!("{v} is not an index into `accessors` ({accessor_count} entries)"),
+                        format!(
+                            "{v} is not an index into `accessors` ({accessor_count} {})",
+                            if accessor_count == 1 {
+                                "entry"
+                            } else {
+                                "entries"
+                            }
+                        ),
                     )
                 })? as usize;
             let acc = &root["accessors"][a];

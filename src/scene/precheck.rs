@@ -322,7 +322,10 @@ impl Check<'_> {
             Some(i) if (i as usize) < n => Ok(Some(i as usize)),
             _ => Err(self.err(
                 pointer,
-                format!("{v} is not an index into `{target}` ({n} entries)"),
+                format!(
+                    "{v} is not an index into `{target}` ({n} {})",
+                    if n == 1 { "entry" } else { "entries" }
+                ),
             )),
         }
     }
