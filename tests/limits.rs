@@ -4,7 +4,8 @@
 //!
 //! Covered: `--res` (1–16384 per side), `--spp` (1–2²⁴), `--sample-range`, texture size
 //! (2²⁷ texels), node-graph cycles and depth (256 levels), scene file size (2 GiB, with a sparse
-//! file), an output directory that does not exist or is not writable. The triangle-count vs
+//! file), an output directory that does not exist or is not writable, a film beyond the memory
+//! available. The triangle-count vs
 //! memory estimate is checked before the loader allocates.
 
 use std::path::{Path, PathBuf};
@@ -76,6 +77,24 @@ fn resolution_limit() {
         &["--res", "16385x1"],
         &["--res 16385x1", "1–16384 pixels"],
     );
+}
+
+/// A film larger than the memory available is refused before it is allocated; the allocation
+/// used to abort the process with "memory allocation of 23622320128 bytes failed" and a
+/// backtrace (`--res 16384x16384`, 88 B per film pixel on a 24 GB machine). The case here needs
+/// ≈ 1.6 TB (470 spectral bands: 8 B each in the film, 4 B in the EXR), beyond any test machine.
+#[test]
+fn film_beyond_memory_is_refused_before_allocating() {
+    let dir = scratch("film-memory");
+    let stderr = assert_render_refused(
+        &dir,
+        &["--res", "16384x16384", "--spectral-bands", "470", "--spp", "1"],
+        &[
+            "--res 16384x16384: 16384x16384 pixels need about",
+            "GB of memory available; lower --res or --spectral-bands",
+        ],
+    );
+    assert!(!stderr.contains("memory allocation"), "{stderr}");
 }
 
 #[test]

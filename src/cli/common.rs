@@ -371,3 +371,40 @@ pub fn progress_style(template: &str) -> indicatif::ProgressStyle {
             },
         )
 }
+
+/// Bytes one pixel of a render needs: the film's accumulator, its spectral band sums and the
+/// EXR written from it (f32 RGB, AOV layers and bands), an upper bound.
+#[must_use]
+pub fn bytes_per_pixel(spectral_bands: usize) -> u64 {
+    let film =
+        std::mem::size_of::<unweave::integrator::FilmPixel>() as u64 + 8 * spectral_bands as u64;
+    let image = 4 * (3 + 3 + 3 + 1 + 1) + 4 * spectral_bands as u64;
+    film + image
+}
+
+/// Refuses an image whose film cannot fit in the memory available (`MemAvailable`), before
+/// allocating it: the allocation would abort the process instead of failing. `what` names the
+/// size's origin (`--res 16384x16384`, the default image), `hint` what to lower. Nothing is
+/// checked where the available memory is unknown.
+pub fn check_film_memory(
+    what: &str,
+    width: usize,
+    height: usize,
+    bytes_per_pixel: u64,
+    hint: &str,
+) -> Result<()> {
+    let Some(available) = unweave::scene::available_memory_bytes() else {
+        return Ok(());
+    };
+    let need = (width as u64)
+        .saturating_mul(height as u64)
+        .saturating_mul(bytes_per_pixel);
+    if need > available {
+        bail!(
+            "{what}: {width}x{height} pixels need about {:.1} GB ({bytes_per_pixel} B per pixel), more than the {:.1} GB of memory available; lower {hint}",
+            need as f64 / 1e9,
+            available as f64 / 1e9
+        );
+    }
+    Ok(())
+}

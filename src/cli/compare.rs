@@ -130,6 +130,17 @@ pub fn run(args: CompareArgs) -> Result<()> {
     // Everything that can be refused without rendering is checked before the directory exists.
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let size = resolution(args.res.as_deref(), &camera, 384)?;
+    // The spectral render and every RGB render are held for the ΔE maps.
+    crate::cli::common::check_film_memory(
+        &args
+            .res
+            .as_ref()
+            .map_or_else(|| "the default image".to_owned(), |r| format!("--res {r}")),
+        size.0,
+        size.1,
+        crate::cli::common::bytes_per_pixel(0) * (1 + spaces.len() as u64),
+        "--res or the number of --working-space",
+    )?;
     let view = View {
         camera: &camera,
         size,

@@ -1,8 +1,8 @@
 //! `unweave render`: glTF scene → scene-referred EXR (luminance in cd/m²), with a PNG preview.
 
 use crate::cli::common::{
-    check_extension, check_writable, progress_style, resolution, DepthArgs, EnvironmentArgs,
-    SamplingArgs, VariantArgs,
+    bytes_per_pixel, check_extension, check_film_memory, check_writable, progress_style,
+    resolution, DepthArgs, EnvironmentArgs, SamplingArgs, VariantArgs,
 };
 use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
@@ -230,6 +230,20 @@ pub fn run(args: RenderArgs) -> Result<()> {
     }
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
+    check_film_memory(
+        &args
+            .res
+            .as_ref()
+            .map_or_else(|| "the default image".to_owned(), |r| format!("--res {r}")),
+        width,
+        height,
+        bytes_per_pixel(args.spectral_bands),
+        if args.spectral_bands > 0 {
+            "--res or --spectral-bands"
+        } else {
+            "--res"
+        },
+    )?;
     let settings_text = format!(
         "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} light_sampling={:?} light_selection={:?} camera={:?} working={} observer={} bands={} environment={} variant={:?}",
         env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.depth.max_depth, args.depth.rr_depth, args.filter, args.sampling.sampler, args.sampling.light_sampling, args.sampling.light_selection, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe(), args.variant.variant

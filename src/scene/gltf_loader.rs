@@ -122,7 +122,8 @@ fn count_triangles(node: &gltf::Node<'_>, depth: usize, document: &gltf::Documen
 }
 
 /// `MemAvailable` of /proc/meminfo, bytes (None where there is no such file).
-fn available_memory_bytes() -> Option<u64> {
+#[must_use]
+pub fn available_memory_bytes() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
