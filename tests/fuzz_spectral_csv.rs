@@ -11,7 +11,9 @@
 //! them, and an accepted spectrum evaluates to finite values across 360–830 nm and beyond.
 //! Deterministic (fixed seeds); 20 000 cases by default, measured ≈ 2 s with the optimised test
 //! profile on this 2-core machine; `UNWEAVE_FUZZ_SCALE=N` runs N× as many (a 20×
-//! run, 600 000 cases in 39 s, found nothing beyond the two known defects below).
+//! run, 600 000 cases in 39 s, found nothing beyond the two defects whose regression tests are at
+//! the bottom: a value beyond f32 stored as infinity, and errors of `Spectrum::from_csv_text`
+//! that did not name the source; both are fixed, so a case hitting either now fails).
 
 mod fuzz_common;
 
@@ -21,13 +23,6 @@ use unweave::spectrum::Spectrum;
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data");
 const OWN: &str = env!("CARGO_MANIFEST_DIR");
-
-/// Defects this test found, reported to the owner of `src/spectrum/` with the ignored
-/// regression tests at the bottom of this file; counted, not failed on, until fixed.
-const KNOWN_F32_OVERFLOW: &str = "src/spectrum/csv.rs: a value finite in f64 but beyond f32 \
-     (e.g. 1e39) is accepted and stored as inf (the finiteness check precedes the cast to f32)";
-const KNOWN_SOURCELESS_ERROR: &str = "src/spectrum/mod.rs Spectrum::from_csv_text: the error \
-     of Spectrum::tabulated (`value N is not a finite number`) does not name the source";
 
 fn seeds() -> Vec<(String, String)> {
     let files = [
@@ -134,9 +129,6 @@ fn check_table(text: &str) -> Outcome {
             );
             for (name, column) in &table.columns {
                 assert_eq!(column.len(), w.len(), "column {name:?} length");
-                if column.iter().any(|v| v.is_infinite()) {
-                    return Outcome::Known(KNOWN_F32_OVERFLOW);
-                }
                 assert!(
                     column.iter().all(|v| v.is_finite()),
                     "non-finite value in {name:?}"
@@ -149,13 +141,7 @@ fn check_table(text: &str) -> Outcome {
 
 fn check_spectrum(text: &str) -> Outcome {
     match Spectrum::from_csv_text(text, "fuzz.csv") {
-        Err(e) => {
-            let e = e.to_string();
-            if !e.starts_with("fuzz.csv") && e.contains("is not a finite number") {
-                return Outcome::Known(KNOWN_SOURCELESS_ERROR);
-            }
-            Outcome::Refused(e)
-        }
+        Err(e) => Outcome::Refused(e.to_string()),
         Ok(s) => {
             for lambda_nm in [0.0, 359.0, 360.0, 555.5, 830.0, 831.0, 1e6, f32::MAX] {
                 let v = s.eval(lambda_nm);

@@ -88,7 +88,14 @@ fn film_beyond_memory_is_refused_before_allocating() {
     let dir = scratch("film-memory");
     let stderr = assert_render_refused(
         &dir,
-        &["--res", "16384x16384", "--spectral-bands", "470", "--spp", "1"],
+        &[
+            "--res",
+            "16384x16384",
+            "--spectral-bands",
+            "470",
+            "--spp",
+            "1",
+        ],
         &[
             "--res 16384x16384: 16384x16384 pixels need about",
             "GB of memory available; lower --res or --spectral-bands",
