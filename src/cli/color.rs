@@ -38,7 +38,12 @@ macro_rules! say {
 Y = 100 for the perfect diffuser under the illuminant; for an emission (--emissive, spectral radiance in \
 W·sr⁻¹·m⁻²·nm⁻¹), XYZ is absolute (K_m = 683 lm/W) and, with the CIE 1931 2° observer (ȳ = V(λ)), \
 Y is luminance in cd/m². Wavelengths in nm, 360–830. \
-`unweave color <command> --help` explains each command's conventions."
+`unweave color <command> --help` explains each command's conventions.\n\n\
+EXAMPLES:\n  \
+unweave color spectrum colorchecker:dark_skin --illuminant A\n  \
+unweave color spectrum blackbody:3200 --emissive --json\n  \
+unweave color convert --from srgb --to lab 0.2 0.5 0.8\n  \
+unweave color delta-e 50 2.6772 -79.7751 50 0 -82.7485   # Sharma et al. 2005, pair 1: 2.0425"
 )]
 pub struct ColorArgs {
     #[command(subcommand)]
@@ -217,12 +222,22 @@ fn spectrum(a: &SpectrumArgs, o: &mut String) -> anyhow::Result<()> {
     let spd = load(&a.reference, "spectrum")?;
     let eval = |l: f64| f64::from(spd.eval(l as f32));
     if a.emissive {
+        let (lo, _) = spd.range_on_domain();
+        if lo < 0.0 {
+            note!(
+                "warning: {}: emission has negative values (min {lo}); they are counted as they are",
+                a.reference
+            );
+        }
         return emission(a, observer, &eval, o);
     }
     for w in spd.reflectance_warnings(&a.reference) {
         note!("warning: {w}");
     }
     let illum = load(&a.illuminant, "--illuminant")?;
+    illum
+        .check_emission_shape()
+        .with_context(|| format!("--illuminant `{}`", a.illuminant))?;
     let illum_eval = |l: f64| f64::from(illum.eval(l as f32));
     let white = observer.white_point_xyz(illum_eval);
     if white.y <= 0.0 {
@@ -488,6 +503,16 @@ fn convert(a: &ConvertArgs, o: &mut String) -> anyhow::Result<()> {
             a.adapt,
         ),
     };
+    if !out.is_finite() {
+        bail!(
+            "{:?} {:?} {:?} in {} has no finite value in {} (the input is beyond the range these conversions can represent)",
+            a.values[0],
+            a.values[1],
+            a.values[2],
+            a.from,
+            a.to
+        );
+    }
     if a.json {
         say!(o, "{}", json!({ "value": out.to_array() }));
     } else {

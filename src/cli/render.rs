@@ -1,12 +1,13 @@
 //! `unweave render`: glTF scene → scene-referred EXR (luminance in cd/m²), with a PNG preview.
 
 use crate::cli::common::{
-    check_writable, resolution, DepthArgs, EnvironmentArgs, SamplingArgs, VariantArgs,
+    bytes_per_pixel, check_extension, check_film_memory, check_writable, progress_style,
+    resolution, DepthArgs, EnvironmentArgs, SamplingArgs, VariantArgs,
 };
 use crate::cli::output::note;
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -67,13 +68,14 @@ pub struct RenderArgs {
     #[arg(long, value_enum, default_value_t = ModeArg::Spectral)]
     pub mode: ModeArg,
     /// Samples per pixel.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
     pub spp: u64,
-    /// Render only the sample indices START..END (for splitting a frame; spp is then END−START).
-    #[arg(long, value_name = "START..END")]
+    /// Render only the sample indices START..END (for splitting a frame; spp is then END−START,
+    /// so --spp is refused beside it).
+    #[arg(long, value_name = "START..END", conflicts_with = "spp")]
     pub sample_range: Option<String>,
     /// Resolution WxH in pixels (default: the camera's aspect ratio, 512 wide).
-    #[arg(long, value_name = "WxH")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
     pub res: Option<String>,
     /// Seed of the deterministic sampler (same seed and spp → the same image, on any machine).
     #[arg(long, default_value_t = 0)]
@@ -113,7 +115,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub spectral_bands: usize,
     /// Write a resumable checkpoint (beside the output, `<output>.ckpt`) every SECONDS.
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub checkpoint: Option<f64>,
     /// Continue a checkpointed render of the same scene and settings up to --spp.
     #[arg(long, value_name = "STATE")]
@@ -176,6 +178,7 @@ fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
 /// Runs `unweave render`.
 pub fn run(args: RenderArgs) -> Result<()> {
     check_writable(&args.output)?;
+    check_extension(&args.output, "exr", "render")?;
     for p in [&args.png, &args.stats].into_iter().flatten() {
         check_writable(p)?;
     }
@@ -228,6 +231,20 @@ pub fn run(args: RenderArgs) -> Result<()> {
     }
     let camera = scene.camera(args.camera.as_deref())?.clone();
     let (width, height) = resolution(args.res.as_deref(), &camera, 512)?;
+    check_film_memory(
+        &args
+            .res
+            .as_ref()
+            .map_or_else(|| "the default image".to_owned(), |r| format!("--res {r}")),
+        width,
+        height,
+        bytes_per_pixel(args.spectral_bands),
+        if args.spectral_bands > 0 {
+            "--res or --spectral-bands"
+        } else {
+            "--res"
+        },
+    )?;
     let settings_text = format!(
         "v{} mode={:?} res={width}x{height} seed={} max_depth={} rr_depth={} filter={:?} sampler={:?} light_sampling={:?} light_selection={:?} camera={:?} working={} observer={} bands={} environment={} variant={:?}",
         env!("CARGO_PKG_VERSION"), args.mode, args.seed, args.depth.max_depth, args.depth.rr_depth, args.filter, args.sampling.sampler, args.sampling.light_sampling, args.sampling.light_selection, args.camera, working.name, args.observer, args.spectral_bands, args.environment.describe(), args.variant.variant
@@ -294,10 +311,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
     } else {
         ProgressBar::new(total)
     };
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent}% {human_pos}/{human_len} samples, {per_sec}, ETA {eta}")
-            .expect("valid template"),
-    );
+    bar.set_style(progress_style(
+        "{spinner} [{elapsed_precise}] {wide_bar} {percent}% {human_pos}/{human_len} samples, {rate}, ETA {eta}",
+    ));
     install_interrupt_handler();
     let checkpoint_path = args.output.with_extension("ckpt");
     let t_render = Instant::now();
@@ -345,7 +361,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
     }
     write_exr(&args.output, &exr)?;
     if let Some(png) = &args.png {
-        crate::cli::display::display_file(&args.output, png, &args.display)?;
+        // The render is kept: a preview that fails (an exposure the image makes unusable) says so.
+        crate::cli::display::display_file(&args.output, png, &args.display).with_context(|| {
+            format!(
+                "{}: no preview written ({} is written and complete)",
+                png.display(),
+                args.output.display()
+            )
+        })?;
     }
     note!(
         "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s, lights {lights_seconds:.2} s), {:.2} M paths/s{}",
