@@ -389,6 +389,17 @@ impl Accel {
     }
 }
 
+/// Reproducible uniform floats in [0, 1) for the module's tests (xorshift64, Marsaglia 2003).
+#[cfg(test)]
+fn uniform_floats(mut state: u64) -> impl FnMut() -> f32 {
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -467,13 +478,7 @@ mod tests {
     /// shorter and longer than the interleave, on a BVH deep enough to have many nodes.
     #[test]
     fn batches_hit_what_single_rays_hit() {
-        let mut state = 0x853c_49e6_748f_ea9bu64;
-        let mut rnd = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rnd = uniform_floats(0x853c_49e6_748f_ea9b);
         let mut positions = Vec::new();
         let mut triangles = Vec::new();
         for i in 0..3000u32 {

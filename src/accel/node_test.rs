@@ -138,13 +138,7 @@ mod tests {
     /// rays in all octants.
     #[test]
     fn agrees_with_obvhs_node_test() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rnd = crate::accel::uniform_floats(0x2545_f491_4f6c_dd1d);
         let mut tris = Vec::new();
         for _ in 0..500 {
             let c = Vec3A::new(rnd(), rnd(), rnd()) - 0.5;

@@ -334,20 +334,11 @@ impl TriangleSoa {
 mod tests {
     use super::*;
 
-    fn rng(mut state: u64) -> impl FnMut() -> f32 {
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        }
-    }
-
     /// Eight-wide and one-at-a-time tests find the same closest hit, bit for bit, on random
     /// triangle soups, including masked-out lanes, lanes beyond the end and near-edge rays.
     #[test]
     fn eight_wide_agrees_with_scalar() {
-        let mut r = rng(0x9e37_79b9_7f4a_7c15);
+        let mut r = crate::accel::uniform_floats(0x9e37_79b9_7f4a_7c15);
         let n = 61;
         let tris: Vec<[Vec3A; 3]> = (0..n)
             .map(|_| {
@@ -398,7 +389,7 @@ mod tests {
     /// the shear and of the barycentric scaling).
     #[test]
     fn hit_point_from_t_and_barycentrics_agree() {
-        let mut r = rng(7);
+        let mut r = crate::accel::uniform_floats(7);
         let tri = [
             Vec3A::new(-1.0, -0.5, 0.2),
             Vec3A::new(1.0, -0.7, -0.1),
