@@ -357,3 +357,47 @@ fn orthographic_camera_is_selected_by_name_with_its_default_resolution() {
         }
     }
 }
+
+/// The depth AOV holds the first hit's distance where the camera ray hits something and the
+/// largest f32 where it does not (never an infinity): the orthographic scene's camera, 30° down
+/// onto an open box, sees past its sides. The box lies a few units away.
+#[test]
+fn depth_aov_marks_misses_with_the_largest_f32() {
+    let d = dir("depth");
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/scenes/orthographic.gltf"
+    );
+    run_ok(&[
+        "render",
+        scene,
+        "-o",
+        &p(&d, "d.exr"),
+        "--res",
+        "32x32",
+        "--spp",
+        "1",
+        "--aov",
+        "depth",
+        "-q",
+    ]);
+    let img = read_exr(&d.join("d.exr")).unwrap();
+    let depth = img
+        .layer("depth")
+        .expect("depth layer")
+        .channel("Z")
+        .unwrap();
+    let misses = depth.iter().filter(|&&z| z == f32::MAX).count();
+    let hits: Vec<f32> = depth.iter().copied().filter(|&z| z != f32::MAX).collect();
+    assert!(
+        misses > 0 && !hits.is_empty(),
+        "{misses} misses, {} hits",
+        hits.len()
+    );
+    assert!(
+        hits.iter().all(|&z| z.is_finite() && z > 0.0 && z < 100.0),
+        "{:?}",
+        hits.iter()
+            .fold((f32::MAX, 0.0f32), |(lo, hi), &z| (lo.min(z), hi.max(z)))
+    );
+}

@@ -47,7 +47,8 @@ pub enum AovArg {
     Albedo,
     /// First-hit shading normal, world space: layer `normal` (X, Y, Z).
     Normal,
-    /// First-hit distance in scene units: layer `depth` (Z).
+    /// First-hit distance in scene units: layer `depth` (Z); 3.4e38 (the largest f32) where the
+    /// camera ray hits nothing.
     Depth,
     /// Material index of the first hit (−1 for none): layer `material_id` (ID).
     MaterialId,
