@@ -852,6 +852,23 @@ fn numeric_arguments_that_hung_or_wasted_a_render() {
             "--scene-max",
         );
     }
+    // lut bake accepted image-conversion options and ignored them.
+    for (option, message) in [
+        (
+            &["--exposure", "ev:1"][..],
+            "--exposure: a baked LUT is indexed by exposed scene RGB",
+        ),
+        (&["--bits", "16"][..], "--bits/--no-dither"),
+        (&["--no-dither"][..], "--bits/--no-dither"),
+        (
+            &["--layer", "x"][..],
+            "--layer \"x\": `lut bake` reads no image",
+        ),
+    ] {
+        let mut args = vec!["lut", "bake", "--size", "3", "-o", cube.to_str().unwrap()];
+        args.extend_from_slice(option);
+        assert_cli_refused(&d, &args, message);
+    }
 }
 
 /// The default image is 512 wide at the camera's aspect ratio; a camera so narrow that the

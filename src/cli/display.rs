@@ -366,6 +366,22 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             if options.baked {
                 bail!("--baked: the input of a bake must be an ordinary grade");
             }
+            // Options of an image conversion that a LUT cannot hold: refused, not ignored.
+            let default_exposure: unweave::display::Exposure = "auto:log-average"
+                .parse()
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            if options.exposure != default_exposure {
+                bail!(
+                    "--exposure: a baked LUT is indexed by exposed scene RGB, so exposure is not \
+                     baked; give it to `lut apply` or `display` with --baked"
+                );
+            }
+            if options.bits.is_some() || options.no_dither {
+                bail!("--bits/--no-dither: a .cube holds floats; they apply to PNG output only");
+            }
+            if !options.layer.is_empty() {
+                bail!("--layer {:?}: `lut bake` reads no image", options.layer);
+            }
             let transform = options.to_transform()?;
             check_writable(&output)?;
             check_extension(&output, "cube", "lut bake")?;
