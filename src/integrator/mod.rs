@@ -457,6 +457,7 @@ impl<C: Carrier> Context<'_, C> {
     }
 
     /// Next-event estimation from `sp`: contribution f · L · w / pdf (without throughput).
+    #[inline(always)]
     fn sample_light(
         &self,
         sp: &SurfacePoint,
