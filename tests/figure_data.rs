@@ -74,6 +74,22 @@ fn locus_at_520_nm_is_the_cie_chromaticity() {
     // The purple line joins the ends of the table (360 nm and the folded long-wavelength end).
     assert!(d.purple_line[0].distance(xy_of(row(&table, 360.0))) < 1e-9);
     assert!(d.purple_line[1].distance(xy_of(row(&table, 830.0))) < 1e-3);
+    // The CIE 1964 10° locus turns back after about 701 nm: the drawn line of purples ends where
+    // the locus's convex hull does, so that every locus point (from the table) lies on or inside it.
+    let ten = chromaticity::data(Observer::cie1964_10());
+    let table10 = csv(&shared("cmfs/cie1964_10deg_xyz.csv"));
+    let [violet, red] = ten.purple_line;
+    let red_nm = ten.locus.last().unwrap().0;
+    assert!((690.0..715.0).contains(&red_nm), "red end at {red_nm} nm");
+    for lambda in (360..=830).step_by(5) {
+        let p = xy_of(row(&table10, f64::from(lambda)));
+        let (e, q) = (red - violet, p - violet);
+        let side = e.x * q.y - e.y * q.x;
+        assert!(
+            side >= -1e-9,
+            "{lambda} nm lies outside the line of purples ({side:e})"
+        );
+    }
     // sRGB triangle and D65 as IEC 61966-2-1 gives them.
     let r = &json()["rgb_colourspaces"]["sRGB"];
     for (k, name) in ["R", "G", "B"].into_iter().enumerate() {

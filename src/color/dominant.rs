@@ -91,9 +91,13 @@ fn boundary_hit(locus: &[(f64, DVec2)], origin: DVec2, dir: DVec2) -> Option<Hit
     best.map(|(_, h)| h)
 }
 
-/// The observer's spectral locus in xy, without the degenerate samples where x̄ȳz̄ sum to 0 and
-/// without repeated points.
-fn spectral_locus(observer: &Observer) -> Vec<(f64, DVec2)> {
+/// The observer's spectral locus in xy, (λ in nm, xy) at each 1 nm sample, as the boundary of
+/// the chromaticity diagram: without the degenerate samples where x̄ȳz̄ sum to 0, without repeated
+/// points, and cut at the ends of the line of purples (the edge of the locus's convex hull that
+/// closes the diagram), so that a locus that turns back on itself beyond them (the CIE 1964 10°
+/// one after about 701 nm, the CIE 2015 ones before 410 nm) is not part of the boundary.
+#[must_use]
+pub fn spectral_locus(observer: &Observer) -> Vec<(f64, DVec2)> {
     let mut locus: Vec<(f64, DVec2)> = Vec::new();
     for (lambda_nm, bar) in observer.samples() {
         if bar.element_sum() <= 0.0 {

@@ -40,7 +40,7 @@ pub mod temperature;
 pub mod xyz;
 
 pub use adaptation::{adaptation_matrix, ChromaticAdaptation};
-pub use dominant::{dominant_wavelength, DominantWavelength};
+pub use dominant::{dominant_wavelength, spectral_locus, DominantWavelength};
 pub use error::ColorError;
 pub use observer::Observer;
 pub use space::RgbSpace;

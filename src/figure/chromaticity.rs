@@ -1,8 +1,8 @@
 //! `chromaticity` (Fig. 8.8) and `dominant-wavelength`: the CIE 1931 xy chromaticity diagram.
 //!
 //! The spectral locus is the chromaticity of each 1 nm sample of the observer's x̄ȳz̄
-//! (CIE 015:2018 §7.3, x = X/(X+Y+Z), y = Y/(X+Y+Z)), closed by the line of purples between its
-//! two ends. The inside is filled with the colour of each chromaticity on an sRGB display:
+//! (CIE 015:2018 §7.3, x = X/(X+Y+Z), y = Y/(X+Y+Z)), closed by the line of purples between the
+//! ends of its convex hull ([`crate::color::spectral_locus`]). The inside is filled with the colour of each chromaticity on an sRGB display:
 //! xy at Y = 1 → linear sRGB (IEC 61966-2-1 matrix derived from the primaries), negative
 //! components removed by the display module's luminance-preserving `desaturate` gamut map, scaled
 //! so the largest channel is 1, sRGB-encoded. The sRGB triangle and D65 (0.3127, 0.3290) are
@@ -22,7 +22,7 @@ use super::cmfs::{BLUE, RED};
 use super::draw::{Curve, Drawing, Fill, Label, LegendAt, LinePlot, Marker};
 use super::FigureError;
 use crate::color::xyz::{xy_to_xyz, xyz_to_xy};
-use crate::color::{dominant_wavelength, DominantWavelength, Observer, RgbSpace};
+use crate::color::{dominant_wavelength, spectral_locus, DominantWavelength, Observer, RgbSpace};
 use crate::display::transfer::srgb_encode;
 use crate::display::GamutMap;
 use crate::spectrum::Spectrum;
@@ -33,24 +33,6 @@ pub const LABELLED_NM: [f64; 17] = [
     590.0, 600.0, 620.0, 700.0,
 ];
 
-/// The observer's spectral locus: (λ in nm, xy) at each 1 nm sample where x̄+ȳ+z̄ > 0, without
-/// repeated points (the long-wavelength end folds onto one chromaticity).
-#[must_use]
-pub fn spectral_locus(observer: &Observer) -> Vec<(f64, DVec2)> {
-    let mut locus: Vec<(f64, DVec2)> = Vec::new();
-    for (lambda_nm, bar) in observer.samples() {
-        if bar.element_sum() <= 0.0 {
-            continue;
-        }
-        let xy = xyz_to_xy(bar);
-        if locus.last().is_some_and(|(_, p)| p.distance(xy) < 1e-9) {
-            continue;
-        }
-        locus.push((lambda_nm, xy));
-    }
-    locus
-}
-
 /// The xy diagram's series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChromaticityData {
@@ -60,7 +42,7 @@ pub struct ChromaticityData {
     pub locus: Vec<(f64, DVec2)>,
     /// Labelled locus points, (λ nm, xy), at [`LABELLED_NM`].
     pub labelled: Vec<(f64, DVec2)>,
-    /// The line of purples: the locus's two ends.
+    /// The line of purples: the locus's two ends (the ends of its convex hull).
     pub purple_line: [DVec2; 2],
     /// sRGB primaries R, G, B.
     pub srgb_primaries: [DVec2; 3],

@@ -9,8 +9,9 @@
 
 use glam::DVec2;
 
-use super::chromaticity::{diagram_base, spectral_locus, LABELLED_NM};
+use super::chromaticity::{diagram_base, LABELLED_NM};
 use super::draw::{Curve, Drawing, LegendAt, Marker};
+use crate::color::spectral_locus;
 use crate::color::xyz::{uv_prime_to_xy, xy_to_uv_prime, xyz_to_uv_prime};
 use crate::color::{Observer, RgbSpace};
 
