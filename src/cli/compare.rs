@@ -59,7 +59,7 @@ pub struct CompareArgs {
     #[arg(long, value_delimiter = ',')]
     pub lights: Vec<String>,
     /// Shared exposure (as `unweave display --exposure`), resolved on the spectral render.
-    #[arg(long, value_name = "METHOD", default_value = "auto:log-average")]
+    #[arg(long, value_name = "METHOD", default_value = crate::cli::display::DEFAULT_EXPOSURE)]
     pub exposure: String,
     /// Camera by name or index.
     #[arg(long)]

@@ -70,12 +70,15 @@ EXAMPLES
   unweave display render.exr -o out.png --exposure camera:iso=400,shutter=0.02,aperture=2.8
   unweave display render.exr -o scrgb.exr --display scrgb";
 
+/// `--exposure` when none is given.
+pub(crate) const DEFAULT_EXPOSURE: &str = "auto:log-average";
+
 /// The scene-to-screen options, shared by `unweave display` and `unweave render --png`.
 #[derive(Args, Debug, Clone)]
 pub struct DisplayOptions {
     /// Exposure: ev:<stops>, ev100:<EV>, camera:iso=..,shutter=<s>,aperture=<N>, nits:<cd/m²>,
     /// auto:log-average[,key=], auto:histogram[,p=][,low=,high=], auto:lighting.
-    #[arg(long, value_name = "METHOD", default_value = "auto:log-average")]
+    #[arg(long, value_name = "METHOD", default_value = DEFAULT_EXPOSURE)]
     pub exposure: Exposure,
     /// Tone curve NAME[:param=value,...]: clip, reinhard, reinhard-extended, drago, hable2010,
     /// hable-piecewise, day, lottes, aces-narkowicz, aces-hill, agx, khronos-pbr-neutral,
@@ -367,7 +370,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 bail!("--baked: the input of a bake must be an ordinary grade");
             }
             // Options of an image conversion that a LUT cannot hold: refused, not ignored.
-            let default_exposure: unweave::display::Exposure = "auto:log-average"
+            let default_exposure: unweave::display::Exposure = DEFAULT_EXPOSURE
                 .parse()
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
             if options.exposure != default_exposure {

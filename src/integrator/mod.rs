@@ -134,7 +134,6 @@ struct FirstHit {
 /// [`Context::bounce`] needs to continue from its hit. Tracing one path to its end
 /// ([`Context::radiance`]) and tracing a row of them a bounce at a time with batched rays
 /// ([`Context::radiance_of_paths`]) run the same bounces, so both give the same image bit for bit.
-#[derive(Clone)]
 struct Path {
     /// The ray to trace next: origin and unit direction.
     origin: Vec3,
