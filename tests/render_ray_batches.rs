@@ -1,9 +1,10 @@
 //! Tracing a row's paths a bounce at a time with batched rays (`RayBatches::Always`, chosen
 //! automatically for BVHs too large for the caches) renders bit for bit the image of one path at
 //! a time (`RayBatches::Never`): the same bounces in the same order per path, and batched
-//! traversal giving every ray the hit a single traversal gives it. Checked on scenes that exercise
-//! the whole path loop — diffuse interreflection, refraction and volumes, many lights, alpha
-//! masking and blending, clear coat, textures and normal maps — in both carriers, AOVs included.
+//! traversal giving every ray the hit (every shadow ray the answer) a single traversal gives it.
+//! Checked on scenes that exercise the whole path loop — diffuse interreflection, refraction and
+//! volumes, many lights, punctual lights, an environment, alpha masking and blending, clear coat,
+//! textures and normal maps — in both carriers, AOVs included.
 
 mod common;
 
@@ -66,4 +67,12 @@ fn batched_rays_render_the_same_image() {
         check::<Spectral>(&scene, path);
         check::<Rgb>(&scene, path);
     }
+    // Next-event estimation toward an environment, whose shadow rays reach to infinity.
+    let path = "../shared/data/gltf/ToyCar/ToyCar.gltf";
+    let mut scene = Scene::load(std::path::Path::new(&format!("{root}{path}"))).unwrap();
+    scene.environment = Some(unweave::scene::Environment::Uniform(
+        unweave::scene::ColorSpec::rgb(glam::Vec3::new(800.0, 1000.0, 1200.0)),
+    ));
+    check::<Spectral>(&scene, "ToyCar under a uniform sky");
+    check::<Rgb>(&scene, "ToyCar under a uniform sky");
 }

@@ -10,11 +10,12 @@
 //! consecutive. Distances returned are in world units.
 //!
 //! One ray's traversal is a chain of dependent loads (node, its children, their triangles); in a
-//! BVH larger than the caches each link waits on memory. [`Accel::closest_hits`] traces many
-//! rays by stepping [`INTERLEAVED_RAYS`] traversals in turn, each step ending with a prefetch of
+//! BVH larger than the caches each link waits on memory. [`Accel::closest_hits`] (and
+//! [`Accel::unoccluded_many`] for shadow rays) traces many rays by stepping [`INTERLEAVED_RAYS`] traversals in turn, each step ending with a prefetch of
 //! what that ray reads next, so one ray's miss overlaps with the other rays' work (the idea of
 //! asynchronous memory-access chaining, Kocberber et al. 2015, applied to BVH traversal). It
-//! gives every ray exactly the hit [`Accel::closest_hit`] gives it.
+//! gives every ray exactly the hit [`Accel::closest_hit`] (the answer [`Accel::unoccluded`])
+//! gives it.
 
 mod node_test;
 mod triangles;
@@ -85,7 +86,7 @@ macro_rules! for_primitive_octets {
     }};
 }
 
-/// One ray's closest-hit traversal in progress, for [`Accel::closest_hits`].
+/// One ray's traversal in progress, for [`Accel::closest_hits`] and [`Accel::unoccluded_many`].
 struct InFlight {
     ray: NodeRay,
     sheared: ShearedRay,
@@ -236,9 +237,47 @@ impl Accel {
             hits[..rays.len()].fill(None);
             return;
         }
+        self.trace_interleaved::<false>(
+            rays.len(),
+            |i| (rays[i].0, rays[i].1, f32::INFINITY),
+            |i, best| hits[i] = best.map(|(slot, hit)| self.world_hit(slot, hit)),
+        );
+    }
+
+    /// For each segment `(origin, unit direction, t_max)`, whether nothing blocks it, the same as
+    /// [`Self::unoccluded`] answers, traced [`INTERLEAVED_RAYS`] at a time (module docs).
+    ///
+    /// # Panics
+    /// If `unoccluded` is shorter than `segments`.
+    pub fn unoccluded_many(&self, segments: &[(Vec3, Vec3, f32)], unoccluded: &mut [bool]) {
+        assert!(
+            unoccluded.len() >= segments.len(),
+            "one answer slot per segment"
+        );
+        if self.triangles.is_empty() {
+            unoccluded[..segments.len()].fill(true);
+            return;
+        }
+        self.trace_interleaved::<true>(
+            segments.len(),
+            |i| segments[i],
+            |i, blocker| unoccluded[i] = blocker.is_none(),
+        );
+    }
+
+    /// Traces rays `0..count` (`ray(i)` = origin, unit direction, t_max in world units) with
+    /// [`INTERLEAVED_RAYS`] traversals in flight, and reports each one's result to
+    /// `done(i, hit)`: the closest hit, or with `ANY_HIT` the first one found.
+    #[inline(always)]
+    fn trace_interleaved<const ANY_HIT: bool>(
+        &self,
+        count: usize,
+        ray: impl Fn(usize) -> (Vec3, Vec3, f32),
+        mut done: impl FnMut(usize, Option<(usize, TriangleHit)>),
+    ) {
         let start = |index: usize| {
-            let (origin, direction) = rays[index];
-            let (ray, sheared) = self.local_ray(origin, direction, f32::INFINITY);
+            let (origin, direction, t_max) = ray(index);
+            let (ray, sheared) = self.local_ray(origin, direction, t_max);
             InFlight {
                 ray,
                 sheared,
@@ -248,15 +287,14 @@ impl Accel {
                 index,
             }
         };
-        let mut flight: Vec<InFlight> = (0..rays.len().min(INTERLEAVED_RAYS)).map(start).collect();
+        let mut flight: Vec<InFlight> = (0..count.min(INTERLEAVED_RAYS)).map(start).collect();
         let mut next = flight.len();
         while !flight.is_empty() {
             let mut k = 0;
             while k < flight.len() {
-                if self.step(&mut flight[k]) {
-                    let done = &flight[k];
-                    hits[done.index] = done.best.map(|(slot, hit)| self.world_hit(slot, hit));
-                    if next < rays.len() {
+                if self.step::<ANY_HIT>(&mut flight[k]) {
+                    done(flight[k].index, flight[k].best);
+                    if next < count {
                         flight[k] = start(next);
                         next += 1;
                     } else {
@@ -272,9 +310,10 @@ impl Accel {
     /// One step of an interleaved traversal: test the prefetched node (and prefetch the
     /// triangles it hits, to be tested at the next step), or test those triangles, then choose
     /// the next node and prefetch it. The order of nodes and triangles is that of obvhs's
-    /// `traverse!` in [`Self::closest_hit`]. True when the traversal is over.
+    /// `traverse!` in [`Self::closest_hit`]. True when the traversal is over, which with
+    /// `ANY_HIT` is at the first hit, as in [`Self::unoccluded`].
     #[inline(always)]
-    fn step(&self, f: &mut InFlight) -> bool {
+    fn step<const ANY_HIT: bool>(&self, f: &mut InFlight) -> bool {
         let state = &mut f.state;
         if let Some(i) = f.next_node.take() {
             let node = &self.bvh.nodes[i as usize];
@@ -302,6 +341,9 @@ impl Accel {
                     {
                         f.ray.t_max = hit.t;
                         f.best = Some((first + j as usize, hit));
+                        if ANY_HIT {
+                            return true;
+                        }
                     }
                 }
             }
@@ -526,6 +568,46 @@ mod tests {
         ];
         empty.closest_hits(&[(Vec3::ZERO, Vec3::Z); 2], &mut hits);
         assert_eq!(hits, [None, None]);
+    }
+
+    /// Batched shadow rays give every segment the answer of one-at-a-time shadow rays, with
+    /// t_max short of, across and beyond the first surface.
+    #[test]
+    fn batched_shadow_rays_answer_what_single_rays_answer() {
+        let mut rnd = uniform_floats(0x2545_f491_4f6c_dd1d);
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for i in 0..3000u32 {
+            let c = Vec3::new(rnd(), rnd(), rnd()) * 4.0 - 2.0;
+            for _ in 0..3 {
+                positions.push(c + 0.5 * (Vec3::new(rnd(), rnd(), rnd()) - 0.5));
+            }
+            triangles.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        let accel = Accel::build(&positions, &triangles);
+        for n in [0, 1, INTERLEAVED_RAYS + 1, 5000] {
+            let segments: Vec<(Vec3, Vec3, f32)> = (0..n)
+                .map(|_| {
+                    let origin = Vec3::new(rnd(), rnd(), rnd()) * 4.0 - 2.0;
+                    let d = (Vec3::new(rnd(), rnd(), rnd()) - 0.5).normalize_or(Vec3::Z);
+                    (origin, d, 3.0 * rnd())
+                })
+                .collect();
+            let mut answers = vec![false; n];
+            accel.unoccluded_many(&segments, &mut answers);
+            let mut free = 0;
+            for (&(o, d, t_max), &batched) in segments.iter().zip(&answers) {
+                let single = accel.unoccluded(o, d, t_max);
+                assert_eq!(batched, single, "segment {o} {d} {t_max}");
+                free += usize::from(single);
+            }
+            if n == 5000 {
+                assert!(free > 500 && free < 4500, "{free} unoccluded");
+            }
+        }
+        let mut answers = [false; 2];
+        Accel::build(&[], &[]).unoccluded_many(&[(Vec3::ZERO, Vec3::Z, 1.0); 2], &mut answers);
+        assert_eq!(answers, [true, true]);
     }
 
     #[test]

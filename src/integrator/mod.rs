@@ -153,6 +153,18 @@ struct Path {
     depth: u32,
     sampler: Sampler,
     wl: SampledWavelengths,
+    /// Next-event estimation whose shadow ray is still to be traced (batched bounces only):
+    /// the contribution, throughput included, that the path gains if the ray is unblocked.
+    shadowed: Option<(ShadowRay, SampledSpectrum)>,
+}
+
+/// A shadow ray of next-event estimation: the light is seen when nothing blocks the segment
+/// `origin + t · dir`, 0 < t < `dist` (world units; `f32::MAX / 4` toward infinitely far lights).
+#[derive(Clone, Copy)]
+struct ShadowRay {
+    origin: Vec3,
+    dir: Vec3,
+    dist: f32,
 }
 
 impl Path {
@@ -175,6 +187,7 @@ impl Path {
             depth: 1,
             sampler,
             wl,
+            shadowed: None,
         }
     }
 }
@@ -240,17 +253,65 @@ impl<C: Carrier> Context<'_, C> {
         }
     }
 
-    /// True when the segment p → p + dir·dist is free of opaque surfaces.
+    /// True when the shadow ray's segment is free of opaque surfaces.
     #[inline(always)]
-    fn visible(&self, p: Vec3, dir: Vec3, dist: f32) -> bool {
-        let t_max = dist * (1.0 - 1e-4) - self.epsilon_scale;
+    fn visible(&self, ray: &ShadowRay) -> bool {
+        let t_max = self.shadow_t_max(ray);
         if t_max <= 0.0 {
             return true;
         }
         if !self.has_alpha {
-            return self.accel.unoccluded(p, dir, t_max);
+            return self.accel.unoccluded(ray.origin, ray.dir, t_max);
         }
-        self.visible_through_alpha(p, dir, t_max)
+        self.visible_through_alpha(ray.origin, ray.dir, t_max)
+    }
+
+    /// How far a shadow ray looks for blockers: short of its end by a little, so that the
+    /// light's own surface does not count.
+    #[inline(always)]
+    fn shadow_t_max(&self, ray: &ShadowRay) -> f32 {
+        ray.dist * (1.0 - 1e-4) - self.epsilon_scale
+    }
+
+    /// Traces the pending shadow rays of `paths[i]` for each `i` in `shadowed` together
+    /// ([`Accel::unoccluded_many`]) and adds the contributions of the unblocked ones.
+    fn resolve_shadow_rays(&self, paths: &mut [Path], shadowed: &[usize]) {
+        if self.has_alpha {
+            for &i in shadowed {
+                let path = &mut paths[i];
+                if let Some((ray, contribution)) = path.shadowed.take() {
+                    if self.visible(&ray) {
+                        path.radiance += contribution;
+                    }
+                }
+            }
+            return;
+        }
+        let mut segments = Vec::with_capacity(shadowed.len());
+        for &i in shadowed {
+            let path = &mut paths[i];
+            if let Some((ray, contribution)) = path.shadowed {
+                let t_max = self.shadow_t_max(&ray);
+                if t_max <= 0.0 {
+                    // Too short to be blocked, as in `visible`.
+                    path.radiance += contribution;
+                    path.shadowed = None;
+                } else {
+                    segments.push((ray.origin, ray.dir, t_max));
+                }
+            }
+        }
+        let mut unoccluded = vec![false; segments.len()];
+        self.accel.unoccluded_many(&segments, &mut unoccluded);
+        let mut answers = unoccluded.into_iter();
+        for &i in shadowed {
+            let path = &mut paths[i];
+            if let Some((_, contribution)) = path.shadowed.take() {
+                if answers.next() == Some(true) {
+                    path.radiance += contribution;
+                }
+            }
+        }
     }
 
     /// [`Self::visible`] in a scene with alpha-masked or blended materials.
@@ -299,16 +360,19 @@ impl<C: Carrier> Context<'_, C> {
     fn radiance(&self, path: &mut Path) {
         loop {
             let hit = self.accel.closest_hit(path.origin, path.dir, f32::INFINITY);
-            if !self.bounce(path, hit) {
+            if !self.bounce::<false>(path, hit) {
                 return;
             }
         }
     }
 
-    /// Many camera paths traced to their ends a bounce at a time, each bounce's rays traced
-    /// together ([`Accel::closest_hits`]), which pays in scenes too large for the caches.
+    /// Many camera paths traced to their ends a bounce at a time, each bounce's rays, and then
+    /// its shadow rays, traced together ([`Accel::closest_hits`], [`Accel::unoccluded_many`]),
+    /// which pays in scenes too large for the caches. A path's shadow ray is resolved before its
+    /// next bounce, so its radiance sums the same terms in the same order as [`Self::radiance`].
     fn radiance_of_paths(&self, paths: &mut [Path]) {
         let mut active: Vec<usize> = (0..paths.len()).collect();
+        let mut shadowed = Vec::with_capacity(paths.len());
         let mut rays = Vec::with_capacity(paths.len());
         let mut hits = vec![None; paths.len()];
         while !active.is_empty() {
@@ -316,22 +380,29 @@ impl<C: Carrier> Context<'_, C> {
             rays.extend(active.iter().map(|&i| (paths[i].origin, paths[i].dir)));
             self.accel.closest_hits(&rays, &mut hits[..rays.len()]);
             let mut kept = 0;
+            shadowed.clear();
             for k in 0..active.len() {
                 let i = active[k];
-                if self.bounce(&mut paths[i], hits[k]) {
+                let goes_on = self.bounce::<true>(&mut paths[i], hits[k]);
+                if paths[i].shadowed.is_some() {
+                    shadowed.push(i);
+                }
+                if goes_on {
                     active[kept] = i;
                     kept += 1;
                 }
             }
             active.truncate(kept);
+            self.resolve_shadow_rays(paths, &shadowed);
         }
     }
 
     /// Continues `path` from `hit`, the closest hit of its ray: emission, next-event estimation,
     /// the BSDF sample and Russian roulette. False when the path ends there; otherwise its next
-    /// ray is set.
+    /// ray is set. With `DEFER_SHADOW_RAY` the next-event estimate's shadow ray is left in
+    /// `path.shadowed` for the caller to trace; otherwise it is traced here.
     #[inline(always)]
-    fn bounce(&self, path: &mut Path, hit: Option<Hit>) -> bool {
+    fn bounce<const DEFER_SHADOW_RAY: bool>(&self, path: &mut Path, hit: Option<Hit>) -> bool {
         let scene = self.scene;
         let max_depth = self.settings.max_depth;
         'bounce: {
@@ -403,10 +474,15 @@ impl<C: Carrier> Context<'_, C> {
             if !shading.bsdf.is_delta() {
                 let u_light = path.sampler.next_1d();
                 let u_point = path.sampler.next_2d();
-                if let Some(contrib) =
+                if let Some((contrib, ray)) =
                     self.sample_light(&sp, &shading, wo_local, u_light, u_point, &path.wl)
                 {
-                    path.radiance += path.throughput * contrib;
+                    let contribution = path.throughput * contrib;
+                    if DEFER_SHADOW_RAY {
+                        path.shadowed = Some((ray, contribution));
+                    } else if self.visible(&ray) {
+                        path.radiance += contribution;
+                    }
                 }
             } else {
                 // Keep the dimension layout identical whether or not a light is sampled.
@@ -455,7 +531,8 @@ impl<C: Carrier> Context<'_, C> {
         }
     }
 
-    /// Next-event estimation from `sp`: contribution f · L · w / pdf (without throughput).
+    /// Next-event estimation from `sp`: contribution f · L · w / pdf (without throughput) if
+    /// the returned shadow ray is unblocked.
     #[inline(always)]
     fn sample_light(
         &self,
@@ -465,7 +542,7 @@ impl<C: Carrier> Context<'_, C> {
         u_light: f32,
         u_point: Vec2,
         wl: &SampledWavelengths,
-    ) -> Option<SampledSpectrum> {
+    ) -> Option<(SampledSpectrum, ShadowRay)> {
         let (light, pmf) = self.lights.sample(sp.p, sp.ng, u_light)?;
         let scene = self.scene;
         match light {
@@ -494,17 +571,17 @@ impl<C: Carrier> Context<'_, C> {
                 if f.is_black() || !self.geometry_allows(sp, wo_local, shading, wi) {
                     return None;
                 }
-                let origin = self.offset(sp.p, sp.ng, wi);
-                let visible = if dist.is_finite() {
-                    self.visible(origin, wi, dist)
-                } else {
-                    self.visible(origin, wi, f32::MAX / 4.0)
+                let ray = ShadowRay {
+                    origin: self.offset(sp.p, sp.ng, wi),
+                    dir: wi,
+                    dist: if dist.is_finite() {
+                        dist
+                    } else {
+                        f32::MAX / 4.0
+                    },
                 };
-                if !visible {
-                    return None;
-                }
                 let li = C::eval(&l.intensity, wl) * falloff;
-                Some(f * li / pmf)
+                Some((f * li / pmf, ray))
             }
             LightRef::Environment => self.sample_environment(sp, shading, wo_local, u_point, wl),
             LightRef::Area(i) => {
@@ -580,12 +657,14 @@ impl<C: Carrier> Context<'_, C> {
                 }
                 let origin = self.offset(sp.p, sp.ng, wi);
                 let to_light = q - origin;
-                if !self.visible(origin, to_light.normalize(), to_light.length()) {
-                    return None;
-                }
+                let ray = ShadowRay {
+                    origin,
+                    dir: to_light.normalize(),
+                    dist: to_light.length(),
+                };
                 let pdf_bsdf = shading.bsdf.pdf(wo_local, shading.frame.to_local(wi));
                 let w = power_heuristic(pdf_light, pdf_bsdf);
-                Some(f * le * (w / pdf_light))
+                Some((f * le * (w / pdf_light), ray))
             }
         }
     }
@@ -620,7 +699,7 @@ impl<C: Carrier> Context<'_, C> {
         wo_local: Vec3,
         u: Vec2,
         wl: &SampledWavelengths,
-    ) -> Option<SampledSpectrum> {
+    ) -> Option<(SampledSpectrum, ShadowRay)> {
         let env = self.lights.environment.as_ref()?;
         let (wi, pdf_dir) = env.sample(u)?;
         let pdf_light = self.lights.environment_pmf() * pdf_dir;
@@ -628,13 +707,14 @@ impl<C: Carrier> Context<'_, C> {
         if f.is_black() || !self.geometry_allows(sp, wo_local, shading, wi) {
             return None;
         }
-        let origin = self.offset(sp.p, sp.ng, wi);
-        if !self.visible(origin, wi, f32::MAX / 4.0) {
-            return None;
-        }
+        let ray = ShadowRay {
+            origin: self.offset(sp.p, sp.ng, wi),
+            dir: wi,
+            dist: f32::MAX / 4.0,
+        };
         let pdf_bsdf = shading.bsdf.pdf(wo_local, shading.frame.to_local(wi));
         let w = power_heuristic(pdf_light, pdf_bsdf);
-        Some(f * env.radiance(self.ctx, wi, wl) * (w / pdf_light))
+        Some((f * env.radiance(self.ctx, wi, wl) * (w / pdf_light), ray))
     }
 
     /// Light leaks through shading normals: wi must be on the side the BSDF lobe implies.
