@@ -19,6 +19,10 @@ use super::sampled::{
 /// Number of 1 nm bins over 360–830 nm.
 const BINS: usize = (LAMBDA_MAX_NM - LAMBDA_MIN_NM) as usize;
 
+/// Cells of the guide table that starts each CDF inversion near its answer (a power of two, so
+/// that u · cells is exact in f32).
+const GUIDE_CELLS: usize = 1024;
+
 /// A piecewise-constant wavelength pdf over 360–830 nm.
 #[derive(Clone, Debug)]
 pub struct WavelengthPdf {
@@ -26,6 +30,9 @@ pub struct WavelengthPdf {
     density: Vec<f32>,
     /// CDF at the bins' upper edges; `cdf[BINS − 1]` = 1.
     cdf: Vec<f32>,
+    /// For each cell k of [0, 1), the number of CDF values ≤ k / `GUIDE_CELLS`: where the
+    /// inversion of any u in the cell starts its scan (Chen & Asau's guide table, 1974).
+    guide: Vec<u16>,
 }
 
 impl WavelengthPdf {
@@ -80,10 +87,17 @@ impl WavelengthPdf {
             cdf.push(acc as f32);
         }
         *cdf.last_mut().expect("bins") = 1.0;
+        let guide = (0..GUIDE_CELLS)
+            .map(|k| {
+                let cell_start = k as f32 / GUIDE_CELLS as f32;
+                cdf.partition_point(|&c| c <= cell_start) as u16
+            })
+            .collect();
         Self {
             // 1 nm bins: probability = density per nm.
             density: p.iter().map(|v| (v / total) as f32).collect(),
             cdf,
+            guide,
         }
     }
 
@@ -121,29 +135,28 @@ impl WavelengthPdf {
 
     /// The four wavelengths of a path: the hero from u, the others from u + i/4 (mod 1).
     ///
-    /// The four inversions are one branch-free binary search run in lockstep (the same bins as
-    /// [`Self::sample`]'s `partition_point`): four independent chains of loads that the CPU
-    /// overlaps, instead of four searches one after another.
+    /// Each inversion starts at its cell of the guide table and scans up to the first bin whose
+    /// CDF exceeds u: the bin [`Self::sample`]'s `partition_point` finds, in about one step on
+    /// average (there are more cells than bins), where a binary search takes nine dependent ones.
     #[inline]
     #[must_use]
     pub fn sample_wavelengths(&self, u: f32) -> SampledWavelengths {
         let us = rotated_u(u);
         let cdf: &[f32; BINS] = self.cdf.as_slice().try_into().expect("BINS entries");
-        // Invariant: the count of CDF values ≤ u lies in [base, base + size].
-        let mut base = [0usize; N_SAMPLES];
-        let mut size = BINS;
-        while size > 1 {
-            let half = size / 2;
-            for i in 0..N_SAMPLES {
-                base[i] += usize::from(cdf[base[i] + half] <= us[i]) * half;
+        let guide: &[u16; GUIDE_CELLS] = self.guide.as_slice().try_into().expect("guide cells");
+        let bins = us.map(|u| {
+            // Exact: `GUIDE_CELLS` is a power of two, so the cell's start is ≤ u.
+            let cell = ((u * GUIDE_CELLS as f32) as usize).min(GUIDE_CELLS - 1);
+            let mut b = usize::from(guide[cell]);
+            while b < BINS - 1 && cdf[b] <= u {
+                b += 1;
             }
-            size -= half;
-        }
+            b
+        });
         let mut lambda = [0.0; N_SAMPLES];
         let mut pdf = [0.0; N_SAMPLES];
         for i in 0..N_SAMPLES {
-            let b = base[i] + usize::from(cdf[base[i]] <= us[i]);
-            (lambda[i], pdf[i]) = self.in_bin(b, us[i]);
+            (lambda[i], pdf[i]) = self.in_bin(bins[i], us[i]);
         }
         SampledWavelengths {
             lambda_nm: glam::Vec4::from_array(lambda),
@@ -194,14 +207,26 @@ mod tests {
         assert!(on_line as f64 > 0.49 * n as f64, "{on_line}");
     }
 
-    /// The lockstep search of `sample_wavelengths` lands in the same bins as `partition_point`
-    /// in `sample`, bit for bit, including u exactly on a CDF value and at 0.
+    /// The guided scan of `sample_wavelengths` lands in the same bins as `partition_point` in
+    /// `sample`, bit for bit, including u exactly on a CDF value or a guide cell's edge, and at 0.
     #[test]
     fn four_lane_search_matches_partition_point() {
-        let d = WavelengthPdf::guided(laser, |_| 1.0);
+        for d in [
+            WavelengthPdf::guided(laser, |_| 1.0),
+            WavelengthPdf::visible(),
+        ] {
+            check_against_partition_point(&d);
+        }
+    }
+
+    fn check_against_partition_point(d: &WavelengthPdf) {
         let mut us: Vec<f32> = (0..20_000).map(|i| i as f32 / 20_000.0).collect();
         us.extend(d.cdf.iter().copied().filter(|&c| c < 1.0));
         us.extend(d.cdf.iter().map(|&c| f32::from_bits(c.to_bits() - 1)));
+        us.extend((0..GUIDE_CELLS).map(|k| k as f32 / GUIDE_CELLS as f32));
+        us.extend(
+            (1..GUIDE_CELLS).map(|k| f32::from_bits((k as f32 / GUIDE_CELLS as f32).to_bits() - 1)),
+        );
         for &u in &us {
             let wl = d.sample_wavelengths(u);
             for i in 0..N_SAMPLES {
