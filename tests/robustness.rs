@@ -852,23 +852,182 @@ fn numeric_arguments_that_hung_or_wasted_a_render() {
             "--scene-max",
         );
     }
-    // lut bake accepted image-conversion options and ignored them.
-    for (option, message) in [
-        (
-            &["--exposure", "ev:1"][..],
-            "--exposure: a baked LUT is indexed by exposed scene RGB",
-        ),
-        (&["--bits", "16"][..], "--bits/--no-dither"),
-        (&["--no-dither"][..], "--bits/--no-dither"),
-        (
-            &["--layer", "x"][..],
-            "--layer \"x\": `lut bake` reads no image",
-        ),
-    ] {
+}
+
+/// The options of converting an image (exposure, PNG bits and dither, the EXR layer) are not part
+/// of the display transform that `lut bake` bakes (the bake accepted them and ignored them,
+/// until it refused them by hand): clap itself refuses them on `lut bake`, while `display` and
+/// `render --png` take them — each with its effect on the PNG.
+#[test]
+fn image_options_are_refused_by_lut_bake_and_taken_by_display_and_render() {
+    let d = scratch("bake-options");
+    let cube = d.join("b.cube");
+    let image_options: [&[&str]; 4] = [
+        &["--exposure", "ev:1"],
+        &["--bits", "16"],
+        &["--no-dither"],
+        &["--layer", "x"],
+    ];
+    for option in image_options {
         let mut args = vec!["lut", "bake", "--size", "3", "-o", cube.to_str().unwrap()];
         args.extend_from_slice(option);
-        assert_cli_refused(&d, &args, message);
+        assert_cli_refused(
+            &d,
+            &args,
+            &format!("unexpected argument '{}' found", option[0]),
+        );
     }
+    let inputs = scratch("bake-options-in");
+    let f = |name: &str| inputs.join(name).to_str().unwrap().to_owned();
+    let exr = inputs.join("r.exr");
+    let exr = exr.to_str().unwrap();
+    let png = inputs.join("r.png");
+    let png_s = png.to_str().unwrap();
+    let render = ["render", "--res", "8x8", "--spp", "1", "-q", "-o", exr];
+    run_ok(&render);
+    // A second beauty layer for --layer: the same render's main layer copied under `beauty`.
+    let mut image = unweave::io::exr::read_exr(Path::new(exr)).unwrap();
+    let main = image.layer("").unwrap().clone();
+    image.layers.push(unweave::io::exr::ExrLayer {
+        name: "beauty".into(),
+        ..main
+    });
+    let layered = inputs.join("layered.exr");
+    unweave::io::exr::write_exr(&layered, &image).unwrap();
+    let layered = layered.to_str().unwrap();
+
+    let bits = |path: &Path| unweave::io::read_png(path).unwrap().bits;
+    let codes = |path: &Path| unweave::io::read_png(path).unwrap().rgb;
+    // The transform options are still the bake's: the baked LUT, applied with the image options
+    // where it is used, gives the direct conversion's PNG within 1 % of full scale (the bound of
+    // tests/display_pipeline.rs for a 65³ tetrahedral LUT); baked with the default tone curve
+    // instead, it does not.
+    let transform = [
+        "--tonemap",
+        "agx",
+        "--gamut-map",
+        "clip",
+        "--display",
+        "hdr10:peak=1000",
+    ];
+    let image_side = ["--exposure", "nits:1", "--no-dither"];
+    let cube = cube.to_str().unwrap();
+    let worst = |bake: &[&str]| {
+        run_ok(&[&["lut", "bake", "--size", "65", "-o", cube][..], bake].concat());
+        let direct = f("direct.png");
+        run_ok(
+            &[
+                &["display", exr, "-o", &direct][..],
+                &transform,
+                &image_side,
+            ]
+            .concat(),
+        );
+        let baked = f("baked.png");
+        let apply = [
+            "display",
+            exr,
+            "-o",
+            &baked,
+            "--lut",
+            cube,
+            "--baked",
+            "--display",
+        ];
+        run_ok(&[&apply[..], &["hdr10:peak=1000"], &image_side].concat());
+        let (a, b) = (codes(Path::new(&direct)), codes(Path::new(&baked)));
+        assert_eq!(bits(Path::new(&baked)), 16);
+        a.iter()
+            .zip(&b)
+            .map(|(x, y)| f64::from(x.abs_diff(*y)) / 65535.0)
+            .fold(0.0, f64::max)
+    };
+    let same = worst(&transform);
+    assert!(
+        same < 0.01,
+        "baked differs from direct by {same} of full scale"
+    );
+    let other = worst(&transform[2..]);
+    assert!(
+        other > 0.05,
+        "a bake without --tonemap agx is off by only {other}"
+    );
+    let display = |extra: &[&str], input: &str| {
+        let mut args = vec!["display", input, "-o", png_s];
+        args.extend_from_slice(extra);
+        run_ok(&args)
+    };
+    let nits = ["--exposure", "nits:1"];
+    // --bits 16: a 16-bit PNG instead of the SDR default of 8.
+    display(&nits, exr);
+    assert_eq!(bits(&png), 8);
+    let dithered = codes(&png);
+    display(&[&nits[..], &["--bits", "16"]].concat(), exr);
+    assert_eq!(bits(&png), 16);
+    // --no-dither: plain rounding of the signal. The undithered 16-bit codes / 257, rounded, are
+    // that rounding (up to double rounding within 0.002 of a half step, which a few values may
+    // hit); the TPDF dither moves a large share of the 8-bit codes one step off it.
+    display(&[&nits[..], &["--bits", "16", "--no-dither"]].concat(), exr);
+    let rounded: Vec<u16> = codes(&png)
+        .iter()
+        .map(|&c| (f64::from(c) / 257.0).round() as u16)
+        .collect();
+    display(&[&nits[..], &["--no-dither"]].concat(), exr);
+    let plain = codes(&png);
+    let off = |c: &[u16]| {
+        assert!(c.iter().zip(&rounded).all(|(a, b)| a.abs_diff(*b) <= 1));
+        c.iter().zip(&rounded).filter(|(a, b)| a != b).count()
+    };
+    let n = plain.len();
+    assert!(
+        off(&plain) * 50 <= n,
+        "undithered: {} of {n} codes off",
+        off(&plain)
+    );
+    assert!(
+        off(&dithered) * 10 >= n,
+        "dithered: only {} of {n} codes off",
+        off(&dithered)
+    );
+    // --exposure: 1 cd/m² → 1.0, then twice that: no code value goes down and some go up.
+    display(&["--exposure", "nits:0.5", "--no-dither"], exr);
+    let brighter = codes(&png);
+    assert!(brighter.iter().zip(&plain).all(|(b, p)| b >= p));
+    assert!(brighter.iter().zip(&plain).any(|(b, p)| b > p));
+    // --layer: the named layer is read; a missing one is refused, naming it.
+    display(
+        &[&nits[..], &["--no-dither", "--layer", "beauty"]].concat(),
+        layered,
+    );
+    assert_eq!(codes(&png), plain);
+    let out = bin()
+        .args(["display", exr, "-o", png_s, "--layer", "nolayer"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("nolayer"), "{stderr}");
+    // render --png takes all four.
+    let mut args = render.to_vec();
+    args.extend_from_slice(&[
+        "--png",
+        png_s,
+        "--exposure",
+        "ev:1",
+        "--bits",
+        "16",
+        "--no-dither",
+    ]);
+    run_ok(&args);
+    assert_eq!(bits(&png), 16);
+    let mut args = render.to_vec();
+    args.extend_from_slice(&["--png", png_s, "--layer", "nolayer"]);
+    let out = bin().args(&args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("nolayer"),
+        "{stderr}"
+    );
 }
 
 /// The default image is 512 wide at the camera's aspect ratio; a camera so narrow that the
@@ -1619,3 +1778,4 @@ fn index_errors_count_entries_in_english() {
         &["5 is not an index into `materials` (2 entries)"],
     );
 }
+

@@ -1,6 +1,9 @@
 //! `unweave display` (scene-referred EXR → display image) and `unweave lut` (identity strips,
-//! strip → .cube, baking, applying). [`DisplayOptions`] is the reusable option set that
-//! `unweave render --png` flattens in.
+//! strip → .cube, baking, applying). The options come in two sets: [`TransformOptions`], the
+//! scene-to-screen transform that `lut bake` bakes, and [`ImageOptions`], what only the
+//! conversion of an image has (exposure, PNG bits and dither, the EXR layer).
+//! [`DisplayOptions`] is both, as `display`, `lut apply` and `render --png` take them; `lut bake`
+//! takes only the transform, so clap refuses the image options there.
 
 use crate::cli::common::{check_extension, check_writable};
 use crate::cli::output::note;
@@ -73,13 +76,12 @@ EXAMPLES
 /// `--exposure` when none is given.
 pub(crate) const DEFAULT_EXPOSURE: &str = "auto:log-average";
 
-/// The scene-to-screen options, shared by `unweave display` and `unweave render --png`.
+/// The scene-to-screen transform: everything `unweave lut bake` can hold in a LUT (tone curve,
+/// gamut map, LUT grade, display encoding with its peak and white luminance). Shared by
+/// `unweave display`, `unweave render --png` and `unweave lut bake`/`apply`.
 #[derive(Args, Debug, Clone)]
-pub struct DisplayOptions {
-    /// Exposure: ev:<stops>, ev100:<EV>, camera:iso=..,shutter=<s>,aperture=<N>, nits:<cd/m²>,
-    /// auto:log-average[,key=], auto:histogram[,p=][,low=,high=], auto:lighting.
-    #[arg(long, value_name = "METHOD", default_value = DEFAULT_EXPOSURE)]
-    pub exposure: Exposure,
+#[command(next_help_heading = "Display transform (what `lut bake` bakes)")]
+pub struct TransformOptions {
     /// Tone curve NAME[:param=value,...]: clip, reinhard, reinhard-extended, drago, hable2010,
     /// hable-piecewise, day, lottes, aces-narkowicz, aces-hill, agx, khronos-pbr-neutral,
     /// frostbite (parameters and defaults: `unweave display --help`).
@@ -106,6 +108,19 @@ pub struct DisplayOptions {
     /// Display: srgb, bt1886[:lw=,lb=], gamma2.2, hdr10[:peak=,white=], hlg[:peak=,white=], scrgb[:white=,peak=].
     #[arg(long, value_name = "DISPLAY", default_value = "srgb")]
     pub display: DisplayEncoding,
+}
+
+/// The options of converting one image, which a LUT cannot hold: the exposure (applied before
+/// the transform, and metered on the image for the automatic methods — a baked LUT is indexed by
+/// exposed scene values, so exposure is given where the LUT is applied), the PNG's bits and
+/// dither, and the EXR layer read.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Image conversion (not baked into a LUT)")]
+pub struct ImageOptions {
+    /// Exposure: ev:<stops>, ev100:<EV>, camera:iso=..,shutter=<s>,aperture=<N>, nits:<cd/m²>,
+    /// auto:log-average[,key=], auto:histogram[,p=][,low=,high=], auto:lighting.
+    #[arg(long, value_name = "METHOD", default_value = DEFAULT_EXPOSURE)]
+    pub exposure: Exposure,
     /// Bits per PNG sample: 8 or 16 [default: 8 for SDR; HDR10/HLG are always 16].
     #[arg(long, value_name = "8|16")]
     pub bits: Option<u8>,
@@ -117,13 +132,37 @@ pub struct DisplayOptions {
     pub layer: String,
 }
 
+/// Both option sets: the full conversion of a scene-referred EXR to a display image, as
+/// `unweave display`, `unweave render --png` and `unweave lut apply` take it.
+#[derive(Args, Debug, Clone)]
+pub struct DisplayOptions {
+    /// Exposure, bits, dither, layer.
+    #[command(flatten)]
+    pub image: ImageOptions,
+    /// Tone curve, gamut map, LUT, display.
+    #[command(flatten)]
+    pub transform: TransformOptions,
+}
+
 impl DisplayOptions {
     /// Builds the library transform (reads the LUT file if any).
     ///
     /// # Errors
-    /// Bad `--bits`, an unreadable or malformed LUT.
+    /// Bad `--bits`, `--shaper` without `--lut`, an unreadable or malformed LUT.
     pub fn to_transform(&self) -> anyhow::Result<DisplayTransform> {
-        let bits = match self.bits {
+        self.transform.to_transform(Some(&self.image))
+    }
+}
+
+impl TransformOptions {
+    /// Builds the library transform (reads the LUT file if any), with `image`'s exposure, bits,
+    /// dither and layer; `None` — a bake, which converts no image — leaves those at their
+    /// defaults (the bake does not read them).
+    ///
+    /// # Errors
+    /// Bad `--bits`, `--shaper` without `--lut`, an unreadable or malformed LUT.
+    pub fn to_transform(&self, image: Option<&ImageOptions>) -> anyhow::Result<DisplayTransform> {
+        let bits = match image.and_then(|i| i.bits) {
             None if self.display.needs_16_bit() => 16,
             None => 8,
             Some(b @ (8 | 16)) => b,
@@ -150,16 +189,17 @@ impl DisplayOptions {
                 })
             }
         };
+        let defaults = DisplayTransform::default();
         Ok(DisplayTransform {
-            exposure: self.exposure.clone(),
+            exposure: image.map_or(defaults.exposure, |i| i.exposure.clone()),
             tone: self.tonemap.clone(),
             tone_on: self.tonemap_on,
             gamut: self.gamut_map,
             lut,
             display: self.display,
             bits,
-            dither: !self.no_dither,
-            layer: self.layer.clone(),
+            dither: image.map_or(defaults.dither, |i| !i.no_dither),
+            layer: image.map_or(defaults.layer, |i| i.layer.clone()),
         })
     }
 }
@@ -181,6 +221,10 @@ pub struct DisplayArgs {
     /// Output: .png for srgb/bt1886/gamma2.2/hdr10/hlg, .exr for scrgb.
     #[arg(short, long, value_name = "OUT.png|OUT.exr")]
     pub output: PathBuf,
+    /// Print nothing but errors and warnings (not the exposure used, nor the file written).
+    // Before the flattened options: their help headings would otherwise cover it too.
+    #[arg(long, short)]
+    pub quiet: bool,
     /// The display transform options.
     #[command(flatten)]
     pub options: DisplayOptions,
@@ -219,7 +263,8 @@ fn display_name(d: &DisplayEncoding) -> &'static str {
     }
 }
 
-/// Renders a display image from a scene-referred EXR file and writes it; prints the exposure.
+/// Renders a display image from a scene-referred EXR file and writes it; prints the exposure
+/// unless `quiet` (warnings always).
 ///
 /// # Errors
 /// Unreadable input, bad options, missing layers, unwritable output.
@@ -227,6 +272,7 @@ pub fn display_file(
     input: &Path,
     output: &Path,
     options: &DisplayOptions,
+    quiet: bool,
 ) -> anyhow::Result<DisplayImage> {
     let transform = options.to_transform()?;
     check_output(output, &transform.display)?;
@@ -234,7 +280,9 @@ pub fn display_file(
     let image = read_exr(input)?;
     let out =
         render_to_display(&image, &transform).with_context(|| format!("{}", input.display()))?;
-    note!("exposure: {}", out.exposure);
+    if !quiet {
+        note!("exposure: {}", out.exposure);
+    }
     for w in &out.warnings {
         note!("warning: {w}");
     }
@@ -244,8 +292,10 @@ pub fn display_file(
 
 /// Runs `unweave display`.
 pub fn run(args: DisplayArgs) -> anyhow::Result<()> {
-    display_file(&args.input, &args.output, &args.options)?;
-    note!("wrote {}", args.output.display());
+    display_file(&args.input, &args.output, &args.options, args.quiet)?;
+    if !args.quiet {
+        note!("wrote {}", args.output.display());
+    }
     Ok(())
 }
 
@@ -261,6 +311,9 @@ unweave display render.exr -o agx.png --lut agx.cube --baked  # the same transfo
 pub struct LutArgs {
     #[command(subcommand)]
     command: LutCommand,
+    /// Print nothing but errors and warnings (not the file written).
+    #[arg(long, short, global = true)]
+    quiet: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -268,8 +321,9 @@ enum LutCommand {
     /// Write the identity LUT as a 2-D strip image (Selan 2005) to grade in any image editor:
     /// N slices of N×N side by side (blue = slice, red = column, green = row).
     Identity {
-        /// Lattice points per axis (2–256).
-        #[arg(long, default_value_t = 32)]
+        /// LUT size: lattice points per axis, 2–256 (N gives an N×N×N LUT, an N²×N-pixel strip;
+        /// the .cube LUT_3D_SIZE). Not pixels.
+        #[arg(long, value_name = "N", default_value_t = 32)]
         size: usize,
         /// Bits per sample of the strip PNG (8 or 16).
         #[arg(long, default_value_t = 16)]
@@ -292,15 +346,17 @@ enum LutCommand {
         /// Output .cube.
         #[arg(short, long)]
         output: PathBuf,
-        /// Lattice points per axis.
-        #[arg(long, default_value_t = 33)]
+        /// LUT size: lattice points per axis, 2–256 (N gives an N×N×N LUT; the .cube
+        /// LUT_3D_SIZE). Not pixels.
+        #[arg(long, value_name = "N", default_value_t = 33)]
         size: usize,
         /// Largest scene value, for drago.
         #[arg(long, default_value_t = 16.0)]
         scene_max: f64,
-        /// The display transform to bake (exposure is not baked).
+        /// The display transform to bake. Exposure, bits, dither and layer are options of an image
+        /// conversion, not of the transform: give them where the LUT is applied.
         #[command(flatten)]
-        options: DisplayOptions,
+        options: TransformOptions,
     },
     /// Apply a LUT: to a PNG's code values (display-referred), or to an EXR as a baked LUT
     /// (exposure → shaper → LUT → signal).
@@ -318,6 +374,7 @@ enum LutCommand {
 
 /// Runs `unweave lut`.
 pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
+    let quiet = args.quiet;
     match args.command {
         LutCommand::Identity { size, bits, output } => {
             if !(2..=256).contains(&size) {
@@ -330,7 +387,9 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             check_extension(&output, "png", "lut identity")?;
             let (w, h, rgb) = identity_strip(size, bits);
             write_png(&output, w, h, &rgb, bits, PngColour::Srgb)?;
-            note!("wrote {} ({w}×{h}, {size}³ identity)", output.display());
+            if !quiet {
+                note!("wrote {} ({w}×{h}, {size}³ identity)", output.display());
+            }
         }
         LutCommand::FromImage { input, output } => {
             check_writable(&output)?;
@@ -350,7 +409,9 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 lut3d: Some(lut),
             }
             .write(&output)?;
-            note!("wrote {}", output.display());
+            if !quiet {
+                note!("wrote {}", output.display());
+            }
         }
         LutCommand::Bake {
             output,
@@ -369,23 +430,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             if options.baked {
                 bail!("--baked: the input of a bake must be an ordinary grade");
             }
-            // Options of an image conversion that a LUT cannot hold: refused, not ignored.
-            let default_exposure: unweave::display::Exposure = DEFAULT_EXPOSURE
-                .parse()
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
-            if options.exposure != default_exposure {
-                bail!(
-                    "--exposure: a baked LUT is indexed by exposed scene RGB, so exposure is not \
-                     baked; give it to `lut apply` or `display` with --baked"
-                );
-            }
-            if options.bits.is_some() || options.no_dither {
-                bail!("--bits/--no-dither: a .cube holds floats; they apply to PNG output only");
-            }
-            if !options.layer.is_empty() {
-                bail!("--layer {:?}: `lut bake` reads no image", options.layer);
-            }
-            let transform = options.to_transform()?;
+            let transform = options.to_transform(None)?;
             check_writable(&output)?;
             check_extension(&output, "cube", "lut bake")?;
             let lut = bake_lut(&transform, shaper, size, scene_max);
@@ -400,18 +445,20 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 lut3d: Some(lut),
             }
             .write(&output)?;
-            note!(
-                "wrote {} (apply with --lut {} --baked --shaper <the same shaper>)",
-                output.display(),
-                output.display()
-            );
+            if !quiet {
+                note!(
+                    "wrote {} (apply with --lut {} --baked --shaper <the same shaper>)",
+                    output.display(),
+                    output.display()
+                );
+            }
         }
         LutCommand::Apply {
             input,
             output,
             options,
         } => {
-            let Some(lut_path) = options.lut.clone() else {
+            let Some(lut_path) = options.transform.lut.clone() else {
                 bail!("unweave lut apply needs --lut FILE.cube")
             };
             check_writable(&output)?;
@@ -430,7 +477,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                     .flat_map(|p| {
                         let v = DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])) / max;
                         let o = cube
-                            .apply(v, options.lut_interpolation)
+                            .apply(v, options.transform.lut_interpolation)
                             .clamp(DVec3::ZERO, DVec3::ONE)
                             * max;
                         [o.x.round() as u16, o.y.round() as u16, o.z.round() as u16]
@@ -446,10 +493,12 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 write_png(&output, png.width, png.height, &rgb, png.bits, colour)?;
             } else {
                 let mut options = options;
-                options.baked = true;
-                display_file(&input, &output, &options)?;
+                options.transform.baked = true;
+                display_file(&input, &output, &options, quiet)?;
             }
-            note!("wrote {}", output.display());
+            if !quiet {
+                note!("wrote {}", output.display());
+            }
         }
     }
     Ok(())

@@ -127,7 +127,8 @@ pub struct RenderArgs {
     /// rr_depth, sampler, light_sampling, light_selection, seed, …).
     #[arg(long)]
     pub stats: Option<PathBuf>,
-    /// No progress bar.
+    /// No progress bar (warnings, errors and the one-line summary of the render are still
+    /// printed).
     #[arg(long, short)]
     pub quiet: bool,
     /// Options of the --png display transform.
@@ -363,13 +364,15 @@ pub fn run(args: RenderArgs) -> Result<()> {
     write_exr(&args.output, &exr)?;
     if let Some(png) = &args.png {
         // The render is kept: a preview that fails (an exposure the image makes unusable) says so.
-        crate::cli::display::display_file(&args.output, png, &args.display).with_context(|| {
-            format!(
-                "{}: no preview written ({} is written and complete)",
-                png.display(),
-                args.output.display()
-            )
-        })?;
+        crate::cli::display::display_file(&args.output, png, &args.display, false).with_context(
+            || {
+                format!(
+                    "{}: no preview written ({} is written and complete)",
+                    png.display(),
+                    args.output.display()
+                )
+            },
+        )?;
     }
     note!(
         "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s, lights {lights_seconds:.2} s), {:.2} M paths/s{}",
