@@ -1779,3 +1779,74 @@ fn index_errors_count_entries_in_english() {
     );
 }
 
+// -- flags that mean the same on every subcommand --
+
+/// `-q/--quiet` prints nothing but errors and warnings on every subcommand that reports what it
+/// wrote on standard error (it was on render, compare and merge only); without it the report
+/// names the file written.
+#[test]
+fn quiet_silences_the_status_lines_of_every_command_that_prints_them() {
+    let d = scratch("quiet");
+    let f = |name: &str| d.join(name).to_str().unwrap().to_owned();
+    let exr = f("r.exr");
+    run_ok(&["render", "--res", "8x8", "--spp", "1", "-q", "-o", &exr]);
+    let cornell = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cornell-box.gltf");
+    let (png, strip, from, cube, applied, svg, mitsuba) = (
+        f("d.png"),
+        f("strip.png"),
+        f("from.cube"),
+        f("b.cube"),
+        f("applied.png"),
+        f("cmfs.svg"),
+        f("mitsuba"),
+    );
+    let commands: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["display", &exr, "-o", &png], &png),
+        (vec!["lut", "identity", "--size", "2", "-o", &strip], &strip),
+        (vec!["lut", "from-image", &strip, "-o", &from], &from),
+        (vec!["lut", "bake", "--size", "3", "-o", &cube], &cube),
+        (
+            vec!["lut", "apply", &exr, "--lut", &cube, "-o", &applied],
+            &applied,
+        ),
+        (vec!["figure", "xyz-cmfs", "-o", &svg], &svg),
+        (
+            vec![
+                "export-mitsuba",
+                cornell,
+                "--res",
+                "8x8",
+                "--spp",
+                "1",
+                "-o",
+                &mitsuba,
+            ],
+            &mitsuba,
+        ),
+    ];
+    for (args, written) in &commands {
+        let stderr = run_ok(args);
+        assert!(stderr.contains(written), "{args:?}: {stderr}");
+        for quiet in ["-q", "--quiet"] {
+            // Removed first, so that the file being there again proves the quiet run wrote it.
+            let path = Path::new(written);
+            if path.is_dir() {
+                std::fs::remove_dir_all(path).unwrap();
+            } else {
+                std::fs::remove_file(path).unwrap();
+            }
+            let mut quiet_args = args.clone();
+            quiet_args.push(quiet);
+            let stderr = run_ok(&quiet_args);
+            assert_eq!(stderr, "", "{quiet_args:?}");
+            assert!(path.exists(), "{quiet_args:?} wrote nothing");
+        }
+    }
+    // `lut -q bake` as well as `lut bake -q`; errors still print.
+    run_ok(&["lut", "-q", "bake", "--size", "3", "-o", &cube]);
+    assert_cli_refused(
+        &scratch("quiet-error"),
+        &["lut", "bake", "-q", "--size", "1", "-o", &f("never.cube")],
+        "--size 1: expected 2..=256",
+    );
+}

@@ -64,7 +64,7 @@ pub struct CompareArgs {
     /// Camera by name or index.
     #[arg(long)]
     pub camera: Option<String>,
-    /// No progress bar.
+    /// Print nothing but errors and warnings (no progress bar, no summary of the ΔE00 maps).
     #[arg(long, short)]
     pub quiet: bool,
     #[command(flatten)]

@@ -37,8 +37,9 @@ pub struct ExportMitsubaArgs {
     pub res: Option<String>,
     #[command(flatten)]
     pub depth: DepthArgs,
-    /// How colours are written.
-    #[arg(long, value_enum, default_value_t = SpectraArg::Explicit)]
+    /// How colours are written (a mode, not a folder): explicit spectra, or Mitsuba's own
+    /// uplifting of RGB colours.
+    #[arg(long, value_name = "MODE", value_enum, default_value_t = SpectraArg::Explicit)]
     pub spectra: SpectraArg,
     /// Camera by name or index (default: the first).
     #[arg(long)]
@@ -50,6 +51,9 @@ pub struct ExportMitsubaArgs {
     pub environment: EnvironmentArgs,
     #[command(flatten)]
     pub variant: VariantArgs,
+    /// Print nothing but errors and warnings (not the summary of what was written).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// Runs `unweave export-mitsuba`.
@@ -88,7 +92,7 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
     for w in &export.warnings {
         note!("warning: {w}");
     }
-    note!(
+    let summary = format!(
         "{}: {} meshes, {} punctual lights, {width}x{height}, {} spp, max depth {}, --spectra {}; {}",
         xml.display(),
         export.meshes.len(),
@@ -110,6 +114,9 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
             )
         }
     );
+    if !args.quiet {
+        note!("{summary}");
+    }
     if args.strict && !export.comparable {
         bail!(
             "{}: the export is not comparable (see the warnings above)",

@@ -36,15 +36,17 @@ pub struct FigureArgs {
     /// Output: FILE.svg or FILE.png; for `all`, a folder (created if missing).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Image size in pixels, WxH (default per figure, e.g. 900x560; diagrams 800x800).
-    #[arg(long, value_parser = parse_size)]
+    /// Output image size in pixels, WIDTHxHEIGHT, 50–16384 each (default per figure, e.g.
+    /// 900x560; diagrams 800x800). Not the LUT lattice size of `unweave lut --size`.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// Observer drawn beside CIE 1931 2° in xyz-cmfs and used for the diagrams' locus:
     /// cie1931-2, cie1964-10, cie2015-2, cie2015-10, judd-vos-1978.
     #[arg(long, default_value = "cie1931-2")]
     pub observer: String,
-    /// Folder with laser-projector.csv, laser-screen.csv and banana.csv.
-    #[arg(long, default_value = "scenes/spectra")]
+    /// Folder (a directory path) to read laser-projector.csv, laser-screen.csv and banana.csv
+    /// from. Not the colour mode of `unweave export-mitsuba --spectra`.
+    #[arg(long, value_name = "DIR", default_value = "scenes/spectra")]
     pub spectra: PathBuf,
     /// For `all`: file format of every figure (svg or png); tone-transforms is always png.
     #[arg(long, default_value = "svg")]
@@ -58,9 +60,12 @@ pub struct FigureArgs {
     /// tone-transforms: samples per pixel of the render.
     #[arg(long, default_value_t = 64)]
     pub spp: u64,
-    /// tone-transforms: render width and height in pixels.
-    #[arg(long, default_value_t = 320)]
+    /// tone-transforms: width and height of the square render, in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 320)]
     pub render_size: usize,
+    /// Print nothing but errors and warnings (not the line per figure written).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -77,9 +82,11 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((parse(w)?, parse(h)?))
 }
 
-fn write_one(figure: Figure, options: &FigureOptions, path: &Path) -> Result<()> {
+fn write_one(figure: Figure, options: &FigureOptions, path: &Path, quiet: bool) -> Result<()> {
     write_figure(figure, options, path)?;
-    note!("{}: {}", path.display(), figure.summary());
+    if !quiet {
+        note!("{}: {}", path.display(), figure.summary());
+    }
     Ok(())
 }
 
@@ -118,7 +125,7 @@ pub fn run(args: FigureArgs) -> Result<()> {
                 format.extension()
             };
             let path = args.output.join(format!("{}.{ext}", figure.name()));
-            if let Err(e) = write_one(figure, &options, &path) {
+            if let Err(e) = write_one(figure, &options, &path, args.quiet) {
                 note!("error: {}: {e:#}", figure.name());
                 failed.push(figure.name());
             }
@@ -135,5 +142,5 @@ pub fn run(args: FigureArgs) -> Result<()> {
     }
     let figure = Figure::from_name(&args.name)?;
     crate::cli::common::check_writable(&args.output)?;
-    write_one(figure, &options, &args.output)
+    write_one(figure, &options, &args.output, args.quiet)
 }
