@@ -1850,3 +1850,66 @@ fn quiet_silences_the_status_lines_of_every_command_that_prints_them() {
         "--size 1: expected 2..=256",
     );
 }
+
+/// `metamer --seed` and `render --seed` are both the seed of a deterministic pseudo-random
+/// process, and both default to 0 (metamer's was 1). The documented command
+/// (`unweave metamer --under D65 --against A,F11`, docs/metamerism.md and scenes/README.md)
+/// reproduces the committed scenes/metamers.gltf and scenes/spectra/metamer-*.csv byte for byte
+/// with the default seed, and another seed gives another metamer.
+#[test]
+fn metamer_seed_defaults_to_zero_like_render_and_reproduces_the_committed_scene() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let d = scratch("metamer-seed");
+    let run = |tag: &str, extra: &[&str]| {
+        let out = d.join(tag);
+        let mut args = vec!["metamer", "--under", "D65", "--against", "A,F11", "-o"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let status = bin().args(&args).stdout(Stdio::null()).status().unwrap();
+        assert!(status.success(), "{args:?}");
+        out
+    };
+    let read = |p: PathBuf| std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+    let default = run("default", &[]);
+    let zero = run("zero", &["--seed", "0"]);
+    let one = run("one", &["--seed", "1"]);
+    for file in [
+        "spectra/metamer-1.csv",
+        "spectra/metamer-2.csv",
+        "metamers.gltf",
+    ] {
+        let committed = read(repo.join("scenes").join(file));
+        assert_eq!(read(default.join(file)), committed, "{file}");
+        assert_eq!(read(zero.join(file)), committed, "{file}");
+    }
+    assert!(read(default.join("spectra/metamer-2.csv")).contains("--seed 0`"));
+    // The seed matters: seed 1 finds another black (the curve's data lines differ).
+    let data = |p: PathBuf| -> Vec<String> {
+        read(p)
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(str::to_owned)
+            .collect()
+    };
+    assert_ne!(
+        data(one.join("spectra/metamer-2.csv")),
+        data(default.join("spectra/metamer-2.csv"))
+    );
+    // render's default seed is 0 as well (the EXR header records it).
+    let exr = d.join("r.exr");
+    run_ok(&[
+        "render",
+        "--res",
+        "8x8",
+        "--spp",
+        "1",
+        "-q",
+        "-o",
+        exr.to_str().unwrap(),
+    ]);
+    let image = unweave::io::read_exr(&exr).unwrap();
+    match image.attributes.iter().find(|(k, _)| k == "unweave:seed") {
+        Some((_, unweave::io::AttributeValue::Text(s))) => assert_eq!(s, "0"),
+        other => panic!("unweave:seed: {other:?}"),
+    }
+}

@@ -41,8 +41,9 @@ pub struct MetamerArgs {
     /// Output directory (created if missing).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Seed of the search (the result is deterministic for a seed).
-    #[arg(long, default_value_t = 1)]
+    /// Seed of the random search (the result is deterministic for a seed); 0 by default, as for
+    /// `unweave render --seed`.
+    #[arg(long, default_value_t = MetamerSettings::default().seed)]
     pub seed: u64,
     /// Observer: cie1931-2, cie1964-10, …
     #[arg(long, default_value = "cie1931-2")]

@@ -17,7 +17,7 @@ pub struct MetamerSettings {
     pub random_directions: usize,
     /// Local-search iterations.
     pub local_iterations: usize,
-    /// Seed of the search.
+    /// Seed of the search (default 0, as the renderer's sampler seed).
     pub seed: u64,
 }
 
@@ -26,7 +26,7 @@ impl Default for MetamerSettings {
         Self {
             random_directions: 4000,
             local_iterations: 1500,
-            seed: 1,
+            seed: 0,
         }
     }
 }
