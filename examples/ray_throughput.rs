@@ -54,9 +54,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rays.push((p + normal * 1e-4, d));
     }
     println!(
-        "{path}: {} triangles, {} rays, BVH {} cache (prefers batches: {})",
+        "{path}: {} triangles, {} rays, BVH {:.1} MiB, {} cache (prefers batches: {})",
         scene.triangles.len(),
         rays.len(),
+        accel.traversal_bytes() as f64 / f64::from(1 << 20),
         if accel.prefers_batches() {
             "beyond"
         } else {

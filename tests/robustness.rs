@@ -1913,3 +1913,35 @@ fn metamer_seed_defaults_to_zero_like_render_and_reproduces_the_committed_scene(
         other => panic!("unweave:seed: {other:?}"),
     }
 }
+
+/// `lut apply` to a PNG maps code values through the LUT and nothing else: display options that
+/// only an EXR conversion uses are refused by name, not silently ignored, and the plain
+/// application still works.
+#[test]
+fn lut_apply_to_a_png_refuses_the_options_it_would_ignore() {
+    let inputs = scratch("png-apply-in");
+    let d = scratch("png-apply");
+    let strip = inputs.join("strip.png");
+    let strip = strip.to_str().unwrap();
+    run_ok(&["lut", "identity", "--size", "2", "-o", strip]);
+    let cube = inputs.join("b.cube");
+    let cube = cube.to_str().unwrap();
+    run_ok(&["lut", "bake", "--size", "3", "-o", cube]);
+    let png = d.join("a.png");
+    let png = png.to_str().unwrap();
+    for (option, value) in [
+        ("--exposure", Some("ev:1")),
+        ("--bits", Some("16")),
+        ("--no-dither", None),
+        ("--layer", Some("albedo")),
+        ("--tonemap", Some("agx")),
+        ("--gamut-map", Some("clip")),
+        ("--display", Some("hdr10")),
+    ] {
+        let mut args = vec!["lut", "apply", strip, "--lut", cube, "-o", png, option];
+        args.extend(value);
+        assert_cli_refused(&d, &args, &format!("{option} apply to an EXR input"));
+    }
+    run_ok(&["lut", "apply", strip, "--lut", cube, "-o", png]);
+    assert!(std::path::Path::new(png).exists());
+}

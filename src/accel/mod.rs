@@ -217,13 +217,19 @@ impl Accel {
         best.map(|(slot, hit)| self.world_hit(slot, hit))
     }
 
+    /// Bytes that traversal reads from: the BVH's nodes and the stored triangles.
+    #[must_use]
+    pub fn traversal_bytes(&self) -> usize {
+        self.bvh.nodes.len() * std::mem::size_of::<CwBvhNode>()
+            + self.original.len() * (9 * std::mem::size_of::<f32>() + std::mem::size_of::<u32>())
+    }
+
     /// True when the BVH is so large that tracing rays in batches ([`Self::closest_hits`]) pays
-    /// (above 16 MiB of nodes and triangles); below that, one ray at a time is faster.
+    /// (above [`CACHE_RESIDENT_BYTES`] of [`Self::traversal_bytes`]); below that, one ray at a
+    /// time is faster.
     #[must_use]
     pub fn prefers_batches(&self) -> bool {
-        let bytes = self.bvh.nodes.len() * std::mem::size_of::<CwBvhNode>()
-            + self.original.len() * (9 * std::mem::size_of::<f32>() + std::mem::size_of::<u32>());
-        bytes > CACHE_RESIDENT_BYTES
+        self.traversal_bytes() > CACHE_RESIDENT_BYTES
     }
 
     /// The closest hit of each ray `(origin, unit direction)` (t < ∞) into `hits`, the same as

@@ -79,7 +79,7 @@ pub(crate) const DEFAULT_EXPOSURE: &str = "auto:log-average";
 /// The scene-to-screen transform: everything `unweave lut bake` can hold in a LUT (tone curve,
 /// gamut map, LUT grade, display encoding with its peak and white luminance). Shared by
 /// `unweave display`, `unweave render --png` and `unweave lut bake`/`apply`.
-#[derive(Args, Debug, Clone)]
+#[derive(Args, Debug, Clone, PartialEq)]
 #[command(next_help_heading = "Display transform (what `lut bake` bakes)")]
 pub struct TransformOptions {
     /// Tone curve NAME[:param=value,...]: clip, reinhard, reinhard-extended, drago, hable2010,
@@ -114,7 +114,7 @@ pub struct TransformOptions {
 /// the transform, and metered on the image for the automatic methods — a baked LUT is indexed by
 /// exposed scene values, so exposure is given where the LUT is applied), the PNG's bits and
 /// dither, and the EXR layer read.
-#[derive(Args, Debug, Clone)]
+#[derive(Args, Debug, Clone, PartialEq)]
 #[command(next_help_heading = "Image conversion (not baked into a LUT)")]
 pub struct ImageOptions {
     /// Exposure: ev:<stops>, ev100:<EV>, camera:iso=..,shutter=<s>,aperture=<N>, nits:<cd/m²>,
@@ -366,10 +366,47 @@ enum LutCommand {
         /// Output PNG.
         #[arg(short, long)]
         output: PathBuf,
-        /// The display options (--lut is required).
+        /// The display options (--lut is required). A PNG takes only --lut and
+        /// --lut-interpolation; the others are for an EXR input.
         #[command(flatten)]
         options: DisplayOptions,
     },
+}
+
+/// `lut apply` to a PNG maps its code values through the LUT and nothing else: any other display
+/// option given is refused by name rather than silently ignored.
+fn refuse_options_a_png_lut_ignores(options: &DisplayOptions) -> anyhow::Result<()> {
+    #[derive(clap::Parser)]
+    struct Defaults {
+        #[command(flatten)]
+        options: DisplayOptions,
+    }
+    let d = <Defaults as clap::Parser>::try_parse_from(["apply"])
+        .context("default display options")?
+        .options;
+    let (t, i, dt, di) = (&options.transform, &options.image, &d.transform, &d.image);
+    let ignored: Vec<&str> = [
+        ("--exposure", i.exposure != di.exposure),
+        ("--bits", i.bits != di.bits),
+        ("--no-dither", i.no_dither != di.no_dither),
+        ("--layer", i.layer != di.layer),
+        ("--tonemap", t.tonemap != dt.tonemap),
+        ("--tonemap-on", t.tonemap_on != dt.tonemap_on),
+        ("--gamut-map", t.gamut_map != dt.gamut_map),
+        ("--shaper", t.shaper != dt.shaper),
+        ("--baked", t.baked != dt.baked),
+        ("--display", t.display != dt.display),
+    ]
+    .into_iter()
+    .filter_map(|(name, given)| given.then_some(name))
+    .collect();
+    if !ignored.is_empty() {
+        bail!(
+            "lut apply on a PNG only maps its code values through --lut (with --lut-interpolation); {} apply to an EXR input",
+            ignored.join(", ")
+        );
+    }
+    Ok(())
 }
 
 /// Runs `unweave lut`.
@@ -468,6 +505,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 .unwrap_or("")
                 .to_ascii_lowercase();
             if ext == "png" {
+                refuse_options_a_png_lut_ignores(&options)?;
                 let png = read_png(&input)?;
                 let cube = CubeFile::read(&lut_path)?;
                 let max = f64::from((1u32 << png.bits) - 1);
