@@ -1088,12 +1088,8 @@ fn outputs_in_a_missing_directory_are_refused_up_front() {
     let exr = inputs.join("r.exr");
     let exr = exr.to_str().unwrap();
     run_ok(&["render", "--res", "8x8", "--spp", "1", "-q", "-o", exr]);
-    let strip = inputs.join("strip.png");
-    let strip = strip.to_str().unwrap();
-    run_ok(&["lut", "identity", "--size", "2", "-o", strip]);
-    let cube = inputs.join("b.cube");
-    let cube = cube.to_str().unwrap();
-    run_ok(&["lut", "bake", "--size", "3", "-o", cube]);
+    let (strip, cube) = identity_strip_and_cube(&inputs);
+    let (strip, cube) = (strip.as_str(), cube.as_str());
 
     let missing = d.join("missing");
     let out = |name: &str| missing.join(name).to_str().unwrap().to_owned();
@@ -1919,14 +1915,9 @@ fn metamer_seed_defaults_to_zero_like_render_and_reproduces_the_committed_scene(
 /// application still works.
 #[test]
 fn lut_apply_to_a_png_refuses_the_options_it_would_ignore() {
-    let inputs = scratch("png-apply-in");
+    let (strip, cube) = identity_strip_and_cube(&scratch("png-apply-in"));
+    let (strip, cube) = (strip.as_str(), cube.as_str());
     let d = scratch("png-apply");
-    let strip = inputs.join("strip.png");
-    let strip = strip.to_str().unwrap();
-    run_ok(&["lut", "identity", "--size", "2", "-o", strip]);
-    let cube = inputs.join("b.cube");
-    let cube = cube.to_str().unwrap();
-    run_ok(&["lut", "bake", "--size", "3", "-o", cube]);
     let png = d.join("a.png");
     let png = png.to_str().unwrap();
     for (option, value) in [
@@ -1944,4 +1935,13 @@ fn lut_apply_to_a_png_refuses_the_options_it_would_ignore() {
     }
     run_ok(&["lut", "apply", strip, "--lut", cube, "-o", png]);
     assert!(std::path::Path::new(png).exists());
+}
+
+/// A 2³ identity strip PNG and a default 3³ baked `.cube` in `dir`, made by the CLI.
+fn identity_strip_and_cube(dir: &Path) -> (String, String) {
+    let strip = dir.join("strip.png").to_str().unwrap().to_owned();
+    run_ok(&["lut", "identity", "--size", "2", "-o", &strip]);
+    let cube = dir.join("b.cube").to_str().unwrap().to_owned();
+    run_ok(&["lut", "bake", "--size", "3", "-o", &cube]);
+    (strip, cube)
 }

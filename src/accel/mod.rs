@@ -522,21 +522,26 @@ mod tests {
         assert_eq!(misses, 0, "{misses} of {total} edge/vertex rays missed");
     }
 
-    /// Batched tracing gives every ray bit for bit the hit of one-at-a-time tracing, for batches
-    /// shorter and longer than the interleave, on a BVH deep enough to have many nodes.
-    #[test]
-    fn batches_hit_what_single_rays_hit() {
-        let mut rnd = uniform_floats(0x853c_49e6_748f_ea9b);
+    /// 3000 random triangles of about `size` across in the box [−2, 2]³: a BVH with many nodes.
+    fn triangle_soup(rnd: &mut impl FnMut() -> f32, size: f32) -> Accel {
         let mut positions = Vec::new();
         let mut triangles = Vec::new();
         for i in 0..3000u32 {
             let c = Vec3::new(rnd(), rnd(), rnd()) * 4.0 - 2.0;
             for _ in 0..3 {
-                positions.push(c + 0.15 * (Vec3::new(rnd(), rnd(), rnd()) - 0.5));
+                positions.push(c + size * (Vec3::new(rnd(), rnd(), rnd()) - 0.5));
             }
             triangles.push([3 * i, 3 * i + 1, 3 * i + 2]);
         }
-        let accel = Accel::build(&positions, &triangles);
+        Accel::build(&positions, &triangles)
+    }
+
+    /// Batched tracing gives every ray bit for bit the hit of one-at-a-time tracing, for batches
+    /// shorter and longer than the interleave, on a BVH deep enough to have many nodes.
+    #[test]
+    fn batches_hit_what_single_rays_hit() {
+        let mut rnd = uniform_floats(0x853c_49e6_748f_ea9b);
+        let accel = triangle_soup(&mut rnd, 0.15);
         assert!(
             accel.bvh.nodes.len() > 100,
             "{} nodes",
@@ -581,16 +586,7 @@ mod tests {
     #[test]
     fn batched_shadow_rays_answer_what_single_rays_answer() {
         let mut rnd = uniform_floats(0x2545_f491_4f6c_dd1d);
-        let mut positions = Vec::new();
-        let mut triangles = Vec::new();
-        for i in 0..3000u32 {
-            let c = Vec3::new(rnd(), rnd(), rnd()) * 4.0 - 2.0;
-            for _ in 0..3 {
-                positions.push(c + 0.5 * (Vec3::new(rnd(), rnd(), rnd()) - 0.5));
-            }
-            triangles.push([3 * i, 3 * i + 1, 3 * i + 2]);
-        }
-        let accel = Accel::build(&positions, &triangles);
+        let accel = triangle_soup(&mut rnd, 0.5);
         for n in [0, 1, INTERLEAVED_RAYS + 1, 5000] {
             let segments: Vec<(Vec3, Vec3, f32)> = (0..n)
                 .map(|_| {
