@@ -30,7 +30,7 @@ use crate::light::{
     area_pdf_solid_angle, sample_triangle_barycentrics, solid_angle_strategy, spot_falloff,
     LightRef, LightSelection, Lights, TriangleSampling,
 };
-use crate::scene::{Camera, ColorSpec, PunctualKind, Scene};
+use crate::scene::{Camera, ColorSpec, FilmRays, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext, RenderMode};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths, WavelengthPdf};
 use glam::{Vec2, Vec3, Vec4Swizzles};
@@ -767,7 +767,8 @@ struct FilmRow<'a> {
 /// needed (progressive passes, checkpoints, split renders).
 pub struct Renderer<'a, C: Carrier> {
     context: Context<'a, C>,
-    camera: &'a Camera,
+    /// The camera's rays for the image's shape (`settings.width` / `settings.height`).
+    camera_rays: FilmRays,
 }
 
 impl<'a, C: Carrier> Renderer<'a, C> {
@@ -812,7 +813,11 @@ impl<'a, C: Carrier> Renderer<'a, C> {
             epsilon_scale: extent * 1e-5,
             wavelengths,
         };
-        Self { context, camera }
+        let camera_rays = camera.film_rays(settings.width as f32 / settings.height as f32);
+        Self {
+            context,
+            camera_rays,
+        }
     }
 
     /// True when the scene has no emitter at all (the image would be black).
@@ -909,7 +914,7 @@ impl<'a, C: Carrier> Renderer<'a, C> {
             2.0 * film_pos.x / w as f32 - 1.0,
             1.0 - 2.0 * film_pos.y / h as f32,
         );
-        let (origin, dir) = self.camera.ray(ndc, w as f32 / h as f32);
+        let (origin, dir) = self.camera_rays.ray(ndc);
         Path::new(origin, dir, sampler, wl)
     }
 

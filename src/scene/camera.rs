@@ -14,8 +14,8 @@
 //! of another shape shows more or less of the scene to the sides rather than stretching the
 //! picture, as glTF viewers do with their viewport and as §3.10.3 asks ("SHOULD NOT crop or
 //! perform non-uniform scaling"). At the default resolution the orthographic half-width is
-//! `xmag` (to the rounding of the pixel count). `tests/render_lights.rs` and
-//! `tests/render_orthographic.rs` check both projections.
+//! `xmag` (to the rounding of the pixel count). `tests/render_lights.rs` checks both projections
+//! and `tests/render_cli.rs` the default image shape.
 //!
 //! **Clipping planes.** `znear`/`zfar` are validated by the loader (the schema's ranges) but do
 //! not clip: perspective rays start at the pinhole, orthographic rays on the z = 0 plane, and
@@ -120,22 +120,73 @@ impl Camera {
 
     /// The world-space camera ray (origin, unit direction) through film point `ndc` ∈ [−1, 1]²,
     /// +y up, for an image of aspect `aspect` (width/height); see the module docs for how the
-    /// image's shape is handled.
-    #[inline]
+    /// image's shape is handled. A renderer takes [`Self::film_rays`] once instead.
     #[must_use]
     pub fn ray(&self, ndc: Vec2, aspect: f32) -> (Vec3, Vec3) {
-        match self.projection {
-            Projection::Perspective { yfov_rad, .. } => {
-                let tan_half = (0.5 * yfov_rad).tan();
-                let d = Vec3::new(ndc.x * tan_half * aspect, ndc.y * tan_half, -1.0);
+        self.film_rays(aspect).ray(ndc)
+    }
+
+    /// The rays of an image of aspect `aspect` (width/height), with what they all share
+    /// computed once.
+    #[must_use]
+    pub fn film_rays(&self, aspect: f32) -> FilmRays {
+        let shared = match self.projection {
+            Projection::Perspective { yfov_rad, .. } => SharedByRays::Perspective {
+                pinhole: self.position(),
+                tan_half_yfov: (0.5 * yfov_rad).tan(),
+            },
+            Projection::Orthographic { ymag, .. } => SharedByRays::Orthographic {
+                ymag,
+                forward: self.forward(),
+            },
+        };
+        FilmRays {
+            camera_to_world: self.camera_to_world,
+            aspect,
+            shared,
+        }
+    }
+}
+
+/// A camera's rays for one image shape ([`Camera::film_rays`]): the pinhole and tan(yfov/2), or
+/// the viewing direction, are computed once rather than for every ray.
+#[derive(Clone, Copy, Debug)]
+pub struct FilmRays {
+    camera_to_world: Mat4,
+    /// Image width / height.
+    aspect: f32,
+    shared: SharedByRays,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum SharedByRays {
+    Perspective { pinhole: Vec3, tan_half_yfov: f32 },
+    Orthographic { ymag: f32, forward: Vec3 },
+}
+
+impl FilmRays {
+    /// The world-space ray (origin, unit direction) through film point `ndc` ∈ [−1, 1]², +y up.
+    #[inline]
+    #[must_use]
+    pub fn ray(&self, ndc: Vec2) -> (Vec3, Vec3) {
+        match self.shared {
+            SharedByRays::Perspective {
+                pinhole,
+                tan_half_yfov,
+            } => {
+                let d = Vec3::new(
+                    ndc.x * tan_half_yfov * self.aspect,
+                    ndc.y * tan_half_yfov,
+                    -1.0,
+                );
                 (
-                    self.position(),
+                    pinhole,
                     self.camera_to_world.transform_vector3(d).normalize(),
                 )
             }
-            Projection::Orthographic { ymag, .. } => {
-                let p = Vec3::new(ndc.x * ymag * aspect, ndc.y * ymag, 0.0);
-                (self.camera_to_world.transform_point3(p), self.forward())
+            SharedByRays::Orthographic { ymag, forward } => {
+                let p = Vec3::new(ndc.x * ymag * self.aspect, ndc.y * ymag, 0.0);
+                (self.camera_to_world.transform_point3(p), forward)
             }
         }
     }

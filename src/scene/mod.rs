@@ -25,7 +25,7 @@ mod spectral_ext;
 mod texture;
 mod variants_ext;
 
-pub use camera::{Camera, Projection};
+pub use camera::{Camera, FilmRays, Projection};
 pub use environment::{Environment, EnvironmentMap};
 pub use gltf_loader::{available_memory_bytes, SUPPORTED_EXTENSIONS};
 pub use material::{
