@@ -250,7 +250,93 @@ fn node_that_is_its_own_child_is_refused() {
         "[0]",
     );
     let s = scene.to_str().unwrap();
-    assert_render_refused(&dir, &[s, "--res", "8x8", "--spp", "1"], &[s, "/nodes/"]);
+    assert_render_refused(
+        &dir,
+        &[s, "--res", "8x8", "--spp", "1"],
+        &[s, "/nodes/1/children/0", "node 0 is its own ancestor"],
+    );
+
+    // A cycle of three (each node has one parent, so nothing else is wrong).
+    let scene = write_scene(
+        &dir,
+        "cycle3.gltf",
+        None,
+        r#"[{"mesh": 0, "children": [1]}, {"children": [2]}, {"children": [0]}]"#,
+        "[0]",
+    );
+    let s = scene.to_str().unwrap();
+    assert_render_refused(
+        &dir,
+        &[s, "--res", "8x8", "--spp", "1"],
+        &[s, "/nodes/2/children/0", "node 0 is its own ancestor"],
+    );
+}
+
+/// glTF nodes form strict trees (§3.5.3). A node listed as a child twice made every walk of
+/// the hierarchy multiply: found by `tests/fuzz_gltf.rs`, a node that was 17 times its own
+/// child kept the memory estimate busy for 17²⁵⁶ steps. Now refused at once, by the JSON path
+/// of the second listing.
+#[test]
+fn node_listed_twice_as_a_child_is_refused() {
+    let dir = scratch("dag");
+    let scene = write_scene(
+        &dir,
+        "self17.gltf",
+        None,
+        &format!(r#"[{{"mesh": 0, "children": [{}]}}]"#, ["0"; 17].join(",")),
+        "[0]",
+    );
+    let s = scene.to_str().unwrap();
+    assert_render_refused(
+        &dir,
+        &[s, "--res", "8x8", "--spp", "1"],
+        &[s, "/nodes/0/children/0", "node 0 is its own child"],
+    );
+    // Forty levels whose every node lists the next twice: 2⁴⁰ instances of the mesh.
+    let nodes: Vec<String> = (0..40)
+        .map(|i| {
+            if i < 39 {
+                format!(r#"{{"children": [{0}, {0}]}}"#, i + 1)
+            } else {
+                r#"{"mesh": 0}"#.to_owned()
+            }
+        })
+        .collect();
+    let scene = write_scene(
+        &dir,
+        "doubling.gltf",
+        None,
+        &format!("[{}]", nodes.join(",")),
+        "[0]",
+    );
+    let s = scene.to_str().unwrap();
+    assert_render_refused(
+        &dir,
+        &[s, "--res", "8x8", "--spp", "1"],
+        &[
+            s,
+            "/nodes/0/children/1",
+            "node 1 is already a child of node 0",
+        ],
+    );
+    // Two parents of one node.
+    let scene = write_scene(
+        &dir,
+        "two-parents.gltf",
+        None,
+        r#"[{"children": [2]}, {"children": [2]}, {"mesh": 0}]"#,
+        "[0, 1]",
+    );
+    let s = scene.to_str().unwrap();
+    assert_render_refused(
+        &dir,
+        &[s, "--res", "8x8", "--spp", "1"],
+        &[
+            s,
+            "/nodes/1/children/0",
+            "node 2 is already a child of node 0",
+        ],
+    );
 }
 
 #[test]

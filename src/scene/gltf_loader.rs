@@ -1750,7 +1750,7 @@ impl<'a> Builder<'a> {
 
 /// The global transform of every node of `document` (the product of its ancestors' local
 /// transforms), None for a node whose chain is cyclic, deeper than [`MAX_NODE_DEPTH`] or not
-/// finite. A node listed as the child of several (invalid glTF) takes its first parent.
+/// finite. (The precheck has refused a node listed as a child twice, so each has one parent.)
 fn node_global_transforms(document: &gltf::Document) -> Vec<Option<Mat4>> {
     let n = document.nodes().len();
     let mut parent = vec![None; n];

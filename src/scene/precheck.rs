@@ -330,6 +330,63 @@ impl Check<'_> {
         }
     }
 
+    /// glTF 2.0 §3.5.3: the node hierarchy is a set of disjoint strict trees, so no node is a
+    /// child twice (of one node or of two) and none is its own ancestor. Checked here because
+    /// every walk of the hierarchy (instancing, the memory estimate) is only linear in a forest:
+    /// a node listed many times as a child of nodes listed many times multiplies its subtree.
+    /// Child indices are already checked.
+    fn node_trees(&self) -> Result<(), SceneError> {
+        let n = self.len("nodes");
+        // parent[c] = (parent, position in its `children`).
+        let mut parent: Vec<Option<(usize, usize)>> = vec![None; n];
+        for (i, node) in each(self.root, "nodes") {
+            for (k, ch) in each(node, "children") {
+                let c = ch.as_u64().unwrap_or(0) as usize;
+                let pointer = format!("/nodes/{i}/children/{k}");
+                if c == i {
+                    return Err(self.err(&pointer, format!("node {c} is its own child")));
+                }
+                if let Some((first, _)) = parent[c] {
+                    return Err(self.err(
+                        &pointer,
+                        format!(
+                            "node {c} is already a child of node {first}; glTF nodes form strict \
+                             trees (one parent at most)"
+                        ),
+                    ));
+                }
+                parent[c] = Some((i, k));
+            }
+        }
+        // With one parent each, a cycle is a parent chain that comes back to itself.
+        // state: 0 unvisited, 1 on the chain being walked, 2 known to end at a root.
+        let mut state = vec![0u8; n];
+        let mut chain = Vec::new();
+        for start in 0..n {
+            let mut at = start;
+            while state[at] == 0 {
+                state[at] = 1;
+                chain.push(at);
+                match parent[at] {
+                    Some((p, _)) => at = p,
+                    None => break,
+                }
+            }
+            if state[at] == 1 && parent[at].is_some() {
+                let (p, k) = parent[at].expect("checked");
+                return Err(self.err(
+                    &format!("/nodes/{p}/children/{k}"),
+                    format!("node {at} is its own ancestor (a cycle in the node hierarchy)"),
+                ));
+            }
+            for &c in &chain {
+                state[c] = 2;
+            }
+            chain.clear();
+        }
+        Ok(())
+    }
+
     fn accessor(&self, i: usize) -> &Value {
         &self.root["accessors"][i]
     }
@@ -779,6 +836,7 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
             c.index(Some(ch), &format!("{p}/children/{k}"), "nodes")?;
         }
     }
+    c.node_trees()?;
     for (i, s) in each(root, "scenes") {
         for (k, n) in each(s, "nodes") {
             c.index(Some(n), &format!("/scenes/{i}/nodes/{k}"), "nodes")?;

@@ -280,9 +280,24 @@ pub fn run_cases(
     let crash_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fuzz-crashes");
     install_quiet_hook();
     SILENT.with(|s| s.set(true));
+    // UNWEAVE_FUZZ_DUMP=N writes case N's input to target/fuzz-crashes and runs nothing (to
+    // reproduce a case that hangs rather than panics).
+    let dump: Option<usize> = std::env::var("UNWEAVE_FUZZ_DUMP")
+        .ok()
+        .and_then(|s| s.parse().ok());
     for case in 0..cases {
         let mut rng = Rng::new(FUZZ_SEED ^ fnv1a(name) ^ (case as u64).wrapping_mul(0x9e37_79b9));
         let (input, label) = make(&mut rng, case);
+        if let Some(wanted) = dump {
+            if case == wanted {
+                let path = crash_dir.join(format!("{name}-case-{case}.bin"));
+                let _ = std::fs::create_dir_all(&crash_dir);
+                std::fs::write(&path, &input).unwrap();
+                eprintln!("case {case} ({label}) written to {}", path.display());
+                return (1, 1);
+            }
+            continue;
+        }
         match catch_unwind(AssertUnwindSafe(|| run(&input))) {
             Ok(Outcome::Accepted) => accepted += 1,
             Ok(Outcome::Known(what)) => *known_defects.entry(what).or_insert(0) += 1,
