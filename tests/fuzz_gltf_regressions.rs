@@ -140,3 +140,27 @@ fn glb_header_length_zero() {
     bytes[8..12].copy_from_slice(&0u32.to_le_bytes());
     assert_bytes_refused(&bytes);
 }
+
+/// gltf-1.4.1/src/image.rs:125 again, past the precheck (found at 40× the fuzzer's default
+/// scale): invalid UTF-8 in the string of a member the crate ignores failed the precheck's JSON
+/// parse, which was then skipped, while the crate, which does not decode ignored strings, read
+/// the document and met an image without `mimeType`. The loader's own `catch_unwind` turned that
+/// into an "internal error"; now invalid JSON is refused as such, with its position.
+#[test]
+fn invalid_utf8_in_an_ignored_member_does_not_skip_the_precheck() {
+    let (mut json, bin) = glb_parts("BoxTextured");
+    let image = json["images"][0].as_object_mut().unwrap();
+    image.remove("mimeType");
+    image.insert("mimeTyp".into(), json!("@@@@"));
+    let mut bytes = glb(&json, &bin);
+    let at = bytes.windows(4).position(|w| w == b"@@@@").unwrap();
+    bytes[at..at + 4].copy_from_slice(b"\xff\xfe\xff\xfe");
+    let Err(e) = Scene::load_from_slice(&bytes, Path::new("fuzz.gltf"), Path::new(SHARED)) else {
+        panic!("the loader accepted invalid JSON");
+    };
+    let e = e.to_string();
+    assert!(
+        e.starts_with("fuzz.gltf: not a valid glTF 2.0 file: invalid JSON at line 1, column "),
+        "{e}"
+    );
+}

@@ -157,13 +157,23 @@ fn json_error_location(bytes: &[u8]) -> Option<String> {
         bytes.to_vec()
     };
     match serde_json::from_slice::<serde_json::Value>(&json) {
-        Err(e) => Some(format!(
-            "invalid JSON at line {}, column {}: {e}",
-            e.line(),
-            e.column()
-        )),
+        Err(e) => Some(invalid_json_message(&e)),
         Ok(_) => None,
     }
+}
+
+/// "invalid JSON at line L, column C: what" for a serde_json syntax error (its own message
+/// without the position it repeats).
+fn invalid_json_message(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    let what = text
+        .rsplit_once(" at line ")
+        .map_or(text.as_str(), |(what, _)| what);
+    format!(
+        "invalid JSON at line {}, column {}: {what}",
+        e.line(),
+        e.column()
+    )
 }
 
 /// For JSON that parses but does not fit the glTF schema (a string where a number belongs, a
@@ -379,13 +389,18 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
         (bytes, std::borrow::Cow::Borrowed(bytes))
     };
     let bytes: &[u8] = &bytes;
-    let mut unapplied_targets = Vec::new();
-    let mut extra_target_indices = std::collections::HashMap::new();
-    if let Ok(root) = serde_json::from_slice::<serde_json::Value>(json) {
-        super::precheck::check(&root, file)?;
-        unapplied_targets = super::precheck::unapplied_target_attributes(&root);
-        extra_target_indices = super::precheck::extra_target_accessors(&root);
-    }
+    // JSON that is not JSON (bad syntax, or invalid UTF-8 in a string, which the `gltf` crate's
+    // parser skips inside members it ignores) is refused here, before the crate reads a document
+    // the precheck has not seen.
+    let root = serde_json::from_slice::<serde_json::Value>(json).map_err(|e| {
+        err(
+            "",
+            format!("not a valid glTF 2.0 file: {}", invalid_json_message(&e)),
+        )
+    })?;
+    super::precheck::check(&root, file)?;
+    let unapplied_targets = super::precheck::unapplied_target_attributes(&root);
+    let extra_target_indices = super::precheck::extra_target_accessors(&root);
     let gltf = match parse_and_validate(bytes) {
         Ok(g) => g,
         Err(gltf::Error::Validation(errors)) => {
