@@ -14,7 +14,11 @@
 //! are counted and printed instead of failing (≈ 0.3 % of cases).
 //! Deterministic (fixed seeds, see `fuzz_common`); 10 000 cases by default, measured ≈ 5 s with
 //! the optimised test profile on this 2-core machine; `UNWEAVE_FUZZ_SCALE=N` runs N× as many
-//! (a 20× run, 200 000 cases in 87 s, found no panic outside the known sites below).
+//! (a 20× run, 200 000 cases in 87 s, found no panic outside the known sites below; later 8× and
+//! 40× runs found a hang — a node 17 times its own child — and a crate panic behind invalid UTF-8,
+//! both now refused, see `tests/limits.rs` and `tests/fuzz_gltf_regressions.rs`; a 40× run,
+//! 400 000 cases, passes in 107 s). A case that hangs never ends the test: find it with
+//! `UNWEAVE_FUZZ_TRACE=1 … -- --nocapture` and write its input with `UNWEAVE_FUZZ_DUMP=N`.
 
 mod fuzz_common;
 
