@@ -227,6 +227,22 @@ fn write_scene(
     path
 }
 
+/// The JSON `nodes` array of a chain of `levels` nodes: node i lists node i + 1 `repeats` times
+/// among its children; the last holds mesh 0.
+fn node_chain(levels: usize, repeats: usize) -> String {
+    let nodes: Vec<String> = (0..levels)
+        .map(|i| {
+            if i + 1 < levels {
+                let child = (i + 1).to_string();
+                format!(r#"{{"children": [{}]}}"#, vec![child; repeats].join(", "))
+            } else {
+                r#"{"mesh": 0}"#.to_owned()
+            }
+        })
+        .collect();
+    format!("[{}]", nodes.join(","))
+}
+
 #[test]
 fn node_that_is_its_own_child_is_refused() {
     let dir = scratch("cycle");
@@ -293,22 +309,7 @@ fn node_listed_twice_as_a_child_is_refused() {
         &[s, "/nodes/0/children/0", "node 0 is its own child"],
     );
     // Forty levels whose every node lists the next twice: 2⁴⁰ instances of the mesh.
-    let nodes: Vec<String> = (0..40)
-        .map(|i| {
-            if i < 39 {
-                format!(r#"{{"children": [{0}, {0}]}}"#, i + 1)
-            } else {
-                r#"{"mesh": 0}"#.to_owned()
-            }
-        })
-        .collect();
-    let scene = write_scene(
-        &dir,
-        "doubling.gltf",
-        None,
-        &format!("[{}]", nodes.join(",")),
-        "[0]",
-    );
+    let scene = write_scene(&dir, "doubling.gltf", None, &node_chain(40, 2), "[0]");
     let s = scene.to_str().unwrap();
     assert_render_refused(
         &dir,
@@ -343,22 +344,7 @@ fn node_listed_twice_as_a_child_is_refused() {
 fn node_hierarchy_deeper_than_the_limit_is_refused() {
     let dir = scratch("deep");
     // A chain of 300 nodes (no cycle): node i's child is i + 1; the last holds the mesh.
-    let nodes: Vec<String> = (0..300)
-        .map(|i| {
-            if i < 299 {
-                format!(r#"{{"children": [{}]}}"#, i + 1)
-            } else {
-                r#"{"mesh": 0}"#.to_owned()
-            }
-        })
-        .collect();
-    let scene = write_scene(
-        &dir,
-        "deep.gltf",
-        None,
-        &format!("[{}]", nodes.join(",")),
-        "[0]",
-    );
+    let scene = write_scene(&dir, "deep.gltf", None, &node_chain(300, 1), "[0]");
     let s = scene.to_str().unwrap();
     assert_render_refused(
         &dir,
