@@ -385,6 +385,24 @@ fn refuse_options_a_png_lut_ignores(options: &DisplayOptions) -> anyhow::Result<
         .context("default display options")?
         .options;
     let (t, i, dt, di) = (&options.transform, &options.image, &d.transform, &d.image);
+    // Exhaustive, so that an option added to either set must be placed here or the build fails.
+    let ImageOptions {
+        exposure: _,
+        bits: _,
+        no_dither: _,
+        layer: _,
+    } = i;
+    let TransformOptions {
+        tonemap: _,
+        tonemap_on: _,
+        gamut_map: _,
+        lut: _,
+        shaper: _,
+        baked: _,
+        lut_interpolation: _,
+        display: _,
+    } = t;
+    // `--lut` and `--lut-interpolation` are what a PNG application uses.
     let ignored: Vec<&str> = [
         ("--exposure", i.exposure != di.exposure),
         ("--bits", i.bits != di.bits),
