@@ -528,3 +528,136 @@ fn every_shared_gltf_scene_exports() {
     let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(counts.len(), 16);
 }
+
+/// sRGB decode, IEC 61966-2-1 §5.2 (written out here, independently of `scene::texture`).
+fn srgb_code_to_linear(code: u8) -> f32 {
+    let v = f64::from(code) / 255.0;
+    (if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }) as f32
+}
+
+/// The `<texture type="bitmap" name="{name}">` element that follows `anchor` in `xml`.
+fn bitmap_after<'a>(xml: &'a str, anchor: &str, name: &str) -> &'a str {
+    let from = xml.find(anchor).unwrap_or_else(|| panic!("no {anchor}"));
+    let head = format!("<texture type=\"bitmap\" name=\"{name}\">");
+    let start = from + xml[from..].find(&head).expect("a bitmap texture");
+    let end = start + xml[start..].find("</texture>").unwrap();
+    &xml[start..end]
+}
+
+#[test]
+fn base_color_textures_export_as_bitmaps_of_linear_texels_times_the_factor() {
+    // tests/scenes/textured.gltf (tools/make_crosscheck_scenes.py): an 8×8 checker of sRGB codes
+    // (200, 150, 100) / (90, 130, 170), factor 0.9, bilinear REPEAT, KHR_texture_transform scale 2;
+    // a 4×4 NEAREST CLAMP_TO_EDGE texture with offset −0.25 and scale 1.5; a MIRRORED_REPEAT one.
+    let (_, e) = export("tests/scenes/textured.gltf", SpectraMode::Rgb);
+    assert!(e.comparable, "{:?}", e.warnings);
+    assert_eq!(e.textures.len(), 3);
+    let floor = bitmap_after(&e.xml, "`floor-checker`", "reflectance");
+    assert!(floor.contains("<string name=\"filter_type\" value=\"bilinear\"/>"));
+    assert!(floor.contains("<string name=\"wrap_mode\" value=\"repeat\"/>"));
+    assert!(floor.contains("<matrix value=\"2 0 0 0  0 2 0 0  0 0 1 0  0 0 0 1\"/>"));
+    let wall = bitmap_after(&e.xml, "`wall-tiles`", "reflectance");
+    assert!(wall.contains("<string name=\"filter_type\" value=\"nearest\"/>"));
+    assert!(wall.contains("<string name=\"wrap_mode\" value=\"clamp\"/>"));
+    // KHR_texture_transform: u′ = 1.5 u − 0.25 (rotation 0).
+    assert!(wall.contains("<matrix value=\"1.5 0 0 -0.25  0 1.5 0 -0.25  0 0 1 0  0 0 0 1\"/>"));
+    let stripes = bitmap_after(&e.xml, "`box-stripes`", "reflectance");
+    assert!(stripes.contains("<string name=\"wrap_mode\" value=\"mirror\"/>"));
+
+    // The floor's image: every texel decoded to linear light and multiplied by the factor 0.9,
+    // top row first as in the PNG; read back from the written file.
+    let dir = std::env::temp_dir().join(format!("unweave-mitsuba-tex-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    write(&e, &opts(SpectraMode::Rgb), &dir).unwrap();
+    let path = floor
+        .split("name=\"filename\" value=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .unwrap();
+    let image = unweave::io::read_exr(&dir.join(path)).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!((image.width, image.height), (8, 8));
+    let layer = &image.layers[0];
+    let channel = |c: &str| &layer.channels.iter().find(|(n, _)| n == c).unwrap().1;
+    for y in 0..8 {
+        for x in 0..8 {
+            let code: [u8; 3] = if (x + y) % 2 == 0 {
+                [200, 150, 100]
+            } else {
+                [90, 130, 170]
+            };
+            for (c, name) in ["R", "G", "B"].iter().enumerate() {
+                let want = 0.9 * srgb_code_to_linear(code[c]);
+                let got = channel(name)[y * 8 + x];
+                assert!(
+                    (got - want).abs() < 1e-6,
+                    "texel ({x}, {y}) {name}: {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn base_color_textures_mitsuba_cannot_match_are_reported() {
+    let text = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/textured.gltf")).unwrap();
+    let base: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let floor = base["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|m| m["name"] == "floor-checker")
+        .unwrap();
+    let warnings = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut doc = base.clone();
+        edit(&mut doc);
+        let bytes = serde_json::to_vec(&doc).unwrap();
+        let scene =
+            Scene::load_from_slice(&bytes, Path::new("textured.gltf"), Path::new(ROOT)).unwrap();
+        let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Rgb));
+        assert!(!e.comparable);
+        assert!(e.xml.contains("<texture type=\"bitmap\""), "still exported");
+        e.warnings.join("\n")
+    };
+    let w = warnings(&|d| {
+        d["materials"][floor]["pbrMetallicRoughness"]["baseColorFactor"] =
+            serde_json::json!([0.9, 0.5, 0.4, 1.0]);
+    });
+    assert!(
+        w.contains("`floor-checker`: baseColorTexture: its coloured baseColorFactor"),
+        "{w}"
+    );
+    let w = warnings(&|d| d["samplers"][0]["wrapT"] = serde_json::json!(33071));
+    assert!(
+        w.contains("wrap modes Repeat along u and Clamp along v"),
+        "{w}"
+    );
+    let w = warnings(&|d| {
+        d["materials"][floor]["extensions"]["UNWEAVE_spectral"]["reflectance"] =
+            serde_json::json!("colorchecker:orange");
+    });
+    assert!(w.contains("its base colour is a spectrum"), "{w}");
+    let w = warnings(&|d| {
+        // TEXCOORD_1 = the same UVs; the floor's texture reads it.
+        let mesh = d["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|n| n["name"] == "floor")
+            .unwrap()["mesh"]
+            .as_u64()
+            .unwrap() as usize;
+        let attrs = &mut d["meshes"][mesh]["primitives"][0]["attributes"];
+        attrs["TEXCOORD_1"] = attrs["TEXCOORD_0"].clone();
+        d["materials"][floor]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] =
+            serde_json::json!(1);
+    });
+    assert!(
+        w.contains("reads TEXCOORD_1 but the PLY holds TEXCOORD_0"),
+        "{w}"
+    );
+}

@@ -10,6 +10,10 @@ buffers, standard library only). Generated files: do not edit, re-run this scrip
                    of ColorChecker patches (built-in measured reflectances), in a white box.
   orthographic.gltf  the punctual scene seen by an orthographic camera (glTF 2.0 3.10.3) tilted
                    30 deg down, xmag 1.8, ymag 1.2 (Mitsuba `orthographic` sensor).
+  textured.gltf    Lambertian surfaces with sRGB PNG base-colour textures (glTF 2.0 3.8.4), one per
+                   sampler kind: bilinear REPEAT with a KHR_texture_transform scale (floor checker),
+                   NEAREST CLAMP_TO_EDGE with an offset and scale (back wall), bilinear
+                   MIRRORED_REPEAT (a box), under an RGB area light (Mitsuba `bitmap` textures).
   many-lights.gltf  an open-topped Lambertian room (4 x 4 m floor, 2 m walls, measured ColorChecker
                    reflectances) with boxes and a shelf, lit by 19 one-sided emissive squares of
                    different sizes, luminances and spectra (two of them back to back, two facing
@@ -24,6 +28,7 @@ import math
 import os
 import struct
 import sys
+import zlib
 
 # Gold optical constants, rounded from Johnson & Christy (1972), Phys. Rev. B 6, 4370, Table 1 (the test
 # compares unweave with Mitsuba on the same numbers, so only their shape matters here).
@@ -38,6 +43,7 @@ class Builder:
         self.views, self.accessors, self.meshes, self.nodes = [], [], [], []
         self.materials = []
         self._positions = []
+        self.images, self.textures, self.samplers = [], [], []
 
     def _view(self, data, target):
         while len(self.bin) % 4:
@@ -63,20 +69,34 @@ class Builder:
         self.materials.append(m)
         return len(self.materials) - 1
 
-    def mesh(self, name, positions, normals, indices, material):
+    def texture(self, rgb8_rows, sampler):
+        """A texture of the sRGB-encoded 8-bit rows [[(r, g, b), ...], ...] (top row first), as an
+        embedded PNG, with the glTF sampler dict `sampler`."""
+        self.samplers.append(sampler)
+        self.images.append({"mimeType": "image/png", "uri": "data:image/png;base64,"
+                            + base64.b64encode(png_rgb8(rgb8_rows)).decode()})
+        self.textures.append({"sampler": len(self.samplers) - 1, "source": len(self.images) - 1})
+        return len(self.textures) - 1
+
+    def mesh(self, name, positions, normals, indices, material, uvs=None):
         self._positions.append(positions)
         pa = self._accessor(positions, 3, 5126, 34962, minmax=True)
         na = self._accessor(normals, 3, 5126, 34962)
         ia = self._accessor(indices, 1, 5125, 34963)
+        attributes = {"POSITION": pa, "NORMAL": na}
+        if uvs is not None:
+            attributes["TEXCOORD_0"] = self._accessor(uvs, 2, 5126, 34962)
         self.meshes.append({"name": name, "primitives": [
-            {"attributes": {"POSITION": pa, "NORMAL": na}, "indices": ia, "material": material}]})
+            {"attributes": attributes, "indices": ia, "material": material}]})
         self.nodes.append({"name": name, "mesh": len(self.meshes) - 1})
 
-    def quad(self, name, corner, edge_u, edge_v, material):
-        """Parallelogram corner + s*edge_u + t*edge_v, front face along edge_u x edge_v."""
+    def quad(self, name, corner, edge_u, edge_v, material, uvs=False):
+        """Parallelogram corner + s*edge_u + t*edge_v, front face along edge_u x edge_v; with `uvs`,
+        TEXCOORD_0 (s, t)."""
         n = norm(cross(edge_u, edge_v))
         p = [corner, add(corner, edge_u), add(add(corner, edge_u), edge_v), add(corner, edge_v)]
-        self.mesh(name, p, [n] * 4, [0, 1, 2, 0, 2, 3], material)
+        self.mesh(name, p, [n] * 4, [0, 1, 2, 0, 2, 3], material,
+                  uvs=[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)] if uvs else None)
 
     def sphere(self, name, center, radius, material, nu=48, nv=24):
         pos, nrm, idx = [], [], []
@@ -107,15 +127,15 @@ class Builder:
             node["rotation"] = [math.sin(h), 0.0, 0.0, math.cos(h)]
         self.nodes.append(node)
 
-    def cuboid(self, name, lo, hi, material):
+    def cuboid(self, name, lo, hi, material, uvs=False):
         """The five outward faces of an axis-aligned box standing on y = lo[1] (no bottom)."""
         (x0, y0, z0), (x1, y1, z1) = lo, hi
         dx, dy, dz = x1 - x0, y1 - y0, z1 - z0
-        self.quad(name + "-top", (x0, y1, z1), (dx, 0, 0), (0, 0, -dz), material)
-        self.quad(name + "-front", (x0, y0, z1), (dx, 0, 0), (0, dy, 0), material)
-        self.quad(name + "-back", (x1, y0, z0), (-dx, 0, 0), (0, dy, 0), material)
-        self.quad(name + "-left", (x0, y0, z0), (0, 0, dz), (0, dy, 0), material)
-        self.quad(name + "-right", (x1, y0, z1), (0, 0, -dz), (0, dy, 0), material)
+        self.quad(name + "-top", (x0, y1, z1), (dx, 0, 0), (0, 0, -dz), material, uvs)
+        self.quad(name + "-front", (x0, y0, z1), (dx, 0, 0), (0, dy, 0), material, uvs)
+        self.quad(name + "-back", (x1, y0, z0), (-dx, 0, 0), (0, dy, 0), material, uvs)
+        self.quad(name + "-left", (x0, y0, z0), (0, 0, dz), (0, dy, 0), material, uvs)
+        self.quad(name + "-right", (x1, y0, z1), (0, 0, -dz), (0, dy, 0), material, uvs)
 
     def orthographic_camera(self, eye, tilt_down_deg, xmag, ymag):
         # Rotation about +X by -tilt: the camera's -Z turns toward -Y.
@@ -127,10 +147,11 @@ class Builder:
 
     def write(self, path, lights=None, extra_nodes=()):
         nodes = self.nodes + list(extra_nodes)
+        transformed = any("KHR_texture_transform" in json.dumps(m) for m in self.materials)
         doc = {
             "asset": {"version": "2.0", "generator": "unweave tools/make_crosscheck_scenes.py (do not edit)"},
             "extensionsUsed": ["UNWEAVE_spectral", "KHR_materials_emissive_strength"]
-            + (["KHR_lights_punctual"] if lights else []),
+            + (["KHR_lights_punctual"] if lights else []) + (["KHR_texture_transform"] if transformed else []),
             "scene": 0,
             "scenes": [{"nodes": list(range(len(nodes)))}],
             "nodes": nodes,
@@ -144,9 +165,22 @@ class Builder:
         }
         if lights:
             doc["extensions"] = {"KHR_lights_punctual": {"lights": lights}}
+        if self.textures:
+            doc.update(images=self.images, samplers=self.samplers, textures=self.textures)
         with open(path, "w") as f:
             json.dump(doc, f, indent=1)
             f.write("\n")
+
+
+def png_rgb8(rows):
+    """PNG (ISO/IEC 15948) bytes of 8-bit RGB rows, top row first; no colour chunks, so a glTF
+    reader takes the values as sRGB-encoded (glTF 2.0 3.8.4)."""
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
+    height, width = len(rows), len(rows[0])
+    raw = b"".join(b"\x00" + bytes(c for px in row for c in px) for row in rows)
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
 
 
 def add(a, b):
@@ -275,6 +309,45 @@ def punctual_scene(out, orthographic=False):
     b.write(os.path.join(out, name), lights=lights, extra_nodes=extra)
 
 
+def textured(name, texture, factor=(1.0, 1.0, 1.0), transform=None):
+    """A Lambertian whose base colour is `factor` x the texture (TEXCOORD_0)."""
+    m = lambertian(name, factor)
+    ref = {"index": texture}
+    if transform is not None:
+        ref["extensions"] = {"KHR_texture_transform": transform}
+    m["pbrMetallicRoughness"]["baseColorTexture"] = ref
+    return m
+
+
+def textured_scene(out):
+    b = Builder()
+    linear, nearest = 9729, 9728
+    repeat, clamp, mirror = 10497, 33071, 33648
+    # Moderate colours (sRGB code values): the two renderers uplift them almost linearly, so
+    # Mitsuba's interpolation of spectra and unweave's of RGB (docs/crosscheck.md) agree.
+    warm, cool = (200, 150, 100), (90, 130, 170)
+    checker = [[warm if (i + j) % 2 == 0 else cool for i in range(8)] for j in range(8)]
+    palette = [(190, 90, 80), (200, 170, 90), (120, 170, 100), (90, 150, 180)]
+    tiles = [[tuple(min(255, c + 12 * i) for c in palette[(i + j) % 4]) for i in range(4)] for j in range(4)]
+    stripes = [[(170, 170, 190) if (i // 2) % 2 == 0 else (110, 80, 70) for i in range(8)] for _ in range(2)]
+    floor_tex = b.texture(checker, {"magFilter": linear, "minFilter": linear, "wrapS": repeat, "wrapT": repeat})
+    wall_tex = b.texture(tiles, {"magFilter": nearest, "minFilter": nearest, "wrapS": clamp, "wrapT": clamp})
+    box_tex = b.texture(stripes, {"magFilter": linear, "minFilter": linear, "wrapS": mirror, "wrapT": mirror})
+    white = b.material(lambertian("white", (0.8, 0.8, 0.8)))
+    floor = b.material(textured("floor-checker", floor_tex, (0.9, 0.9, 0.9), {"scale": [2.0, 2.0]}))
+    wall = b.material(textured("wall-tiles", wall_tex, transform={"offset": [-0.25, -0.25], "scale": [1.5, 1.5]}))
+    stripes_m = b.material(textured("box-stripes", box_tex, (0.85, 0.85, 0.85), {"scale": [1.5, 1.0]}))
+    light = b.material(emitter("light", (1.0, 0.9, 0.75), 12.0))
+    s = 1.0
+    b.quad("floor", (-s, -s, s), (2 * s, 0, 0), (0, 0, -2 * s), floor, uvs=True)
+    b.quad("ceiling", (-s, s, -s), (2 * s, 0, 0), (0, 0, 2 * s), white)
+    b.quad("back", (-s, -s, -s), (2 * s, 0, 0), (0, 2 * s, 0), wall, uvs=True)
+    b.cuboid("box", (0.1, -1.0, -0.3), (0.7, -0.3, 0.3), stripes_m, uvs=True)
+    b.quad("light", (-0.35, 0.99, -0.35), (0.7, 0, 0), (0, 0, 0.7), light)  # faces down
+    b.camera((0.0, 0.0, 3.4), 40.0, 1.0)
+    b.write(os.path.join(out, "textured.gltf"))
+
+
 def many_lights_scene(out):
     """An open-topped room lit by many lights of every bounded kind (see the module docs).
 
@@ -386,6 +459,7 @@ def main():
     punctual_scene(out)
     punctual_scene(out, orthographic=True)
     many_lights_scene(out)
+    textured_scene(out)
 
 
 if __name__ == "__main__":

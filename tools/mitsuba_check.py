@@ -60,6 +60,8 @@ CI_SCENES = [
      ["--light-selection", "bvh"]),
     ("tests/scenes/many-lights.gltf", ["explicit"], [],
      "the same with power-proportional light selection", ["--light-selection", "power"]),
+    ("tests/scenes/textured.gltf", ["explicit", "rgb"], [],
+     "sRGB PNG base-colour textures: bilinear repeat, nearest clamp, bilinear mirror, KHR_texture_transform (Mitsuba `bitmap`)"),
 ]
 
 # The check must be able to fail: (scene, material, factor, what) rendered by unweave with the material's
@@ -67,6 +69,8 @@ CI_SCENES = [
 # render of the unperturbed scene[, unweave-only render arguments].
 CI_PERTURBATIONS = [
     ("scenes/cornell-box.gltf", "red", 0.95, "reflectance", []),
+    # A textured floor 5 % too dark: the bitmap export must not hide an error in the texture's factor.
+    ("tests/scenes/textured.gltf", "floor-checker", 0.95, "reflectance", []),
     # A lamp facing the floor from 0.35 m, its back to the camera: only the pool of light it sends shows
     # the 10 % error (a lamp of the same scene that no block owns, `lamp-hidden`, gives at most 2.4 %
     # per block at this noise and is not caught: the check sees ~5 % per block, docs/crosscheck.md).

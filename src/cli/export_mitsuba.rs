@@ -93,9 +93,10 @@ pub fn run(args: ExportMitsubaArgs) -> Result<()> {
         note!("warning: {w}");
     }
     let summary = format!(
-        "{}: {} meshes, {} punctual lights, {width}x{height}, {} spp, max depth {}, --spectra {}; {}",
+        "{}: {} meshes, {} textures, {} punctual lights, {width}x{height}, {} spp, max depth {}, --spectra {}; {}",
         xml.display(),
         export.meshes.len(),
+        export.textures.len(),
         scene.lights.len(),
         args.spp,
         args.depth.max_depth,

@@ -31,8 +31,10 @@
 //! the renderer defines it; η, k as spectra); constant-IOR dielectric → `dielectric` /
 //! `roughdielectric` with the base colour as `specular_transmittance` (unweave tints transmission
 //! only); glTF metallic-roughness → `principled` (an approximation, noted in the XML and the
-//! summary). Opaque BSDFs are wrapped in `twosided`, since unweave shades opaque surfaces on the
-//! viewer's side. Anything not expressible (textures, `COLOR_0` vertex colours, dispersion,
+//! summary). A `baseColorTexture` → a `bitmap` of its texels in linear light times the factor
+//! (`textures/*.exr`), with the sampler's filter and wrap mode and `KHR_texture_transform` as
+//! `to_uv`. Opaque BSDFs are wrapped in `twosided`, since unweave shades opaque surfaces on the
+//! viewer's side. Anything not expressible (other textures, `COLOR_0` vertex colours, dispersion,
 //! volumes, alpha, double-sided emitters, smooth spot falloff) is a warning naming the object and
 //! makes the export not comparable.
 
@@ -41,11 +43,11 @@ use super::{ExrImage, IoError};
 use crate::color::{Observer, RgbSpace};
 use crate::scene::{
     Camera, ColorSpec, Environment, EnvironmentMap, Ior, Material, MaterialModel, Projection,
-    PunctualKind, Scene,
+    PunctualKind, Scene, Texture, Wrap,
 };
 use crate::spectrum::carrier::{Carrier, ColorContext, Spectral, SpectralColor};
 use crate::spectrum::{SampledWavelengths, Spectrum, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
-use glam::{Vec3, Vec4};
+use glam::{Vec3, Vec4, Vec4Swizzles};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -101,6 +103,15 @@ pub struct PlyMesh {
     pub bytes: Vec<u8>,
 }
 
+/// A texture image to write (linear Rec.709 RGB, OpenEXR), referenced by a `bitmap` texture.
+#[derive(Clone, Debug)]
+pub struct TextureImage {
+    /// Path relative to the export directory (`textures/…`).
+    pub relative_path: String,
+    /// The texels, decoded to linear light and multiplied by the material's factor.
+    pub image: ExrImage,
+}
+
 /// A complete export held in memory.
 #[derive(Clone, Debug)]
 pub struct MitsubaExport {
@@ -110,6 +121,8 @@ pub struct MitsubaExport {
     pub meshes: Vec<PlyMesh>,
     /// The environment map it references (`ENVIRONMENT_MAP_FILE`), if any.
     pub environment_map: Option<ExrImage>,
+    /// The base-colour textures it references.
+    pub textures: Vec<TextureImage>,
     /// Things that could not be expressed exactly, each naming the object.
     pub warnings: Vec<String>,
     /// Materials mapped to an approximate Mitsuba BSDF (also in `warnings`).
@@ -218,6 +231,8 @@ fn rgb_element(name: &str, rgb: Vec3) -> String {
 struct Writer<'a> {
     ctx: ColorContext,
     opts: &'a ExportOptions,
+    scene_textures: &'a [Texture],
+    textures: Vec<TextureImage>,
     warnings: Vec<String>,
     approximations: Vec<String>,
     comparable: bool,
@@ -242,6 +257,72 @@ impl Writer<'_> {
         spectrum_element(name, &sample_spectral_color(&prepared, 1.0))
     }
 
+    /// The base colour of `m` as the parameter `name`: its factor ([`Self::reflectance`]), or with
+    /// a `baseColorTexture` a `bitmap` texture of the texels in linear light times the factor
+    /// (written to `textures/`), with the sampler's filter and wrap mode and
+    /// `KHR_texture_transform` as `to_uv`. Mitsuba uplifts the product of factor and texel,
+    /// unweave multiplies the two uplifted spectra: the same where the factor is grey, otherwise
+    /// not comparable; so is a texture of another UV set than TEXCOORD_0 (the PLY's), a factor
+    /// with a spectrum, and different wrap modes along u and v (Mitsuba has one).
+    fn base_color(&mut self, name: &str, m: &Material) -> String {
+        let Some(r) = &m.base_color_texture else {
+            return self.reflectance(name, &m.base_color);
+        };
+        let Some(texture) = self.scene_textures.get(r.texture) else {
+            return self.reflectance(name, &m.base_color);
+        };
+        let factor = m.base_color.rgb.clamp(Vec3::ZERO, Vec3::ONE);
+        let mut differences = Vec::new();
+        if m.base_color.spectrum.is_some() {
+            differences.push("its base colour is a spectrum, which Mitsuba cannot multiply into a texture (its RGB is used)".to_owned());
+        } else if factor.max_element() - factor.min_element() > 1e-6 {
+            differences.push(format!(
+                "its coloured baseColorFactor ({}, {}, {}) is multiplied into the texels before Mitsuba's uplift, after unweave's",
+                factor.x, factor.y, factor.z
+            ));
+        }
+        if r.tex_coord != 0 {
+            differences.push(format!(
+                "the texture reads TEXCOORD_{} but the PLY holds TEXCOORD_0",
+                r.tex_coord
+            ));
+        }
+        if texture.wrap_u != texture.wrap_v {
+            differences.push(format!(
+                "wrap modes {:?} along u and {:?} along v (Mitsuba's bitmap has one, {:?} is used)",
+                texture.wrap_u, texture.wrap_v, texture.wrap_u
+            ));
+        }
+        for d in differences {
+            self.not_comparable(format!("material `{}`: baseColorTexture: {d}", m.name));
+        }
+        let relative_path = format!(
+            "textures/{:03}-{}-base-color.exr",
+            self.textures.len(),
+            sanitise(&m.name)
+        );
+        let width = texture.width;
+        let image = ExrImage::rgb(width, texture.height, RgbSpace::srgb(), |i| {
+            (texture.texel(i % width, i / width, true).xyz() * factor).to_array()
+        });
+        self.textures.push(TextureImage {
+            relative_path: relative_path.clone(),
+            image,
+        });
+        let wrap = match texture.wrap_u {
+            Wrap::Repeat => "repeat",
+            Wrap::Clamp => "clamp",
+            Wrap::Mirror => "mirror",
+        };
+        // `+ 0.0` turns the −0 of an unrotated transform's −sin into 0.
+        let [[a, b, c], [d, e, f]] = r.transform.map(|row| row.map(|x| x + 0.0));
+        format!(
+            "<texture type=\"bitmap\" name=\"{name}\">\n          <string name=\"filename\" value=\"{}\"/>\n          <string name=\"filter_type\" value=\"{}\"/>\n          <string name=\"wrap_mode\" value=\"{wrap}\"/>\n          <transform name=\"to_uv\"><matrix value=\"{a} {b} 0 {c}  {d} {e} 0 {f}  0 0 1 0  0 0 0 1\"/></transform>\n        </texture>",
+            escape(&relative_path),
+            if texture.nearest { "nearest" } else { "bilinear" },
+        )
+    }
+
     /// Emitted radiance / intensity / irradiance, in units where film Y is unweave's number.
     fn emission(&self, name: &str, c: &ColorSpec) -> String {
         if self.opts.spectra == SpectraMode::Rgb && c.spectrum.is_none() {
@@ -255,8 +336,8 @@ impl Writer<'_> {
     }
 
     fn material_checks(&mut self, m: &Material) {
+        // baseColorTexture is exported (`Self::base_color`).
         let textures = [
-            ("baseColorTexture", m.base_color_texture.is_some()),
             (
                 "metallicRoughnessTexture",
                 m.metallic_roughness_texture.is_some(),
@@ -320,7 +401,7 @@ impl Writer<'_> {
         let inner = match &m.model {
             MaterialModel::Lambertian => format!(
                 "<bsdf type=\"diffuse\">\n        {}\n      </bsdf>",
-                self.reflectance("reflectance", &m.base_color)
+                self.base_color("reflectance", m)
             ),
             MaterialModel::Conductor { eta, k } => {
                 let head = if rough {
@@ -347,7 +428,7 @@ impl Writer<'_> {
                 return format!(
                     "{head}\n        <float name=\"int_ior\" value=\"{}\"/>\n        <float name=\"ext_ior\" value=\"1\"/>\n        {}\n      </bsdf>",
                     Self::ior(m),
-                    self.reflectance("specular_transmittance", &m.base_color)
+                    self.base_color("specular_transmittance", m)
                 );
             }
             MaterialModel::MetalRough => {
@@ -437,7 +518,7 @@ impl Writer<'_> {
                     return format!(
                         "<!-- approximation: {} -->\n      <bsdf type=\"principledthin\">\n        {}\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>{diff_trans}{sheen}\n      </bsdf>",
                         comment(&note),
-                        self.reflectance("base_color", &m.base_color),
+                        self.base_color("base_color", m),
                         m.roughness.max(1e-3),
                         Self::ior(m),
                         m.transmission
@@ -447,7 +528,7 @@ impl Writer<'_> {
                 let body = format!(
                     "<!-- approximation: {} -->\n      <bsdf type=\"principled\">\n        {}\n        <float name=\"metallic\" value=\"{}\"/>\n        <float name=\"roughness\" value=\"{}\"/>\n        <float name=\"eta\" value=\"{}\"/>\n        <float name=\"spec_trans\" value=\"{}\"/>{coat}\n      </bsdf>",
                     comment(&note),
-                    self.reflectance("base_color", &m.base_color),
+                    self.base_color("base_color", m),
                     m.metallic,
                     m.roughness.max(1e-3),
                     Self::ior(m),
@@ -524,6 +605,8 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
     let mut w = Writer {
         ctx: ColorContext::new(RgbSpace::srgb(), Observer::cie1931_2()),
         opts,
+        scene_textures: &scene.textures,
+        textures: Vec::new(),
         warnings: Vec::new(),
         approximations: Vec::new(),
         comparable: true,
@@ -775,6 +858,7 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
         xml,
         meshes,
         environment_map,
+        textures: w.textures,
         warnings: w.warnings,
         approximations: w.approximations,
         comparable: w.comparable,
@@ -810,6 +894,16 @@ pub fn write(export: &MitsubaExport, opts: &ExportOptions, dir: &Path) -> Result
     if let Some(image) = &export.environment_map {
         super::write_exr(&dir.join(ENVIRONMENT_MAP_FILE), image)?;
     }
+    if !export.textures.is_empty() {
+        let textures_dir = dir.join("textures");
+        std::fs::create_dir_all(&textures_dir).map_err(|source| IoError::Io {
+            path: textures_dir.clone(),
+            source,
+        })?;
+    }
+    for t in &export.textures {
+        super::write_exr(&dir.join(&t.relative_path), &t.image)?;
+    }
     let summary = serde_json::json!({
         "comparable": export.comparable,
         "warnings": export.warnings,
@@ -822,6 +916,7 @@ pub fn write(export: &MitsubaExport, opts: &ExportOptions, dir: &Path) -> Result
         "rr_depth": opts.rr_depth,
         "mitsuba_emission_scale": MITSUBA_EMISSION_SCALE,
         "meshes": export.meshes.iter().map(|m| m.relative_path.clone()).collect::<Vec<_>>(),
+        "textures": export.textures.iter().map(|t| t.relative_path.clone()).collect::<Vec<_>>(),
     });
     write_atomically(&dir.join("export.json"), |f| {
         std::io::Write::write_all(

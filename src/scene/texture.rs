@@ -124,8 +124,11 @@ pub fn srgb_decode(v: f32) -> f32 {
 }
 
 impl Texture {
+    /// The texel in column `x`, row `y` (top row 0) as RGBA, the RGB sRGB-decoded to linear light
+    /// when `srgb` (alpha is always linear); unfiltered.
     #[inline]
-    fn texel(&self, x: usize, y: usize, srgb: bool) -> Vec4 {
+    #[must_use]
+    pub fn texel(&self, x: usize, y: usize, srgb: bool) -> Vec4 {
         let i = y * self.width + x;
         let decode = |c: Vec4| {
             if srgb {
