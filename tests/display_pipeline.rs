@@ -314,3 +314,44 @@ fn scrgb_exr_and_sdr_png_are_written() {
     assert!(ok, "{err}");
     assert_eq!(unweave::io::read_png(&png).unwrap().bits, 16);
 }
+
+#[test]
+fn nan_and_infinite_pixels_are_shown_black_with_a_warning() {
+    // Patches 80 cd/m², NaN, +∞, −∞, 80: the finite ones keep their code value (the same as in an
+    // image without the bad pixels), the others are black, and the command says how many.
+    // Written with the exr crate: unweave's own writer refuses non-finite samples.
+    let input = scratch("nonfinite_in.exr");
+    let values = [80.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 80.0];
+    exr::prelude::write_rgb_file(&input, values.len(), 1, |x, _| {
+        (values[x], values[x], values[x])
+    })
+    .unwrap();
+    let out = scratch("nonfinite.png");
+    let (ok, err) = run_cli(&[
+        "display",
+        s(&input),
+        "-o",
+        s(&out),
+        "--exposure",
+        "nits:80",
+        "--tonemap",
+        "clip",
+        "--bits",
+        "16",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains(
+            "warning: 3 of 5 pixels have a NaN or infinite R, G or B; they are shown black"
+        ),
+        "{err}"
+    );
+    let png = unweave::io::read_png(&out).unwrap();
+    let code = |x: usize| png.rgb[3 * x];
+    // 16 bits: no dither, so every code value is exact.
+    assert_eq!(code(0), 65535, "80 cd/m² at 80 cd/m² white, clipped curve");
+    assert_eq!(code(4), 65535);
+    for x in 1..4 {
+        assert_eq!(&png.rgb[3 * x..3 * x + 3], &[0, 0, 0], "pixel {x}");
+    }
+}

@@ -364,7 +364,19 @@ pub fn render_to_display(
     let white = image.white_luminance.map_or(1.0, f64::from);
     let k = space.luminance_coefficients();
     let n = image.width * image.height;
-    let pixel = |i: usize| DVec3::new(f64::from(r[i]), f64::from(g[i]), f64::from(b[i])) * white;
+    // A NaN or infinite pixel has no colour to show: it is shown black, and counted for a warning.
+    let pixel = |i: usize| {
+        let rgb = DVec3::new(f64::from(r[i]), f64::from(g[i]), f64::from(b[i])) * white;
+        if rgb.is_finite() {
+            rgb
+        } else {
+            DVec3::ZERO
+        }
+    };
+    let non_finite = (0..n)
+        .into_par_iter()
+        .filter(|&i| !(r[i].is_finite() && g[i].is_finite() && b[i].is_finite()))
+        .count();
     let luminance: Vec<f64> = (0..n).into_par_iter().map(|i| k.dot(pixel(i))).collect();
     let albedo = if t.exposure.needs_albedo() {
         let layer = image
@@ -415,6 +427,11 @@ pub fn render_to_display(
     };
 
     let mut warnings = Vec::new();
+    if non_finite > 0 {
+        warnings.push(format!(
+            "{non_finite} of {n} pixels have a NaN or infinite R, G or B; they are shown black"
+        ));
+    }
     let signal: Vec<DVec3> = (0..n)
         .into_par_iter()
         .map(|i| prepared.signal(prepared.scene(pixel(i))).0)
