@@ -192,6 +192,13 @@ fn compare_takes_the_sampling_options_of_render() {
         assert_eq!(report["rr_depth"], 3);
         assert_eq!(report["sampler"], "independent");
         assert_eq!(report["light_sampling"], name);
+        // The Cornell box's only light is its emissive rectangle, 14.40 cd/m² (scenes/README.md).
+        assert_eq!(
+            report["lights"],
+            serde_json::json!(["light (emissive surface, 14.4 cd/m², RGB colour)"]),
+            "{}",
+            report["lights"]
+        );
     }
     for wall in ["white", "green", "red"] {
         let y = |r: &Value| {

@@ -246,6 +246,18 @@ fn describe_light(l: &unweave::scene::PunctualLight) -> String {
     format!("{} ({lum:.1} {unit}, {spd})", l.name)
 }
 
+/// An emissive material as the report lists it: name, luminance (factor × strength, before any
+/// emissive texture) and whether it has a spectrum.
+fn describe_emissive(m: &unweave::scene::Material) -> String {
+    let lum = ColorContext::rec709_luminance(m.emission.rgb);
+    let spd = if m.emission.spectrum.is_some() {
+        "SPD"
+    } else {
+        "RGB colour"
+    };
+    format!("{} (emissive surface, {lum:.1} cd/m², {spd})", m.name)
+}
+
 fn to_exr(
     out: &RenderOutput,
     space: &RgbSpace,
@@ -472,7 +484,18 @@ fn compare_one(
         light_selection: args.sampling.light_selection_name(),
         observer: observer.name().to_string(),
         lights_override: lights_override.cloned(),
-        lights: scene.lights.iter().map(describe_light).collect(),
+        lights: scene
+            .lights
+            .iter()
+            .map(describe_light)
+            .chain(
+                scene
+                    .materials
+                    .iter()
+                    .filter(|m| m.is_emissive())
+                    .map(describe_emissive),
+            )
+            .collect(),
         exposure: ExposureReport {
             method: args.exposure.clone(),
             scale_per_cd_m2: choice.scale,
