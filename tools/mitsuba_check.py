@@ -60,6 +60,8 @@ CI_SCENES = [
      ["--light-selection", "bvh"]),
     ("tests/scenes/many-lights.gltf", ["explicit"], [],
      "the same with power-proportional light selection", ["--light-selection", "power"]),
+    ("scenes/colorchecker.gltf", ["explicit"], [],
+     "the 24 ColorChecker reflectances lit by a 2500 cd D65 spot light whose inner cone covers the chart"),
     ("scenes/cornell-box-measured.gltf", ["explicit"], [],
      "the measured Cornell box (Cornell data page): measured reflectances and light spectrum, 0.9 Mcd/m2 light"),
     ("tests/scenes/textured.gltf", ["explicit", "rgb"], [],
