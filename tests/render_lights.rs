@@ -6,9 +6,10 @@
 //!
 //! - Lambertian radiance L = ρ E / π, with E = I cos θ / d² (point, spot; I in cd) or E = E⊥ cos θ
 //!   (directional; E⊥ in lux).
-//! - Spot cone: KHR_lights_punctual's reference attenuation, `lightAngleScale =
-//!   1/max(0.001, cos inner − cos outer)`, `offset = −cos outer · scale`,
-//!   `a = saturate(cos θ · scale + offset)²`, defaults inner 0 and outer π/4; `range` absent.
+//! - Spot cone: KHR_lights_punctual's attenuation `a = saturate((cos θ − cos outer) / (cos inner −
+//!   cos outer))²`, defaults inner 0 and outer π/4; `range` absent. (The extension's sample code
+//!   floors the denominator at 0.001, which for a cone narrower than that, such as 0.8°/0.9°,
+//!   would leave no part of the cone fully lit; the narrow case below checks that it is.)
 //! - A differential area facing a parallel rectangle (one corner above it, sides a, b, height c)
 //!   has the view factor `F = (1/2π)[X/√(1+X²) atan(Y/√(1+X²)) + Y/√(1+Y²) atan(X/√(1+Y²))]`,
 //!   X = a/c, Y = b/c (Howell, *A Catalog of Radiation Heat Transfer Configuration Factors*,
@@ -138,19 +139,22 @@ fn directional_lux_on_a_tilted_plane_spectral() {
 
 // -- spot light: tilted axis, several angles, default cone --
 
-/// KHR_lights_punctual's reference angular attenuation (see the module docs).
+/// KHR_lights_punctual's angular attenuation: 1 inside the inner cone, 0 outside the outer one,
+/// the square of the linear ramp in cos θ between them (the extension's curve, without its sample
+/// code's 0.001 floor on the ramp's width, which only matters for cones narrower than that).
 fn khr_spot_attenuation(cos_theta: f64, inner: f64, outer: f64) -> f64 {
-    let scale = 1.0 / (inner.cos() - outer.cos()).max(0.001);
-    let offset = -outer.cos() * scale;
-    (cos_theta * scale + offset).clamp(0.0, 1.0).powi(2)
+    ((cos_theta - outer.cos()) / (inner.cos() - outer.cos()))
+        .clamp(0.0, 1.0)
+        .powi(2)
 }
 
-fn spot<C: Carrier>(cone: Option<(f64, f64)>) {
+/// Points x along the floor, each seen by a camera 5 m above it.
+fn spot<C: Carrier>(cone: Option<(f64, f64)>, xs: &[f32]) {
     let (i_cd, h, rho) = (500.0f64, 2.0f32, 0.7f32);
     // The spot's axis is tilted 0.4 rad from straight down toward +X.
     let axis = Vec3::new(0.4f32.sin(), -0.4f32.cos(), 0.0);
     let (inner, outer) = cone.unwrap_or((0.0, std::f64::consts::FRAC_PI_4));
-    for x in [-1.0f32, 0.0, 0.5, 0.85, 1.2, 1.6, 2.6, 4.0] {
+    for &x in xs {
         let mut g = GltfBuilder::default();
         let m = g.lambertian([rho; 3], None, None);
         g.square([0.0; 3], 50.0, 1, false, m);
@@ -189,16 +193,24 @@ fn spot<C: Carrier>(cone: Option<(f64, f64)>) {
     }
 }
 
+const SPOT_POINTS: [f32; 8] = [-1.0, 0.0, 0.5, 0.85, 1.2, 1.6, 2.6, 4.0];
+/// A 0.8°/0.9° spot (cos inner − cos outer = 2.6·10⁻⁵): its axis meets the floor at
+/// x = 2 tan 0.4 = 0.8456; the inner cone reaches about ±3.3 cm along the floor, the outer 3.7 cm.
+const NARROW_SPOT: (f64, f64) = (0.8 * PI / 180.0, 0.9 * PI / 180.0);
+const NARROW_SPOT_POINTS: [f32; 5] = [0.8456, 0.8256, 0.8656, 0.7, 0.9];
+
 #[test]
 fn tilted_spot_cone_falloff_rgb() {
-    spot::<Rgb>(Some((0.2, 0.7)));
-    spot::<Rgb>(None);
+    spot::<Rgb>(Some((0.2, 0.7)), &SPOT_POINTS);
+    spot::<Rgb>(None, &SPOT_POINTS);
+    spot::<Rgb>(Some(NARROW_SPOT), &NARROW_SPOT_POINTS);
 }
 
 #[test]
 fn tilted_spot_cone_falloff_spectral() {
-    spot::<Spectral>(Some((0.2, 0.7)));
-    spot::<Spectral>(None);
+    spot::<Spectral>(Some((0.2, 0.7)), &SPOT_POINTS);
+    spot::<Spectral>(None, &SPOT_POINTS);
+    spot::<Spectral>(Some(NARROW_SPOT), &NARROW_SPOT_POINTS);
 }
 
 // -- emission: sides, strength --

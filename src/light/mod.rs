@@ -500,14 +500,23 @@ fn quad_groups(scene: &Scene, area: &[AreaTriangle], power: &[f32]) -> Vec<AreaG
     groups
 }
 
-/// Spot attenuation of `KHR_lights_punctual` for the cosine between axis and direction.
+/// Spot attenuation of `KHR_lights_punctual` for the cosine between axis and direction: 1 inside
+/// the inner cone, 0 outside the outer one, and between them t² of the linear ramp t in cos θ,
+/// the extension's recommended curve.
+///
+/// The extension's sample code divides by max(0.001, cos inner − cos outer), a shader's guard
+/// against a zero width; for cones narrower than that (a 0.8°/0.9° spot has a width of 2.6·10⁻⁵)
+/// it would put the whole cone on the ramp and light its axis at 1.5 % of the stated intensity.
+/// Here only a width that is not positive in f32 is special: a hard edge at the outer cone.
 #[inline]
 #[must_use]
 pub fn spot_falloff(cos_theta: f32, inner_cone_rad: f32, outer_cone_rad: f32) -> f32 {
     let cos_outer = outer_cone_rad.cos();
-    let cos_inner = inner_cone_rad.cos();
-    let scale = 1.0 / (cos_inner - cos_outer).max(1e-3);
-    let t = ((cos_theta - cos_outer) * scale).clamp(0.0, 1.0);
+    let width = inner_cone_rad.cos() - cos_outer;
+    if width <= 0.0 {
+        return if cos_theta > cos_outer { 1.0 } else { 0.0 };
+    }
+    let t = ((cos_theta - cos_outer) / width).clamp(0.0, 1.0);
     t * t
 }
 
@@ -618,6 +627,18 @@ mod tests {
         assert_eq!(spot_falloff(outer.cos(), inner, outer), 0.0);
         let mid = 0.5 * (inner.cos() + outer.cos());
         assert!((spot_falloff(mid, inner, outer) - 0.25).abs() < 1e-5);
+        // A narrow spot (cos inner − cos outer = 2.6·10⁻⁵, below the sample code's 0.001 floor)
+        // is still fully lit inside its inner cone and ramps only between the two cones.
+        let (inner, outer) = (0.8f32.to_radians(), 0.9f32.to_radians());
+        assert_eq!(spot_falloff(1.0, inner, outer), 1.0);
+        assert_eq!(spot_falloff(0.7f32.to_radians().cos(), inner, outer), 1.0);
+        assert_eq!(spot_falloff(0.95f32.to_radians().cos(), inner, outer), 0.0);
+        let mid = 0.85f32.to_radians().cos();
+        let t = f64::from(mid - outer.cos()) / f64::from(inner.cos() - outer.cos());
+        assert!((f64::from(spot_falloff(mid, inner, outer)) - t * t).abs() < 1e-3);
+        // Equal cones in f32: a hard edge at the outer cone.
+        assert_eq!(spot_falloff(1.0, 0.5, 0.5), 1.0);
+        assert_eq!(spot_falloff(0.6f32.cos(), 0.5, 0.5), 0.0);
     }
 
     #[test]
