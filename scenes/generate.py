@@ -373,7 +373,8 @@ def banana_mesh(cx, cz):
         pos.append((cx + (p[2] - cz), p[1], cz + (p[0] - cx)))
         for j in range(n_around):
             j2 = (j + 1) % n_around
-            tris.append((ring[j], tip, ring[j2]) if sign > 0 else (ring[j2], tip, ring[j]))
+            # Wound like the tube's faces (outward once the tube is, below).
+            tris.append((ring[j2], tip, ring[j]) if sign > 0 else (ring[j], tip, ring[j2]))
     # Orient consistently outward: check one triangle against the centre line and flip if needed.
     def face_normal(t):
         p0, p1, p2 = (pos[v] for v in t)

@@ -427,26 +427,70 @@ fn approximations_and_unsupported_features_are_reported() {
         .warnings
         .iter()
         .any(|w| w.contains("Fabric") && w.contains("KHR_materials_sheen as principled")));
-    // A spot light whose cone does not cover the scene: falloff differs, warned by name.
+}
+
+#[test]
+fn spot_light_falloff_exports_as_a_projected_texture_where_the_ramp_is_seen() {
+    // A spot whose cone does not cover the scene: KHR_lights_punctual's t² ramp in cos θ (Mitsuba's
+    // own falloff is linear in angle) as a texture over the cutoff cone, Mitsuba's ramp off.
     let gltf = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/punctual.gltf")).unwrap();
     let mut doc: serde_json::Value = serde_json::from_str(&gltf).unwrap();
+    let (inner, outer) = (0.2f64, 0.4f64);
     doc["extensions"]["KHR_lights_punctual"]["lights"][0] = serde_json::json!({
         "name": "narrow-spot", "type": "spot", "intensity": 5.0,
-        "spot": { "innerConeAngle": 0.2, "outerConeAngle": 0.4 }
+        "spot": { "innerConeAngle": inner, "outerConeAngle": outer }
     });
     let bytes = serde_json::to_vec(&doc).unwrap();
     let scene = Scene::load_from_slice(&bytes, Path::new("spot.gltf"), Path::new(ROOT)).unwrap();
     let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
-    assert!(!e.comparable);
+    assert!(e.comparable, "{:?}", e.warnings);
+    // 0.4 rad = 22.918312°, as cutoff and as beam width.
+    assert!(e
+        .xml
+        .contains("<float name=\"cutoff_angle\" value=\"22.918312\"/>"));
+    assert!(e
+        .xml
+        .contains("<float name=\"beam_width\" value=\"22.918312\"/>"));
+    let texture = e
+        .textures
+        .iter()
+        .find(|t| t.relative_path.contains("narrow_spot-spot-falloff"))
+        .expect("a falloff texture");
+    assert!(e.xml.contains(&texture.relative_path));
+    // Texel (i, j) is the direction (x, y, 1), x = ((2i + 1)/N − 1) tan(cutoff) (Mitsuba 3.9.1's
+    // projection, measured); its value the extension's curve, written out here.
+    let image = &texture.image;
+    let n = image.width;
+    assert_eq!(image.height, n);
+    let red = image.layers[0].channel("R").unwrap();
+    let coordinate = |i: usize| ((2 * i + 1) as f64 / n as f64 - 1.0) * outer.tan();
+    let mut ramp = 0;
+    for (i, j) in [(n / 2, n / 2), (0, 0), (n - 1, n / 2)]
+        .into_iter()
+        .chain((0..n / 2).step_by(7).map(|i| (i, n / 2 + 3)))
+    {
+        let (x, y) = (coordinate(i), coordinate(j));
+        let cos_theta = 1.0 / (1.0 + x * x + y * y).sqrt();
+        let t = ((cos_theta - outer.cos()) / (inner.cos() - outer.cos())).clamp(0.0, 1.0);
+        let got = f64::from(red[j * n + i]);
+        // Half floats: 2⁻¹¹ relative.
+        assert!(
+            (got - t * t).abs() <= 1e-3 * t * t + 1e-6,
+            "texel ({i}, {j}): {got} vs {}",
+            t * t
+        );
+        ramp += usize::from(t > 0.0 && t < 1.0);
+    }
+    assert!(ramp > 5, "only {ramp} texels on the ramp");
+    // A spot whose inner cone holds every vertex (the ColorChecker scene's 3°/4° D65 spot) keeps
+    // Mitsuba's own spot with beam_width = the inner cone, and no texture.
+    let (_, e) = export("scenes/colorchecker.gltf", SpectraMode::Explicit);
+    assert!(e.comparable, "{:?}", e.warnings);
+    assert!(e.textures.is_empty());
     assert!(
-        e.warnings.iter().any(|w| w.contains("`narrow-spot`")),
-        "{:?}",
-        e.warnings
-    );
-    assert!(
+        e.xml.contains("<float name=\"beam_width\" value=\"3\"/>"),
+        "{}",
         e.xml
-            .contains("<float name=\"cutoff_angle\" value=\"22.918312\"/>"),
-        "outer 0.4 rad"
     );
 }
 

@@ -33,10 +33,11 @@
 //! only); glTF metallic-roughness → `principled` (an approximation, noted in the XML and the
 //! summary). A `baseColorTexture` → a `bitmap` of its texels in linear light times the factor
 //! (`textures/*.exr`), with the sampler's filter and wrap mode and `KHR_texture_transform` as
-//! `to_uv`. Opaque BSDFs are wrapped in `twosided`, since unweave shades opaque surfaces on the
-//! viewer's side. Anything not expressible (other textures, `COLOR_0` vertex colours, dispersion,
-//! volumes, alpha, double-sided emitters, smooth spot falloff) is a warning naming the object and
-//! makes the export not comparable.
+//! `to_uv`. A spot light whose falloff ramp reaches the geometry → `spot` with the extension's
+//! curve as a projected texture ([`spot_falloff_image`]). Opaque BSDFs are wrapped in `twosided`,
+//! since unweave shades opaque surfaces on the viewer's side. Anything not expressible (other
+//! textures, `COLOR_0` vertex colours, dispersion, volumes, alpha, double-sided emitters) is a
+//! warning naming the object and makes the export not comparable.
 
 use super::atomic::write_atomically;
 use super::{ExrImage, IoError};
@@ -786,14 +787,31 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
                     let d = (*p - l.position).normalize_or_zero();
                     d.dot(axis) >= cos_inner
                 });
-                if !all_inside {
-                    w.not_comparable(format!(
-                        "spot light `{}`: KHR_lights_punctual's smooth falloff between the inner ({:.2}°) and outer ({:.2}°) cone differs from Mitsuba's spot (linear in angle); geometry lies outside the inner cone",
-                        l.name,
-                        inner_cone_rad.to_degrees(),
-                        outer_cone_rad.to_degrees()
-                    ));
-                }
+                // Mitsuba's spot falls off linearly in angle from beam_width to cutoff_angle,
+                // KHR_lights_punctual's as t² in cos θ. Where geometry lies in the ramp, the
+                // extension's curve is a projected texture (exact up to its bilinear filtering)
+                // and Mitsuba's own ramp is switched off (beam_width = cutoff_angle).
+                let ramp_seen = !all_inside && cos_inner > outer_cone_rad.cos();
+                let (beam_width_deg, falloff) = if ramp_seen {
+                    let relative_path = format!(
+                        "textures/{:03}-{}-spot-falloff.exr",
+                        w.textures.len(),
+                        sanitise(&l.name)
+                    );
+                    w.textures.push(TextureImage {
+                        relative_path: relative_path.clone(),
+                        image: spot_falloff_image(inner_cone_rad, outer_cone_rad),
+                    });
+                    (
+                        outer_cone_rad.to_degrees(),
+                        format!(
+                            "\n    <!-- KHR_lights_punctual falloff, projected over the cutoff cone -->\n    <texture type=\"bitmap\" name=\"texture\">\n      <string name=\"filename\" value=\"{}\"/>\n      <string name=\"wrap_mode\" value=\"clamp\"/>\n    </texture>",
+                            escape(&relative_path)
+                        ),
+                    )
+                } else {
+                    (inner_cone_rad.to_degrees(), String::new())
+                };
                 let up = if axis.cross(Vec3::Y).length() > 1e-3 {
                     Vec3::Y
                 } else {
@@ -801,14 +819,13 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
                 };
                 let _ = writeln!(
                     xml,
-                    "  <!-- spot light `{}`: {} cd on axis -->\n  <emitter type=\"spot\">\n    <transform name=\"to_world\">\n      <lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>\n    </transform>\n    <float name=\"cutoff_angle\" value=\"{}\"/>\n    <float name=\"beam_width\" value=\"{}\"/>\n    {}\n  </emitter>",
+                    "  <!-- spot light `{}`: {} cd on axis -->\n  <emitter type=\"spot\">\n    <transform name=\"to_world\">\n      <lookat origin=\"{}\" target=\"{}\" up=\"{}\"/>\n    </transform>\n    <float name=\"cutoff_angle\" value=\"{}\"/>\n    <float name=\"beam_width\" value=\"{beam_width_deg}\"/>\n    {}{falloff}\n  </emitter>",
                     comment(&l.name),
                     ColorContext::rec709_luminance(color.rgb),
                     vec3(l.position),
                     vec3(l.position + axis),
                     vec3(up),
                     outer_cone_rad.to_degrees(),
-                    inner_cone_rad.to_degrees(),
                     w.emission("intensity", &color)
                 );
             }
@@ -862,6 +879,27 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
         warnings: w.warnings,
         approximations: w.approximations,
         comparable: w.comparable,
+    }
+}
+
+/// Texels across a spot light's falloff texture.
+const SPOT_FALLOFF_TEXELS: usize = 1024;
+
+/// [`crate::light::spot_falloff`] as the texture Mitsuba's `spot` projects over its cutoff cone:
+/// texel (i, j) is the direction (x, y, 1) with x = (2u − 1) tan(cutoff), u = (i + ½)/N (and y
+/// likewise from v; the curve is symmetric, so the texture's orientation does not matter),
+/// measured: Mitsuba 3.9.1 looks a spot's texture up at uv = ½ + ½ (x/z) / tan(cutoff).
+fn spot_falloff_image(inner_cone_rad: f32, outer_cone_rad: f32) -> ExrImage {
+    let n = SPOT_FALLOFF_TEXELS;
+    let tan_cutoff = f64::from(outer_cone_rad).tan();
+    let coordinate = |i: usize| ((2 * i + 1) as f64 / n as f64 - 1.0) * tan_cutoff;
+    ExrImage {
+        half: true,
+        ..ExrImage::rgb(n, n, RgbSpace::srgb(), |k| {
+            let (x, y) = (coordinate(k % n), coordinate(k / n));
+            let cos_theta = (1.0 / (1.0 + x * x + y * y).sqrt()) as f32;
+            [crate::light::spot_falloff(cos_theta, inner_cone_rad, outer_cone_rad); 3]
+        })
     }
 }
 
