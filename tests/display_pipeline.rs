@@ -355,3 +355,38 @@ fn nan_and_infinite_pixels_are_shown_black_with_a_warning() {
         assert_eq!(&png.rgb[3 * x..3 * x + 3], &[0, 0, 0], "pixel {x}");
     }
 }
+
+#[test]
+fn a_luminance_only_exr_is_shown_grey() {
+    // OpenEXR's luminance-only layout: one `Y` channel (cd/m² here, no whiteLuminance). Patches
+    // of 80 and 20 cd/m² at an 80 cd/m² white through the clip curve: code values 1 and the sRGB
+    // encoding of 0.25 (IEC 61966-2-1: 1.055 · 0.25^(1/2.4) − 0.055 = 0.53709), equal in R, G, B.
+    use exr::prelude::*;
+    let input = scratch("luminance_only.exr");
+    let y = vec![80.0f32, 20.0];
+    let channels = AnyChannels::sort(vec![AnyChannel::new("Y", FlatSamples::F32(y))].into());
+    Image::from_channels((2, 1), channels)
+        .write()
+        .to_file(&input)
+        .unwrap();
+    let out = scratch("luminance_only.png");
+    let (ok, err) = run_cli(&[
+        "display",
+        s(&input),
+        "-o",
+        s(&out),
+        "--exposure",
+        "nits:80",
+        "--tonemap",
+        "clip",
+        "--bits",
+        "16",
+    ]);
+    assert!(ok, "{err}");
+    let png = unweave::io::read_png(&out).unwrap();
+    let encoded = 1.055 * 0.25f64.powf(1.0 / 2.4) - 0.055;
+    let want = [65535, (encoded * 65535.0).round() as u16];
+    for (x, w) in want.iter().enumerate() {
+        assert_eq!(&png.rgb[3 * x..3 * x + 3], &[*w; 3], "pixel {x}");
+    }
+}

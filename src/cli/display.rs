@@ -127,7 +127,8 @@ pub struct ImageOptions {
     /// Do not dither before 8-bit quantisation (dithering is on by default).
     #[arg(long)]
     pub no_dither: bool,
-    /// The EXR layer holding the beauty RGB ("" = the main layer).
+    /// The EXR layer holding the beauty RGB ("" = the main layer); a layer with only a `Y`
+    /// (luminance) channel is shown grey.
     #[arg(long, value_name = "NAME", default_value = "")]
     pub layer: String,
 }

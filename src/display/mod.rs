@@ -281,6 +281,15 @@ fn rgb_channels<'a>(image: &'a ExrImage, layer: &str) -> Result<[&'a [f32]; 3], 
                 layers: layers(),
             })
     };
+    // A luminance-only image (OpenEXR's `Y` without `RY`/`BY`) is grey: R = G = B = Y, which has
+    // luminance Y in every RGB space whose white is (1, 1, 1).
+    if l.channel("R").is_none() && l.channel("G").is_none() && l.channel("B").is_none() {
+        if let Some(y) = l.channel("Y") {
+            if l.channel("RY").is_none() && l.channel("BY").is_none() {
+                return Ok([y, y, y]);
+            }
+        }
+    }
     Ok([get("R")?, get("G")?, get("B")?])
 }
 
