@@ -14,6 +14,9 @@ buffers, standard library only). Generated files: do not edit, re-run this scrip
                    sampler kind: bilinear REPEAT with a KHR_texture_transform scale (floor checker),
                    NEAREST CLAMP_TO_EDGE with an offset and scale (back wall), bilinear
                    MIRRORED_REPEAT (a box), under an RGB area light (Mitsuba `bitmap` textures).
+  colorchecker-area.gltf  the 24 ColorChecker patches (built-in measured reflectances) on a wall above a
+                   grey floor, lit by two one-sided area lights, D65 from the left and F11 (spiky
+                   fluorescent) from the right: measured emission spectra from area lights.
   many-lights.gltf  an open-topped Lambertian room (4 x 4 m floor, 2 m walls, measured ColorChecker
                    reflectances) with boxes and a shelf, lit by 19 one-sided emissive squares of
                    different sizes, luminances and spectra (two of them back to back, two facing
@@ -309,6 +312,41 @@ def punctual_scene(out, orthographic=False):
     b.write(os.path.join(out, name), lights=lights, extra_nodes=extra)
 
 
+COLORCHECKER = ["dark_skin", "light_skin", "blue_sky", "foliage", "blue_flower", "bluish_green",
+                "orange", "purplish_blue", "moderate_red", "purple", "yellow_green", "orange_yellow",
+                "blue", "green", "red", "yellow", "magenta", "cyan",
+                "white_9_5", "neutral_8", "neutral_6_5", "neutral_5", "neutral_3_5", "black_2"]
+
+
+def colorchecker_area_scene(out):
+    b = Builder()
+    grey = b.material(lambertian("grey", (0.4, 0.4, 0.4)))
+    # The chart: 6 x 4 patches of 0.28 m with 0.04 m gaps on a dark board, in the plane z = -1.
+    board = b.material(lambertian("board", (0.05, 0.05, 0.05)))
+    b.quad("board", (-1.12, -0.4, -1.001), (2.24, 0, 0), (0, 1.52, 0), board)
+    for k, name in enumerate(COLORCHECKER):
+        i, j = k % 6, k // 6
+        m = b.material(lambertian(name, (0.5, 0.5, 0.5), reflectance="colorchecker:" + name))
+        b.quad("patch-" + name, (-1.08 + 0.36 * i, 0.76 - 0.36 * j, -1.0), (0.32, 0, 0), (0, 0.32, 0), m)
+    b.quad("floor", (-2.0, -0.4, 1.0), (4.0, 0, 0), (0, 0, -2.0), grey)
+    # Two 0.5 m square lights 1.2 m in front of the chart, turned 40 deg toward it from either side.
+    d65 = b.material(emitter("d65-light", (1.0, 1.0, 1.0), 30.0, spd="D65"))
+    f11 = b.material(emitter("f11-light", (1.0, 1.0, 1.0), 30.0, spd="F11"))
+    for name, m, side in (("light-left", d65, -1.0), ("light-right", f11, 1.0)):
+        c, s = math.cos(math.radians(40.0)), math.sin(math.radians(40.0))
+        # Facing the chart (-z) and inward: normal (-side sin 40, 0, -cos 40).
+        edge_u = (0.5 * c * side, 0.0, -0.5 * s)
+        edge_v = (0.0, 0.5, 0.0)
+        corner = (side * 1.1 - 0.5 * edge_u[0], 0.15, 0.2 - 0.5 * edge_u[2])
+        # quad() faces along edge_u x edge_v; choose the order that faces the chart.
+        n = cross(edge_u, edge_v)
+        if n[2] > 0:
+            edge_u, edge_v = edge_v, edge_u
+        b.quad(name, corner, edge_u, edge_v, m)
+    b.camera((0.0, 0.35, 2.6), 40.0, 1.0)
+    b.write(os.path.join(out, "colorchecker-area.gltf"))
+
+
 def textured(name, texture, factor=(1.0, 1.0, 1.0), transform=None):
     """A Lambertian whose base colour is `factor` x the texture (TEXCOORD_0)."""
     m = lambertian(name, factor)
@@ -460,6 +498,7 @@ def main():
     punctual_scene(out, orthographic=True)
     many_lights_scene(out)
     textured_scene(out)
+    colorchecker_area_scene(out)
 
 
 if __name__ == "__main__":

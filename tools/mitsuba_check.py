@@ -66,6 +66,8 @@ CI_SCENES = [
     ("scenes/banana.gltf", ["explicit"], [], "the banana reflectance and grey cards under D65, A and F11 0.8/0.9 deg spots"),
     ("scenes/colorchecker.gltf", ["explicit"], [],
      "the 24 ColorChecker reflectances lit by a 2500 cd D65 spot light whose inner cone covers the chart"),
+    ("tests/scenes/colorchecker-area.gltf", ["explicit"], [],
+     "the 24 ColorChecker patches lit by a D65 and an F11 area light (measured emission spectra on area lights)"),
     ("scenes/cornell-box-measured.gltf", ["explicit"], [],
      "the measured Cornell box (Cornell data page): measured reflectances and light spectrum, 0.9 Mcd/m2 light"),
     ("tests/scenes/textured.gltf", ["explicit", "rgb"], [],
