@@ -210,16 +210,16 @@ fn bad_input_gives_one_line_errors_and_no_output() {
     let out = scratch("never.png");
     let _ = std::fs::remove_file(&out);
 
-    // EXR without RGB channels.
+    // EXR without RGB channels (nor a luminance-only Y).
     let mut no_rgb = patches(&[1.0, 2.0]);
-    no_rgb.layers = vec![ExrLayer::new("", vec![("Y".into(), vec![1.0, 2.0])])];
+    no_rgb.layers = vec![ExrLayer::new("", vec![("A".into(), vec![1.0, 2.0])])];
     let no_rgb_path = scratch("no_rgb.exr");
     write_exr(&no_rgb_path, &no_rgb).unwrap();
     let (ok, err) = run_cli(&["display", s(&no_rgb_path), "-o", s(&out)]);
     assert!(
         !ok && err.contains("no_rgb.exr")
             && err.contains("no R channel")
-            && err.contains("found channels: Y"),
+            && err.contains("found channels: A"),
         "{err}"
     );
 
@@ -315,6 +315,23 @@ fn scrgb_exr_and_sdr_png_are_written() {
     assert_eq!(unweave::io::read_png(&png).unwrap().bits, 16);
 }
 
+/// `unweave display` with 80 cd/m² mapped to display white through the clip curve, as a 16-bit
+/// PNG (no dither, so every code value is exact): (success, stderr).
+fn display_at_80_cd_m2_white(input: &Path, out: &Path) -> (bool, String) {
+    run_cli(&[
+        "display",
+        s(input),
+        "-o",
+        s(out),
+        "--exposure",
+        "nits:80",
+        "--tonemap",
+        "clip",
+        "--bits",
+        "16",
+    ])
+}
+
 #[test]
 fn nan_and_infinite_pixels_are_shown_black_with_a_warning() {
     // Patches 80 cd/m², NaN, +∞, −∞, 80: the finite ones keep their code value (the same as in an
@@ -327,18 +344,7 @@ fn nan_and_infinite_pixels_are_shown_black_with_a_warning() {
     })
     .unwrap();
     let out = scratch("nonfinite.png");
-    let (ok, err) = run_cli(&[
-        "display",
-        s(&input),
-        "-o",
-        s(&out),
-        "--exposure",
-        "nits:80",
-        "--tonemap",
-        "clip",
-        "--bits",
-        "16",
-    ]);
+    let (ok, err) = display_at_80_cd_m2_white(&input, &out);
     assert!(ok, "{err}");
     assert!(
         err.contains(
@@ -348,7 +354,6 @@ fn nan_and_infinite_pixels_are_shown_black_with_a_warning() {
     );
     let png = unweave::io::read_png(&out).unwrap();
     let code = |x: usize| png.rgb[3 * x];
-    // 16 bits: no dither, so every code value is exact.
     assert_eq!(code(0), 65535, "80 cd/m² at 80 cd/m² white, clipped curve");
     assert_eq!(code(4), 65535);
     for x in 1..4 {
@@ -361,27 +366,12 @@ fn a_luminance_only_exr_is_shown_grey() {
     // OpenEXR's luminance-only layout: one `Y` channel (cd/m² here, no whiteLuminance). Patches
     // of 80 and 20 cd/m² at an 80 cd/m² white through the clip curve: code values 1 and the sRGB
     // encoding of 0.25 (IEC 61966-2-1: 1.055 · 0.25^(1/2.4) − 0.055 = 0.53709), equal in R, G, B.
-    use exr::prelude::*;
     let input = scratch("luminance_only.exr");
-    let y = vec![80.0f32, 20.0];
-    let channels = AnyChannels::sort(vec![AnyChannel::new("Y", FlatSamples::F32(y))].into());
-    Image::from_channels((2, 1), channels)
-        .write()
-        .to_file(&input)
-        .unwrap();
+    let mut luminance_only = patches(&[80.0, 20.0]);
+    luminance_only.layers = vec![ExrLayer::new("", vec![("Y".into(), vec![80.0, 20.0])])];
+    write_exr(&input, &luminance_only).unwrap();
     let out = scratch("luminance_only.png");
-    let (ok, err) = run_cli(&[
-        "display",
-        s(&input),
-        "-o",
-        s(&out),
-        "--exposure",
-        "nits:80",
-        "--tonemap",
-        "clip",
-        "--bits",
-        "16",
-    ]);
+    let (ok, err) = display_at_80_cd_m2_white(&input, &out);
     assert!(ok, "{err}");
     let png = unweave::io::read_png(&out).unwrap();
     let encoded = 1.055 * 0.25f64.powf(1.0 / 2.4) - 0.055;
