@@ -109,7 +109,8 @@ pub struct PlyMesh {
 pub struct TextureImage {
     /// Path relative to the export directory (`textures/…`).
     pub relative_path: String,
-    /// The texels, decoded to linear light and multiplied by the material's factor.
+    /// The texels: a base colour decoded to linear light and multiplied by the material's
+    /// factor, or a spot light's falloff.
     pub image: ExrImage,
 }
 
@@ -122,7 +123,7 @@ pub struct MitsubaExport {
     pub meshes: Vec<PlyMesh>,
     /// The environment map it references (`ENVIRONMENT_MAP_FILE`), if any.
     pub environment_map: Option<ExrImage>,
-    /// The base-colour textures it references.
+    /// The textures it references: base colours and spot-light falloffs.
     pub textures: Vec<TextureImage>,
     /// Things that could not be expressed exactly, each naming the object.
     pub warnings: Vec<String>,
