@@ -599,7 +599,8 @@ fn base_color_textures_export_as_bitmaps_of_linear_texels_times_the_factor() {
     // a 4×4 NEAREST CLAMP_TO_EDGE texture with offset −0.25 and scale 1.5; a MIRRORED_REPEAT one.
     let (_, e) = export("tests/scenes/textured.gltf", SpectraMode::Rgb);
     assert!(e.comparable, "{:?}", e.warnings);
-    assert_eq!(e.textures.len(), 3);
+    // Three base colours and the glow panel's emission.
+    assert_eq!(e.textures.len(), 4);
     let floor = bitmap_after(&e.xml, "`floor-checker`", "reflectance");
     assert!(floor.contains("<string name=\"filter_type\" value=\"bilinear\"/>"));
     assert!(floor.contains("<string name=\"wrap_mode\" value=\"repeat\"/>"));
@@ -704,4 +705,49 @@ fn base_color_textures_mitsuba_cannot_match_are_reported() {
         w.contains("reads TEXCOORD_1 but the PLY holds TEXCOORD_0"),
         "{w}"
     );
+}
+
+#[test]
+fn emissive_textures_export_inside_d65_with_their_scale() {
+    // textured.gltf's glow panel: a 2×2 NEAREST texture of sRGB codes (255, 200, 120),
+    // (60, 160, 255) / (120, 255, 90), (255, 90, 160) times emissiveFactor (1, 0.8, 0.6) ×
+    // strength 3 cd/m². Its largest product is 3 (the first texel's red), so the image holds the
+    // products / 3 and `d65`'s scale is 3.
+    let (_, e) = export("tests/scenes/textured.gltf", SpectraMode::Rgb);
+    assert!(e.comparable, "{:?}", e.warnings);
+    let from = e.xml.find("`glow-panel`").unwrap();
+    let emitter = &e.xml[from..from + e.xml[from..].find("</emitter>").unwrap()];
+    assert!(
+        emitter.contains("<texture type=\"d65\" name=\"radiance\">"),
+        "{emitter}"
+    );
+    assert!(
+        emitter.contains("<float name=\"scale\" value=\"3\"/>"),
+        "{emitter}"
+    );
+    assert!(emitter.contains("<texture type=\"bitmap\" name=\"value\">"));
+    assert!(emitter.contains("<string name=\"filter_type\" value=\"nearest\"/>"));
+    let texture = e
+        .textures
+        .iter()
+        .find(|t| t.relative_path.contains("glow_panel-emission"))
+        .unwrap();
+    let layer = &texture.image.layers[0];
+    let codes: [[u8; 3]; 4] = [
+        [255, 200, 120],
+        [60, 160, 255],
+        [120, 255, 90],
+        [255, 90, 160],
+    ];
+    let factor = [1.0f32, 0.8, 0.6];
+    for (i, code) in codes.iter().enumerate() {
+        for (c, name) in ["R", "G", "B"].iter().enumerate() {
+            let want = 3.0 * factor[c] * srgb_code_to_linear(code[c]) / 3.0;
+            let got = layer.channel(name).unwrap()[i];
+            assert!(
+                (got - want).abs() < 1e-6,
+                "texel {i} {name}: {got} vs {want}"
+            );
+        }
+    }
 }

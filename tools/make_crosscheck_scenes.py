@@ -13,7 +13,8 @@ buffers, standard library only). Generated files: do not edit, re-run this scrip
   textured.gltf    Lambertian surfaces with sRGB PNG base-colour textures (glTF 2.0 3.8.4), one per
                    sampler kind: bilinear REPEAT with a KHR_texture_transform scale (floor checker),
                    NEAREST CLAMP_TO_EDGE with an offset and scale (back wall), bilinear
-                   MIRRORED_REPEAT (a box), under an RGB area light (Mitsuba `bitmap` textures).
+                   MIRRORED_REPEAT (a box), under an RGB area light, and a panel before the back wall
+                   with an emissiveTexture (Mitsuba `bitmap` textures; the emissive one inside `d65`).
   colorchecker-area.gltf  the 24 ColorChecker patches (built-in measured reflectances) on a wall above a
                    grey floor, lit by two one-sided area lights, D65 from the left and F11 (spiky
                    fluorescent) from the right: measured emission spectra from area lights.
@@ -376,12 +377,18 @@ def textured_scene(out):
     wall = b.material(textured("wall-tiles", wall_tex, transform={"offset": [-0.25, -0.25], "scale": [1.5, 1.5]}))
     stripes_m = b.material(textured("box-stripes", box_tex, (0.85, 0.85, 0.85), {"scale": [1.5, 1.0]}))
     light = b.material(emitter("light", (1.0, 0.9, 0.75), 12.0))
+    glow_tex = b.texture([[(255, 200, 120), (60, 160, 255)], [(120, 255, 90), (255, 90, 160)]],
+                         {"magFilter": nearest, "minFilter": nearest, "wrapS": repeat, "wrapT": repeat})
+    glow = emitter("glow-panel", (1.0, 0.8, 0.6), 3.0)
+    glow["emissiveTexture"] = {"index": glow_tex}
+    glow = b.material(glow)
     s = 1.0
     b.quad("floor", (-s, -s, s), (2 * s, 0, 0), (0, 0, -2 * s), floor, uvs=True)
     b.quad("ceiling", (-s, s, -s), (2 * s, 0, 0), (0, 0, 2 * s), white)
     b.quad("back", (-s, -s, -s), (2 * s, 0, 0), (0, 2 * s, 0), wall, uvs=True)
     b.cuboid("box", (0.1, -1.0, -0.3), (0.7, -0.3, 0.3), stripes_m, uvs=True)
     b.quad("light", (-0.35, 0.99, -0.35), (0.7, 0, 0), (0, 0, 0.7), light)  # faces down
+    b.quad("glow-panel", (-0.9, 0.25, -0.9), (0.5, 0, 0), (0, 0.5, 0), glow, uvs=True)  # faces the camera
     b.camera((0.0, 0.0, 3.4), 40.0, 1.0)
     b.write(os.path.join(out, "textured.gltf"))
 

@@ -33,7 +33,7 @@
 //! only); glTF metallic-roughness → `principled` (an approximation, noted in the XML and the
 //! summary). A `baseColorTexture` → a `bitmap` of its texels in linear light times the factor
 //! (`textures/*.exr`), with the sampler's filter and wrap mode and `KHR_texture_transform` as
-//! `to_uv`. A spot light whose falloff ramp reaches the geometry → `spot` with the extension's
+//! `to_uv`; an `emissiveTexture` → Mitsuba's `d65` around such a bitmap. A spot light whose falloff ramp reaches the geometry → `spot` with the extension's
 //! curve as a projected texture ([`spot_falloff_image`]). Opaque BSDFs are wrapped in `twosided`,
 //! since unweave shades opaque surfaces on the viewer's side. Anything not expressible (other
 //! textures, `COLOR_0` vertex colours, dispersion, volumes, alpha, double-sided emitters) is a
@@ -44,7 +44,7 @@ use super::{ExrImage, IoError};
 use crate::color::{Observer, RgbSpace};
 use crate::scene::{
     Camera, ColorSpec, Environment, EnvironmentMap, Ior, Material, MaterialModel, Projection,
-    PunctualKind, Scene, Texture, Wrap,
+    PunctualKind, Scene, Texture, TextureRef, Wrap,
 };
 use crate::spectrum::carrier::{Carrier, ColorContext, Spectral, SpectralColor};
 use crate::spectrum::{SampledWavelengths, Spectrum, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
@@ -260,52 +260,98 @@ impl Writer<'_> {
     }
 
     /// The base colour of `m` as the parameter `name`: its factor ([`Self::reflectance`]), or with
-    /// a `baseColorTexture` a `bitmap` texture of the texels in linear light times the factor
-    /// (written to `textures/`), with the sampler's filter and wrap mode and
-    /// `KHR_texture_transform` as `to_uv`. Mitsuba uplifts the product of factor and texel,
-    /// unweave multiplies the two uplifted spectra: the same where the factor is grey, otherwise
-    /// not comparable; so is a texture of another UV set than TEXCOORD_0 (the PLY's), a factor
-    /// with a spectrum, and different wrap modes along u and v (Mitsuba has one).
+    /// a `baseColorTexture` a `bitmap` of the texels in linear light times the factor
+    /// ([`Self::bitmap`]). Mitsuba uplifts the product of factor and texel, unweave multiplies the
+    /// two uplifted spectra: the same where the factor is grey, otherwise not comparable; so is a
+    /// factor with a spectrum.
     fn base_color(&mut self, name: &str, m: &Material) -> String {
         let Some(r) = &m.base_color_texture else {
             return self.reflectance(name, &m.base_color);
         };
-        let Some(texture) = self.scene_textures.get(r.texture) else {
-            return self.reflectance(name, &m.base_color);
-        };
         let factor = m.base_color.rgb.clamp(Vec3::ZERO, Vec3::ONE);
-        let mut differences = Vec::new();
         if m.base_color.spectrum.is_some() {
-            differences.push("its base colour is a spectrum, which Mitsuba cannot multiply into a texture (its RGB is used)".to_owned());
+            self.not_comparable(format!("material `{}`: baseColorTexture: its base colour is a spectrum, which Mitsuba cannot multiply into a texture (its RGB is used)", m.name));
         } else if factor.max_element() - factor.min_element() > 1e-6 {
-            differences.push(format!(
-                "its coloured baseColorFactor ({}, {}, {}) is multiplied into the texels before Mitsuba's uplift, after unweave's",
-                factor.x, factor.y, factor.z
+            self.not_comparable(format!(
+                "material `{}`: baseColorTexture: its coloured baseColorFactor ({}, {}, {}) is multiplied into the texels before Mitsuba's uplift, after unweave's",
+                m.name, factor.x, factor.y, factor.z
             ));
         }
+        // Texels and factor are within [0, 1]: no normalisation.
+        self.bitmap(name, m, "baseColorTexture", "base-color", r, factor)
+            .map(|(element, _)| element)
+            .unwrap_or_else(|| self.reflectance(name, &m.base_color))
+    }
+
+    /// The emitted radiance of `m` as the area emitter's `radiance`: [`Self::emission`], or with
+    /// an `emissiveTexture` the texels in linear light times emissiveFactor × strength in a
+    /// [`Self::bitmap`] inside Mitsuba's `d65` texture, which gives RGB texels the meaning of its
+    /// RGB emitters (sRGB uplift × D65; a bitmap radiance alone is uplifted without D65 and a white
+    /// texel would emit the equal-energy white, measured). Mitsuba's bitmap clamps its spectral
+    /// uplift at 1 (measured: texels (0.9, 1.8, 2.7) emit Y 0.98, not 1.67), so the texels are
+    /// divided by their largest component and `d65`'s `scale` multiplies it back. unweave uplifts
+    /// the same product per lookup (its emission spectrum, if any, does not apply to a textured
+    /// emission).
+    fn emitted_radiance(&mut self, m: &Material) -> String {
+        let Some(r) = &m.emissive_texture else {
+            return self.emission("radiance", &m.emission);
+        };
+        match self.bitmap(
+            "value",
+            m,
+            "emissiveTexture",
+            "emission",
+            r,
+            m.emission.rgb.max(Vec3::ZERO),
+        ) {
+            Some((bitmap, scale)) => format!(
+                "<texture type=\"d65\" name=\"radiance\">\n        <float name=\"scale\" value=\"{scale}\"/>\n        {bitmap}\n      </texture>"
+            ),
+            None => self.emission("radiance", &m.emission),
+        }
+    }
+
+    /// A `bitmap` texture element named `name` for `m`'s texture `r` (`what` names it in
+    /// warnings): the texels sRGB-decoded to linear light and multiplied by `factor`, written to
+    /// `textures/NNN-material-{suffix}.exr`, with the sampler's filter and wrap mode and
+    /// `KHR_texture_transform` as `to_uv`, and divided by their largest component where that is
+    /// above 1, which is returned as the scale to multiply back (1 otherwise). Not comparable: a
+    /// texture of another UV set than TEXCOORD_0 (the PLY's) and different wrap modes along u and
+    /// v (Mitsuba has one). `None` when `r` names no texture.
+    fn bitmap(
+        &mut self,
+        name: &str,
+        m: &Material,
+        what: &str,
+        suffix: &str,
+        r: &TextureRef,
+        factor: Vec3,
+    ) -> Option<(String, f32)> {
+        let texture = self.scene_textures.get(r.texture)?;
         if r.tex_coord != 0 {
-            differences.push(format!(
-                "the texture reads TEXCOORD_{} but the PLY holds TEXCOORD_0",
-                r.tex_coord
+            self.not_comparable(format!(
+                "material `{}`: {what}: the texture reads TEXCOORD_{} but the PLY holds TEXCOORD_0",
+                m.name, r.tex_coord
             ));
         }
         if texture.wrap_u != texture.wrap_v {
-            differences.push(format!(
-                "wrap modes {:?} along u and {:?} along v (Mitsuba's bitmap has one, {:?} is used)",
-                texture.wrap_u, texture.wrap_v, texture.wrap_u
+            self.not_comparable(format!(
+                "material `{}`: {what}: wrap modes {:?} along u and {:?} along v (Mitsuba's bitmap has one, {:?} is used)",
+                m.name, texture.wrap_u, texture.wrap_v, texture.wrap_u
             ));
         }
-        for d in differences {
-            self.not_comparable(format!("material `{}`: baseColorTexture: {d}", m.name));
-        }
         let relative_path = format!(
-            "textures/{:03}-{}-base-color.exr",
+            "textures/{:03}-{}-{suffix}.exr",
             self.textures.len(),
             sanitise(&m.name)
         );
         let width = texture.width;
+        let texel = |i: usize| texture.texel(i % width, i / width, true).xyz() * factor;
+        let scale = (0..width * texture.height)
+            .map(|i| texel(i).max_element())
+            .fold(1.0f32, f32::max);
         let image = ExrImage::rgb(width, texture.height, RgbSpace::srgb(), |i| {
-            (texture.texel(i % width, i / width, true).xyz() * factor).to_array()
+            (texel(i) / scale).to_array()
         });
         self.textures.push(TextureImage {
             relative_path: relative_path.clone(),
@@ -318,11 +364,12 @@ impl Writer<'_> {
         };
         // `+ 0.0` turns the −0 of an unrotated transform's −sin into 0.
         let [[a, b, c], [d, e, f]] = r.transform.map(|row| row.map(|x| x + 0.0));
-        format!(
+        let element = format!(
             "<texture type=\"bitmap\" name=\"{name}\">\n          <string name=\"filename\" value=\"{}\"/>\n          <string name=\"filter_type\" value=\"{}\"/>\n          <string name=\"wrap_mode\" value=\"{wrap}\"/>\n          <transform name=\"to_uv\"><matrix value=\"{a} {b} 0 {c}  {d} {e} 0 {f}  0 0 1 0  0 0 0 1\"/></transform>\n        </texture>",
             escape(&relative_path),
             if texture.nearest { "nearest" } else { "bilinear" },
-        )
+        );
+        Some((element, scale))
     }
 
     /// Emitted radiance / intensity / irradiance, in units where film Y is unweave's number.
@@ -338,14 +385,13 @@ impl Writer<'_> {
     }
 
     fn material_checks(&mut self, m: &Material) {
-        // baseColorTexture is exported (`Self::base_color`).
+        // baseColorTexture and emissiveTexture are exported (`Self::bitmap`).
         let textures = [
             (
                 "metallicRoughnessTexture",
                 m.metallic_roughness_texture.is_some(),
             ),
             ("normalTexture", m.normal_texture.is_some()),
-            ("emissiveTexture", m.emissive_texture.is_some()),
             ("transmissionTexture", m.transmission_texture.is_some()),
         ];
         for (what, present) in textures {
@@ -757,7 +803,7 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
             let _ = writeln!(
                 xml,
                 "    <emitter type=\"area\">\n      {}\n    </emitter>",
-                w.emission("radiance", &m.emission)
+                w.emitted_radiance(m)
             );
         }
         xml.push_str("  </shape>\n");
