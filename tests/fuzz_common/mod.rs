@@ -6,15 +6,62 @@
 //! Every run is deterministic: case `i` of target `t` uses the PRNG seeded with
 //! `FUZZ_SEED ^ hash(t) ^ i`, so a failure is reproduced by its case number. The number of cases
 //! is the target's default times `UNWEAVE_FUZZ_SCALE` (an integer, default 1) for longer runs.
+//!
+//! A case that runs longer than `UNWEAVE_FUZZ_CASE_TIMEOUT_S` seconds (default 60; a case
+//! normally takes well under 10 ms) is a hang: a watchdog thread names it and ends the test
+//! process with a failure, since a stuck parser cannot be interrupted from outside. Its input is
+//! written by re-running with `UNWEAVE_FUZZ_DUMP=<case>`.
 #![allow(dead_code)]
 
 use serde_json::Value;
+use std::io::Write as _;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// Base seed of every fuzz run (fixed: runs are reproducible).
 pub const FUZZ_SEED: u64 = 0x756e_7765_6176_6521; // "unweave!"
+
+/// The case in progress, for the watchdog: (case number, label, when it started).
+type Running = Arc<Mutex<Option<(usize, String, Instant)>>>;
+
+/// Stops the watchdog when dropped, however [`run_cases`] ends (returns, or panics).
+struct StopWatchdog(Arc<AtomicBool>);
+
+impl Drop for StopWatchdog {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Starts the hang watchdog of [`run_cases`]: every 100 ms it looks at the running case, and one
+/// running longer than `limit` ends the process with exit status 101 after naming it. It stops
+/// when `done` is set.
+fn watchdog(name: &str, running: Running, done: Arc<AtomicBool>, limit: Duration) {
+    let name = name.to_owned();
+    std::thread::spawn(move || {
+        while !done.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(100));
+            let stuck = running
+                .lock()
+                .ok()
+                .and_then(|r| r.as_ref().filter(|(_, _, t)| t.elapsed() > limit).cloned());
+            if let Some((case, label, _)) = stuck {
+                // Straight to the process's stderr: the test harness captures `eprintln!`, and
+                // its capture is lost when the process exits.
+                let _ = writeln!(
+                    std::io::stderr().lock(),
+                    "fuzz {name}: case {case} ({label}) has run for more than {} s: a hang. \
+                     Re-run with UNWEAVE_FUZZ_DUMP={case} to write its input to target/fuzz-crashes/.",
+                    limit.as_secs()
+                );
+                std::process::exit(101);
+            }
+        }
+    });
+}
 
 /// SplitMix64 (Steele, Lea & Flood 2014): small, fast, good enough to drive mutations.
 pub struct Rng(u64);
@@ -285,9 +332,22 @@ pub fn run_cases(
     let dump: Option<usize> = std::env::var("UNWEAVE_FUZZ_DUMP")
         .ok()
         .and_then(|s| s.parse().ok());
+    let limit = Duration::from_secs(
+        std::env::var("UNWEAVE_FUZZ_CASE_TIMEOUT_S")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(60),
+    );
+    let running: Running = Arc::default();
+    let done = Arc::new(AtomicBool::new(false));
+    watchdog(name, Arc::clone(&running), Arc::clone(&done), limit);
+    let _stop = StopWatchdog(done);
     for case in 0..cases {
         let mut rng = Rng::new(FUZZ_SEED ^ fnv1a(name) ^ (case as u64).wrapping_mul(0x9e37_79b9));
         let (input, label) = make(&mut rng, case);
+        if let Ok(mut r) = running.lock() {
+            *r = Some((case, label.clone(), Instant::now()));
+        }
         if let Some(wanted) = dump {
             if case == wanted {
                 let path = crash_dir.join(format!("{name}-case-{case}.bin"));
