@@ -225,7 +225,7 @@ pub fn render_hdr(
         height: size,
         sample_start: 0,
         sample_end: spp,
-        seed: 1,
+        seed: 0, // `unweave render`'s default seed
         max_depth: 8,
         rr_depth: 5,
         filter: PixelFilter::Box,
