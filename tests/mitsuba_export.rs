@@ -751,3 +751,42 @@ fn emissive_textures_export_inside_d65_with_their_scale() {
         }
     }
 }
+
+#[test]
+fn volume_absorption_exports_as_an_absorbing_interior_medium() {
+    // tests/scenes/volume.gltf with the smooth sphere's attenuationColor made grey (0.5): its
+    // uplift is flat, so σ_t = −ln 0.5 / 0.4 m = 1.733 m⁻¹ at every wavelength, albedo 0; the scene
+    // then needs Mitsuba's volpath.
+    let text = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/volume.gltf")).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let smooth = doc["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|m| m["name"] == "smooth-glass")
+        .unwrap();
+    doc["materials"][smooth]["extensions"]["KHR_materials_volume"]["attenuationColor"] =
+        serde_json::json!([0.5, 0.5, 0.5]);
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let scene = Scene::load_from_slice(&bytes, Path::new("volume.gltf"), Path::new(ROOT)).unwrap();
+    let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Rgb));
+    assert!(e.comparable, "{:?}", e.warnings);
+    assert!(e.xml.contains("<integrator type=\"volpath\">"));
+    let sigma = spectrum_after(&e.xml, "`smooth-glass`", "sigma_t");
+    assert!(sigma.len() > 400, "{} samples", sigma.len());
+    let want = -(0.5f64.ln()) / 0.4;
+    for (nm, s) in &sigma {
+        assert!(
+            (s / want - 1.0).abs() < 2e-3,
+            "σ_t({nm} nm) = {s}, want {want}"
+        );
+    }
+    let from = e.xml.find("`smooth-glass`").unwrap();
+    let shape = &e.xml[from..from + e.xml[from..].find("</shape>").unwrap()];
+    assert!(shape.contains("<medium type=\"homogeneous\" name=\"interior\">"));
+    assert!(shape.contains("<rgb name=\"albedo\" value=\"0\"/>"));
+    // Without volumes the integrator stays `path`.
+    let (_, plain) = export("tests/scenes/dielectric.gltf", SpectraMode::Rgb);
+    assert!(plain.xml.contains("<integrator type=\"path\">"));
+    assert!(!plain.xml.contains("<medium"));
+}

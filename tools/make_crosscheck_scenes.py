@@ -6,6 +6,8 @@ buffers, standard library only). Generated files: do not edit, re-run this scrip
                    rectangular area light with the built-in D65 SPD (measured emission spectrum).
   dielectric.gltf  rough (roughness 0.3) and smooth constant-IOR 1.5 glass spheres in front of a
                    red/green Lambertian backdrop, under an area light with RGB emission.
+  volume.gltf      the dielectric scene with KHR_materials_volume absorption in both spheres (blue-green
+                   in the rough one, amber in the smooth one; Mitsuba `homogeneous` interior media).
   punctual.gltf    point light with illuminant A's SPD and a directional light (RGB) over a floor
                    of ColorChecker patches (built-in measured reflectances), in a white box.
   orthographic.gltf  the punctual scene seen by an orthographic camera (glTF 2.0 3.10.3) tilted
@@ -151,11 +153,14 @@ class Builder:
 
     def write(self, path, lights=None, extra_nodes=()):
         nodes = self.nodes + list(extra_nodes)
-        transformed = any("KHR_texture_transform" in json.dumps(m) for m in self.materials)
+        used = lambda ext: any(ext in json.dumps(m) for m in self.materials)
+        transformed = used("KHR_texture_transform")
+        volumes = ["KHR_materials_transmission", "KHR_materials_volume"] if used("KHR_materials_volume") else []
         doc = {
             "asset": {"version": "2.0", "generator": "unweave tools/make_crosscheck_scenes.py (do not edit)"},
             "extensionsUsed": ["UNWEAVE_spectral", "KHR_materials_emissive_strength"]
-            + (["KHR_lights_punctual"] if lights else []) + (["KHR_texture_transform"] if transformed else []),
+            + (["KHR_lights_punctual"] if lights else []) + (["KHR_texture_transform"] if transformed else [])
+            + volumes,
             "scene": 0,
             "scenes": [{"nodes": list(range(len(nodes)))}],
             "nodes": nodes,
@@ -256,7 +261,7 @@ def conductor_scene(out):
     b.write(os.path.join(out, "conductor.gltf"))
 
 
-def dielectric_scene(out):
+def dielectric_scene(out, absorbing=False):
     b = Builder()
     white = b.material(lambertian("white", (0.8, 0.8, 0.8)))
     red = b.material(lambertian("red", (0.7, 0.1, 0.08)))
@@ -271,11 +276,17 @@ def dielectric_scene(out):
     box(b, white)
     b.quad("red-back-left", (-1, -1, -0.999), (1, 0, 0), (0, 2, 0), red)
     b.quad("green-back-right", (0, -1, -0.999), (1, 0, 0), (0, 2, 0), green)
+    if absorbing:
+        # KHR_materials_volume: white light keeps attenuationColor after attenuationDistance inside.
+        for m, color, distance in ((rough, [0.35, 0.65, 0.9], 0.5), (smooth, [0.9, 0.55, 0.25], 0.4)):
+            b.materials[m]["extensions"]["KHR_materials_volume"] = {
+                "thicknessFactor": 0.76, "attenuationColor": color, "attenuationDistance": distance}
+            b.materials[m]["extensions"]["KHR_materials_transmission"] = {"transmissionFactor": 1.0}
     b.sphere("rough-sphere", (-0.45, -0.6, 0.1), 0.38, rough)
     b.sphere("smooth-sphere", (0.45, -0.6, 0.1), 0.38, smooth)
     b.quad("light", (-0.35, 0.99, -0.35), (0.7, 0, 0), (0, 0, 0.7), light)  # faces down
     b.camera((0.0, 0.0, 3.4), 40.0, 1.0)
-    b.write(os.path.join(out, "dielectric.gltf"))
+    b.write(os.path.join(out, "volume.gltf" if absorbing else "dielectric.gltf"))
 
 
 def punctual_scene(out, orthographic=False):
@@ -501,6 +512,7 @@ def main():
     os.makedirs(out, exist_ok=True)
     conductor_scene(out)
     dielectric_scene(out)
+    dielectric_scene(out, absorbing=True)
     punctual_scene(out)
     punctual_scene(out, orthographic=True)
     many_lights_scene(out)

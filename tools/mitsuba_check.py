@@ -48,6 +48,8 @@ CI_SCENES = [
     ("scenes/cornell-box.gltf", ["explicit", "rgb"], [], "Mitsuba's cornell_box(): RGB albedos, RGB area light, diffuse interreflection"),
     ("tests/scenes/conductor.gltf", ["explicit"], [], "rough GGX gold conductor (eta/k spectra), measured D65 emission"),
     ("tests/scenes/dielectric.gltf", ["explicit", "rgb"], [], "rough (roughness 0.3) and smooth IOR-1.5 dielectric spheres"),
+    ("tests/scenes/volume.gltf", ["explicit"], [],
+     "the dielectric spheres with KHR_materials_volume absorption (Mitsuba `volpath`, homogeneous interior media)"),
     ("tests/scenes/punctual.gltf", ["explicit"], [], "point light with illuminant A SPD, directional light, ColorChecker reflectances"),
     ("tests/scenes/orthographic.gltf", ["explicit"], [],
      "the punctual scene through a tilted orthographic camera, xmag/ymag 1.5 on the square film (Mitsuba `orthographic`)"),

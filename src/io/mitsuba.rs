@@ -33,10 +33,11 @@
 //! only); glTF metallic-roughness → `principled` (an approximation, noted in the XML and the
 //! summary). A `baseColorTexture` → a `bitmap` of its texels in linear light times the factor
 //! (`textures/*.exr`), with the sampler's filter and wrap mode and `KHR_texture_transform` as
-//! `to_uv`; an `emissiveTexture` → Mitsuba's `d65` around such a bitmap. A spot light whose falloff ramp reaches the geometry → `spot` with the extension's
+//! `to_uv`; an `emissiveTexture` → Mitsuba's `d65` around such a bitmap. `KHR_materials_volume`
+//! on a dielectric → an absorbing `homogeneous` interior medium, rendered by `volpath`. A spot light whose falloff ramp reaches the geometry → `spot` with the extension's
 //! curve as a projected texture ([`spot_falloff_image`]). Opaque BSDFs are wrapped in `twosided`,
 //! since unweave shades opaque surfaces on the viewer's side. Anything not expressible (other
-//! textures, `COLOR_0` vertex colours, dispersion, volumes, alpha, double-sided emitters) is a
+//! textures, `COLOR_0` vertex colours, dispersion, other volumes, alpha, double-sided emitters) is a
 //! warning naming the object and makes the export not comparable.
 
 use super::atomic::write_atomically;
@@ -372,6 +373,29 @@ impl Writer<'_> {
         Some((element, scale))
     }
 
+    /// `KHR_materials_volume` as the shape's interior `homogeneous` medium: purely absorbing
+    /// (albedo 0), σ_t(λ) = −ln c(λ) / d with c the attenuation colour uplifted as unweave uplifts
+    /// it (a reflectance, floored at 10⁻⁶) and d the attenuation distance in scene units, written
+    /// as an explicit spectrum in either `--spectra` mode (Mitsuba cannot take a logarithm of its
+    /// own uplift). unweave applies the same absorption to every segment that leaves the volume
+    /// through the material's back face; for a closed mesh seen from outside the two agree.
+    fn interior_medium(&self, m: &Material) -> String {
+        let Some(a) = &m.attenuation else {
+            return String::new();
+        };
+        let mut color = a.color.clone();
+        color.rgb = color.rgb.max(Vec3::splat(1e-6));
+        let c = Spectral::reflectance(&self.ctx, &color);
+        let sigma: Vec<(f32, f32)> = sample_spectral_color(&c, 1.0)
+            .into_iter()
+            .map(|(nm, v)| (nm, -v.max(1e-6).ln() / a.distance))
+            .collect();
+        format!(
+            "<medium type=\"homogeneous\" name=\"interior\">\n      {}\n      <rgb name=\"albedo\" value=\"0\"/>\n    </medium>",
+            spectrum_element("sigma_t", &sigma)
+        )
+    }
+
     /// Emitted radiance / intensity / irradiance, in units where film Y is unweave's number.
     fn emission(&self, name: &str, c: &ColorSpec) -> String {
         if self.opts.spectra == SpectraMode::Rgb && c.spectrum.is_none() {
@@ -402,9 +426,9 @@ impl Writer<'_> {
                 ));
             }
         }
-        if m.attenuation.is_some() {
+        if m.attenuation.is_some() && !has_exported_volume(m) {
             self.not_comparable(format!(
-                "material `{}`: KHR_materials_volume absorption is not exported",
+                "material `{}`: KHR_materials_volume absorption is exported only for the dielectric model with a volume (not thin-walled)",
                 m.name
             ));
         }
@@ -686,8 +710,15 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
         "  <default name=\"spp\" value=\"{}\"/>\n  <default name=\"width\" value=\"{}\"/>\n  <default name=\"height\" value=\"{}\"/>\n  <default name=\"max_depth\" value=\"{}\"/>\n  <default name=\"rr_depth\" value=\"{}\"/>",
         opts.spp, opts.width, opts.height, opts.max_depth, opts.rr_depth
     );
-    xml.push_str(
-        "  <integrator type=\"path\">\n    <integer name=\"max_depth\" value=\"$max_depth\"/>\n    <integer name=\"rr_depth\" value=\"$rr_depth\"/>\n    <boolean name=\"hide_emitters\" value=\"false\"/>\n  </integrator>\n",
+    // Mitsuba's `path` ignores media; `volpath` follows them, and is `path` where there are none.
+    let integrator = if scene.materials.iter().any(has_exported_volume) {
+        "volpath"
+    } else {
+        "path"
+    };
+    let _ = writeln!(
+        xml,
+        "  <integrator type=\"{integrator}\">\n    <integer name=\"max_depth\" value=\"$max_depth\"/>\n    <integer name=\"rr_depth\" value=\"$rr_depth\"/>\n    <boolean name=\"hide_emitters\" value=\"false\"/>\n  </integrator>",
     );
 
     // -- camera: glTF looks down −Z with +Y up; Mitsuba's look-at takes the target point --
@@ -805,6 +836,9 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
                 "    <emitter type=\"area\">\n      {}\n    </emitter>",
                 w.emitted_radiance(m)
             );
+        }
+        if has_exported_volume(m) {
+            let _ = writeln!(xml, "    {}", w.interior_medium(m));
         }
         xml.push_str("  </shape>\n");
     }
@@ -948,6 +982,12 @@ fn spot_falloff_image(inner_cone_rad: f32, outer_cone_rad: f32) -> ExrImage {
             [crate::light::spot_falloff(cos_theta, inner_cone_rad, outer_cone_rad); 3]
         })
     }
+}
+
+/// True when `m`'s `KHR_materials_volume` absorption is exported (as [`Writer::interior_medium`]):
+/// a dielectric (Mitsuba `dielectric` / `roughdielectric`) bounding a volume.
+fn has_exported_volume(m: &Material) -> bool {
+    m.attenuation.is_some() && matches!(m.model, MaterialModel::Dielectric) && !m.thin_walled
 }
 
 /// File name of the exported environment map, beside `scene.xml`.
