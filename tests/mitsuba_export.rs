@@ -482,6 +482,29 @@ fn spot_light_falloff_exports_as_a_projected_texture_where_the_ramp_is_seen() {
         ramp += usize::from(t > 0.0 && t < 1.0);
     }
     assert!(ramp > 5, "only {ramp} texels on the ramp");
+    // The widest cone the extension allows (outer π/2): the texture's cone stops at 89.9° (tan 90°
+    // is unbounded) and is coarse near the axis, which the export says.
+    doc["extensions"]["KHR_lights_punctual"]["lights"][0]["spot"] =
+        serde_json::json!({ "innerConeAngle": 0.3, "outerConeAngle": std::f64::consts::FRAC_PI_2 });
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let scene = Scene::load_from_slice(&bytes, Path::new("spot.gltf"), Path::new(ROOT)).unwrap();
+    let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
+    assert!(
+        e.xml.contains("<float name=\"cutoff_angle\" value=\"89.9"),
+        "{}",
+        e.xml
+    );
+    assert!(
+        e.warnings
+            .iter()
+            .any(|w| w.contains("`narrow-spot`") && w.contains("coarse near the axis")),
+        "{:?}",
+        e.warnings
+    );
+    // Finite: the texels nearest the axis already look 38° off it (tan 89.9° · √2 / 1024 = 0.79),
+    // past the 17° inner cone, hence the warning.
+    let red = e.textures[0].image.layers[0].channel("R").unwrap();
+    assert!(red.iter().all(|v| (0.0..=1.0).contains(v)));
     // A spot whose inner cone holds every vertex (the ColorChecker scene's 3°/4° D65 spot) keeps
     // Mitsuba's own spot with beam_width = the inner cone, and no texture.
     let (_, e) = export("scenes/colorchecker.gltf", SpectraMode::Explicit);

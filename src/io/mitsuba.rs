@@ -873,6 +873,21 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
                 // extension's curve is a projected texture (exact up to its bilinear filtering)
                 // and Mitsuba's own ramp is switched off (beam_width = cutoff_angle).
                 let ramp_seen = !all_inside && cos_inner > outer_cone_rad.cos();
+                // The projection's tan(cutoff) grows without bound towards 90° (the extension's
+                // largest outer cone): the texture's cone stops at SPOT_TEXTURE_MAX_CUTOFF_DEG,
+                // where the falloff is ≈ 0 anyway.
+                let cutoff_rad = if ramp_seen {
+                    outer_cone_rad.min(SPOT_TEXTURE_MAX_CUTOFF_DEG.to_radians())
+                } else {
+                    outer_cone_rad
+                };
+                if ramp_seen && outer_cone_rad.to_degrees() > SPOT_TEXTURE_COARSE_DEG {
+                    w.not_comparable(format!(
+                        "spot light `{}`: an outer cone of {:.1}° spreads the projected falloff texture so wide that it is coarse near the axis (above {SPOT_TEXTURE_COARSE_DEG}°)",
+                        l.name,
+                        outer_cone_rad.to_degrees()
+                    ));
+                }
                 let (beam_width_deg, falloff) = if ramp_seen {
                     let relative_path = format!(
                         "textures/{:03}-{}-spot-falloff.exr",
@@ -881,10 +896,10 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
                     );
                     w.textures.push(TextureImage {
                         relative_path: relative_path.clone(),
-                        image: spot_falloff_image(inner_cone_rad, outer_cone_rad),
+                        image: spot_falloff_image(inner_cone_rad, outer_cone_rad, cutoff_rad),
                     });
                     (
-                        outer_cone_rad.to_degrees(),
+                        cutoff_rad.to_degrees(),
                         format!(
                             "\n    <!-- KHR_lights_punctual falloff, projected over the cutoff cone -->\n    <texture type=\"bitmap\" name=\"texture\">\n      <string name=\"filename\" value=\"{}\"/>\n      <string name=\"wrap_mode\" value=\"clamp\"/>\n    </texture>",
                             escape(&relative_path)
@@ -906,7 +921,7 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
                     vec3(l.position),
                     vec3(l.position + axis),
                     vec3(up),
-                    outer_cone_rad.to_degrees(),
+                    cutoff_rad.to_degrees(),
                     w.emission("intensity", &color)
                 );
             }
@@ -966,13 +981,21 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
 /// Texels across a spot light's falloff texture.
 const SPOT_FALLOFF_TEXELS: usize = 1024;
 
-/// [`crate::light::spot_falloff`] as the texture Mitsuba's `spot` projects over its cutoff cone:
+/// The widest cone a falloff texture is projected over, degrees.
+const SPOT_TEXTURE_MAX_CUTOFF_DEG: f32 = 89.9;
+
+/// Above this outer cone, degrees, a falloff texture's texels near the axis span more than
+/// about 2 tan(80°)/1024 ≈ 0.011 rad: the export is marked not comparable.
+const SPOT_TEXTURE_COARSE_DEG: f32 = 80.0;
+
+/// [`crate::light::spot_falloff`] as the texture Mitsuba's `spot` projects over its cutoff cone
+/// (`cutoff_rad`, the outer cone or less):
 /// texel (i, j) is the direction (x, y, 1) with x = (2u − 1) tan(cutoff), u = (i + ½)/N (and y
 /// likewise from v; the curve is symmetric, so the texture's orientation does not matter),
 /// measured: Mitsuba 3.9.1 looks a spot's texture up at uv = ½ + ½ (x/z) / tan(cutoff).
-fn spot_falloff_image(inner_cone_rad: f32, outer_cone_rad: f32) -> ExrImage {
+fn spot_falloff_image(inner_cone_rad: f32, outer_cone_rad: f32, cutoff_rad: f32) -> ExrImage {
     let n = SPOT_FALLOFF_TEXELS;
-    let tan_cutoff = f64::from(outer_cone_rad).tan();
+    let tan_cutoff = f64::from(cutoff_rad).tan();
     let coordinate = |i: usize| ((2 * i + 1) as f64 / n as f64 - 1.0) * tan_cutoff;
     ExrImage {
         half: true,
