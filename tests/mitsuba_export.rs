@@ -34,6 +34,27 @@ fn export(path: &str, spectra: SpectraMode) -> (Scene, MitsubaExport) {
     (scene, e)
 }
 
+/// The glTF JSON of the repository file `path`.
+fn gltf_json(path: &str) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(Path::new(ROOT).join(path)).unwrap()).unwrap()
+}
+
+/// Index of the material called `name` in the glTF JSON `doc`.
+fn material_index(doc: &serde_json::Value, name: &str) -> usize {
+    doc["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|m| m["name"] == name)
+        .unwrap_or_else(|| panic!("no material `{name}`"))
+}
+
+/// The scene of the glTF JSON `doc` (resources relative to the repository), named `name`.
+fn load_json(doc: &serde_json::Value, name: &str) -> Scene {
+    let bytes = serde_json::to_vec(doc).unwrap();
+    Scene::load_from_slice(&bytes, Path::new(name), Path::new(ROOT)).unwrap()
+}
+
 /// CIE 1931 2° ȳ at 1 nm, 360–830 nm, from the CIE CSV.
 fn ybar() -> Vec<(f64, f64)> {
     let text = std::fs::read_to_string(format!("{DATA}cmfs/cie1931_2deg_xyz.csv")).unwrap();
@@ -433,15 +454,13 @@ fn approximations_and_unsupported_features_are_reported() {
 fn spot_light_falloff_exports_as_a_projected_texture_where_the_ramp_is_seen() {
     // A spot whose cone does not cover the scene: KHR_lights_punctual's t² ramp in cos θ (Mitsuba's
     // own falloff is linear in angle) as a texture over the cutoff cone, Mitsuba's ramp off.
-    let gltf = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/punctual.gltf")).unwrap();
-    let mut doc: serde_json::Value = serde_json::from_str(&gltf).unwrap();
+    let mut doc = gltf_json("tests/scenes/punctual.gltf");
     let (inner, outer) = (0.2f64, 0.4f64);
     doc["extensions"]["KHR_lights_punctual"]["lights"][0] = serde_json::json!({
         "name": "narrow-spot", "type": "spot", "intensity": 5.0,
         "spot": { "innerConeAngle": inner, "outerConeAngle": outer }
     });
-    let bytes = serde_json::to_vec(&doc).unwrap();
-    let scene = Scene::load_from_slice(&bytes, Path::new("spot.gltf"), Path::new(ROOT)).unwrap();
+    let scene = load_json(&doc, "spot.gltf");
     let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
     assert!(e.comparable, "{:?}", e.warnings);
     // 0.4 rad = 22.918312°, as cutoff and as beam width.
@@ -486,8 +505,7 @@ fn spot_light_falloff_exports_as_a_projected_texture_where_the_ramp_is_seen() {
     // is unbounded) and is coarse near the axis, which the export says.
     doc["extensions"]["KHR_lights_punctual"]["lights"][0]["spot"] =
         serde_json::json!({ "innerConeAngle": 0.3, "outerConeAngle": std::f64::consts::FRAC_PI_2 });
-    let bytes = serde_json::to_vec(&doc).unwrap();
-    let scene = Scene::load_from_slice(&bytes, Path::new("spot.gltf"), Path::new(ROOT)).unwrap();
+    let scene = load_json(&doc, "spot.gltf");
     let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
     assert!(
         e.xml.contains("<float name=\"cutoff_angle\" value=\"89.9"),
@@ -672,20 +690,12 @@ fn base_color_textures_export_as_bitmaps_of_linear_texels_times_the_factor() {
 
 #[test]
 fn base_color_textures_mitsuba_cannot_match_are_reported() {
-    let text = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/textured.gltf")).unwrap();
-    let base: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let floor = base["materials"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .position(|m| m["name"] == "floor-checker")
-        .unwrap();
+    let base = gltf_json("tests/scenes/textured.gltf");
+    let floor = material_index(&base, "floor-checker");
     let warnings = |edit: &dyn Fn(&mut serde_json::Value)| {
         let mut doc = base.clone();
         edit(&mut doc);
-        let bytes = serde_json::to_vec(&doc).unwrap();
-        let scene =
-            Scene::load_from_slice(&bytes, Path::new("textured.gltf"), Path::new(ROOT)).unwrap();
+        let scene = load_json(&doc, "textured.gltf");
         let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Rgb));
         assert!(!e.comparable);
         assert!(e.xml.contains("<texture type=\"bitmap\""), "still exported");
@@ -765,7 +775,8 @@ fn emissive_textures_export_inside_d65_with_their_scale() {
     let factor = [1.0f32, 0.8, 0.6];
     for (i, code) in codes.iter().enumerate() {
         for (c, name) in ["R", "G", "B"].iter().enumerate() {
-            let want = 3.0 * factor[c] * srgb_code_to_linear(code[c]) / 3.0;
+            // × strength 3, ÷ the scale 3.
+            let want = factor[c] * srgb_code_to_linear(code[c]);
             let got = layer.channel(name).unwrap()[i];
             assert!(
                 (got - want).abs() < 1e-6,
@@ -780,18 +791,11 @@ fn volume_absorption_exports_as_an_absorbing_interior_medium() {
     // tests/scenes/volume.gltf with the smooth sphere's attenuationColor made grey (0.5): its
     // uplift is flat, so σ_t = −ln 0.5 / 0.4 m = 1.733 m⁻¹ at every wavelength, albedo 0; the scene
     // then needs Mitsuba's volpath.
-    let text = std::fs::read_to_string(Path::new(ROOT).join("tests/scenes/volume.gltf")).unwrap();
-    let mut doc: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let smooth = doc["materials"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .position(|m| m["name"] == "smooth-glass")
-        .unwrap();
+    let mut doc = gltf_json("tests/scenes/volume.gltf");
+    let smooth = material_index(&doc, "smooth-glass");
     doc["materials"][smooth]["extensions"]["KHR_materials_volume"]["attenuationColor"] =
         serde_json::json!([0.5, 0.5, 0.5]);
-    let bytes = serde_json::to_vec(&doc).unwrap();
-    let scene = Scene::load_from_slice(&bytes, Path::new("volume.gltf"), Path::new(ROOT)).unwrap();
+    let scene = load_json(&doc, "volume.gltf");
     let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Rgb));
     assert!(e.comparable, "{:?}", e.warnings);
     assert!(e.xml.contains("<integrator type=\"volpath\">"));

@@ -30,7 +30,7 @@ use crate::light::{
     area_pdf_solid_angle, sample_triangle_barycentrics, solid_angle_strategy, spot_falloff,
     LightRef, LightSelection, Lights, TriangleSampling,
 };
-use crate::scene::{Camera, ColorSpec, FilmRays, PunctualKind, Scene};
+use crate::scene::{Attenuation, Camera, ColorSpec, FilmRays, PunctualKind, Scene};
 use crate::spectrum::carrier::{Carrier, ColorContext, RenderMode};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths, WavelengthPdf};
 use glam::{Vec2, Vec3, Vec4Swizzles};
@@ -430,10 +430,10 @@ impl<C: Carrier> Context<'_, C> {
                     let c = C::eval(sigma, &path.wl);
                     // σ_a = −ln(c)/d: transmittance over `dist` is c^(dist/d).
                     let lnc = SampledSpectrum(glam::Vec4::new(
-                        c[0].max(1e-6).ln(),
-                        c[1].max(1e-6).ln(),
-                        c[2].max(1e-6).ln(),
-                        c[3].max(1e-6).ln(),
+                        c[0].max(Attenuation::MIN_TRANSMITTANCE).ln(),
+                        c[1].max(Attenuation::MIN_TRANSMITTANCE).ln(),
+                        c[2].max(Attenuation::MIN_TRANSMITTANCE).ln(),
+                        c[3].max(Attenuation::MIN_TRANSMITTANCE).ln(),
                     ));
                     path.throughput *= (lnc * (dist / distance)).exp();
                 }

@@ -34,9 +34,7 @@ impl<C: Carrier> PreparedMaterial<C> {
         };
         let sigma_a = m.attenuation.as_ref().map(|a| {
             // σ_a = −ln(c)/d (KHR_materials_volume), on the uplifted colour in spectral mode.
-            let mut spec = a.color.clone();
-            spec.rgb = spec.rgb.max(glam::Vec3::splat(1e-6));
-            let c = C::reflectance(ctx, &spec);
+            let c = C::reflectance(ctx, &a.floored_color());
             (c, a.distance)
         });
         Self {

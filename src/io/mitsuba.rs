@@ -44,8 +44,8 @@ use super::atomic::write_atomically;
 use super::{ExrImage, IoError};
 use crate::color::{Observer, RgbSpace};
 use crate::scene::{
-    Camera, ColorSpec, Environment, EnvironmentMap, Ior, Material, MaterialModel, Projection,
-    PunctualKind, Scene, Texture, TextureRef, Wrap,
+    Attenuation, Camera, ColorSpec, Environment, EnvironmentMap, Ior, Material, MaterialModel,
+    Projection, PunctualKind, Scene, Texture, TextureRef, Wrap,
 };
 use crate::spectrum::carrier::{Carrier, ColorContext, Spectral, SpectralColor};
 use crate::spectrum::{SampledWavelengths, Spectrum, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
@@ -383,12 +383,10 @@ impl Writer<'_> {
         let Some(a) = &m.attenuation else {
             return String::new();
         };
-        let mut color = a.color.clone();
-        color.rgb = color.rgb.max(Vec3::splat(1e-6));
-        let c = Spectral::reflectance(&self.ctx, &color);
+        let c = Spectral::reflectance(&self.ctx, &a.floored_color());
         let sigma: Vec<(f32, f32)> = sample_spectral_color(&c, 1.0)
             .into_iter()
-            .map(|(nm, v)| (nm, -v.max(1e-6).ln() / a.distance))
+            .map(|(nm, v)| (nm, -v.max(Attenuation::MIN_TRANSMITTANCE).ln() / a.distance))
             .collect();
         format!(
             "<medium type=\"homogeneous\" name=\"interior\">\n      {}\n      <rgb name=\"albedo\" value=\"0\"/>\n    </medium>",

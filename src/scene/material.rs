@@ -144,6 +144,21 @@ pub struct Attenuation {
     pub distance: f32,
 }
 
+impl Attenuation {
+    /// The smallest transmittance over `distance` used in σ_a = −ln c / d: a black
+    /// attenuation colour absorbs strongly but finitely.
+    pub const MIN_TRANSMITTANCE: f32 = 1e-6;
+
+    /// The attenuation colour with its RGB floored at [`Self::MIN_TRANSMITTANCE`], as the
+    /// renderer and the Mitsuba export uplift it.
+    #[must_use]
+    pub fn floored_color(&self) -> ColorSpec {
+        let mut color = self.color.clone();
+        color.rgb = color.rgb.max(glam::Vec3::splat(Self::MIN_TRANSMITTANCE));
+        color
+    }
+}
+
 /// The clear-coat layer of `KHR_materials_clearcoat`: a GGX specular layer of IOR 1.5 over the
 /// whole metallic-roughness material. Present only when `clearcoatFactor` > 0 (the extension
 /// disables the layer at 0).
