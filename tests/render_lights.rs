@@ -18,6 +18,8 @@
 //!   ndc = (X/(Z tan(yfov/2) aspect), Y/(Z tan(yfov/2))) (perspective) or
 //!   ndc = (X/(ymag aspect), Y/ymag) (orthographic, independent of Z), +x right and +y up, with
 //!   aspect the image's width/height.
+//! - Shadows: a directional light straight down (whose direction, negated toward the light, has
+//!   components of −0.0) lights an open floor at ρ E⊥ / π and none of it under an opaque sheet.
 //!
 //! Each assertion states the relative error measured at its seed and sample count.
 
@@ -775,4 +777,34 @@ fn emissive_textures_weigh_light_selection_by_their_mean() {
         1e-4,
         "selection ratio textured / plain",
     );
+}
+
+/// A directional light straight down (`LOOK_DOWN`: its direction has components of −0.0 once
+/// negated toward the light) is blocked by an opaque sheet between it and the floor. Before the
+/// BVH node test took the near plane from the sign of 1/d, such rays passed through everything.
+#[test]
+fn directional_light_straight_down_casts_a_shadow() {
+    let (e_lux, rho) = (2000.0f64, 0.4f32);
+    for blocked in [false, true] {
+        let mut g = GltfBuilder::default();
+        let m = g.lambertian([rho; 3], None, None);
+        g.quad([0.0; 3], [0.0, 1.0, 0.0], 50.0, m);
+        g.camera([0.0, 0.5, 0.0], look_along([0.0, -1.0, 0.0]), 0.002);
+        if blocked {
+            let black = g.lambertian([0.0; 3], None, None);
+            g.quad([0.0, 1.0, 0.0], [0.0, 1.0, 0.0], 50.0, black);
+        }
+        g.light(
+            json!({"type": "directional", "intensity": e_lux}),
+            [0.0, 10.0, 0.0],
+            LOOK_DOWN,
+        );
+        let y = mean_luminance(&render_scene::<Rgb>(&g.scene(), &direct()));
+        let lit = rho as f64 * e_lux / PI;
+        if blocked {
+            assert!(y < 1e-6 * lit, "shadowed floor at {y} cd/m² (lit: {lit})");
+        } else {
+            within(y, lit, 0.003, "unblocked floor");
+        }
+    }
 }

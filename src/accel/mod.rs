@@ -480,6 +480,39 @@ mod tests {
         }
     }
 
+    /// A direction with components of −0.0 (as negating a vector with a zero component gives)
+    /// hits and is blocked like one with +0.0: every combination of signed zeros, along each axis.
+    #[test]
+    fn signed_zero_direction_components_hit() {
+        let (p, t) = quad(1.0);
+        for axis in 0..3 {
+            // The quad turned to face `axis`.
+            let turn = |v: Vec3| match axis {
+                0 => Vec3::new(v.z, v.x, v.y),
+                1 => Vec3::new(v.y, v.z, v.x),
+                _ => v,
+            };
+            let positions: Vec<Vec3> = p.iter().map(|&v| turn(v)).collect();
+            let accel = Accel::build(&positions, &t);
+            for signs in 0..4u32 {
+                for toward in [1.0f32, -1.0] {
+                    let zero = |bit: u32| if signs & bit != 0 { -0.0f32 } else { 0.0 };
+                    let d = turn(Vec3::new(zero(1), zero(2), -toward));
+                    let origin = turn(Vec3::new(0.25, 0.125, toward));
+                    let hit = accel.closest_hit(origin, d, f32::INFINITY);
+                    assert_eq!(hit.map(|h| h.t), Some(1.0), "axis {axis}, direction {d:?}");
+                    assert!(
+                        !accel.unoccluded(origin, d, 2.0),
+                        "axis {axis}, direction {d:?}"
+                    );
+                    let mut hits = [None];
+                    accel.closest_hits(&[(origin, d)], &mut hits);
+                    assert_eq!(hits[0], hit);
+                }
+            }
+        }
+    }
+
     /// Rays aimed exactly at the shared edges and the centre vertex of a fan of triangles must
     /// hit the fan (Möller–Trumbore misses some of them).
     #[test]

@@ -37,17 +37,24 @@ impl NodeRay {
     #[must_use]
     pub fn new(origin: Vec3A, direction: Vec3A, t_min: f32, t_max: f32) -> Self {
         use obvhs::ray::safe_inverse;
-        let near = |d: f32| if d < 0.0 { 8 } else { 0 };
+        let inv_direction = Vec3A::new(
+            safe_inverse(direction.x),
+            safe_inverse(direction.y),
+            safe_inverse(direction.z),
+        );
+        // The near plane follows the sign of 1/d, not of d: a component of −0.0 has 1/d < 0
+        // (`safe_inverse` keeps the sign) although −0.0 < 0 is false.
+        let near = |inv: f32| if inv < 0.0 { 8 } else { 0 };
         Self {
             origin,
-            inv_direction: Vec3A::new(
-                safe_inverse(direction.x),
-                safe_inverse(direction.y),
-                safe_inverse(direction.z),
-            ),
+            inv_direction,
             t_min,
             t_max,
-            near_offset: [near(direction.x), near(direction.y), near(direction.z)],
+            near_offset: [
+                near(inv_direction.x),
+                near(inv_direction.y),
+                near(inv_direction.z),
+            ],
         }
     }
 
