@@ -1,10 +1,15 @@
 //! Ray–scene intersection: one obvhs compressed-wide BVH (CWBVH, Ylitie, Karras & Laine 2017)
 //! over every triangle of the scene in world space. The only module that names obvhs.
 //!
-//! obvhs builds the BVH; traversal is obvhs's `traverse!` macro with our own node test
-//! ([`node_test`], eight children per AVX2 instruction, honouring the ray's t_min) and our own
-//! primitive test ([`triangles`], the watertight test of Woop, Benthin & Wald 2013, eight
-//! triangles at a time). The BVH is built over the scene *rescaled* to a unit-sized box, so
+//! obvhs builds the BVH; traversal is our own, with our own node test ([`node_test`], eight
+//! children per AVX2 instruction, honouring the ray's t_min) and primitive test ([`triangles`], the
+//! watertight test of Woop, Benthin & Wald 2013, eight triangles at a time). A closest-hit search
+//! visits the children a ray enters nearest first, by the distance at which the ray enters their
+//! boxes, and skips a waiting subtree whose box starts beyond the closest hit found so far, as
+//! Embree and pbrt do; the CWBVH paper's traversal takes children in a fixed order per ray octant
+//! instead, and on the 1 M-triangle spheres visits 44 % more nodes per camera ray that hits
+//! (12.8 against 8.9; `examples/ray_throughput.rs`). A search for any hit (shadow rays) keeps the
+//! slot order, which costs nothing to build. The BVH is built over the scene *rescaled* to a unit-sized box, so
 //! precision-related constants are relative to the scene's size whatever its units, and the
 //! triangles are stored in `primitive_indices` order so that a node's primitives are
 //! consecutive. Distances returned are in world units.
@@ -20,13 +25,13 @@
 mod node_test;
 mod triangles;
 
-use glam::{UVec2, Vec3, Vec3A};
+use glam::{Vec3, Vec3A};
 use node_test::NodeRay;
 use obvhs::cwbvh::node::CwBvhNode;
-use obvhs::cwbvh::{CwBvh, Traversal};
-use obvhs::faststack::FastStack;
+use obvhs::cwbvh::CwBvh;
 use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
+use std::mem::MaybeUninit;
 use std::time::Duration;
 use triangles::{ShearedRay, TriangleHit, TriangleSoa};
 
@@ -53,6 +58,8 @@ pub struct Accel {
     /// World → BVH space: p′ = (p − offset) · scale.
     offset: Vec3A,
     scale: f32,
+    /// The BVH is too deep for an [`InlineStack`]: traversals keep their stack on the heap.
+    deep: bool,
 }
 
 /// Traversals [`Accel::closest_hits`] keeps in flight: enough to cover a miss to memory with
@@ -68,34 +75,142 @@ pub const INTERLEAVED_RAYS: usize = 12;
 /// gain starts is not measured; 16 MiB is about 370 k triangles.
 const CACHE_RESIDENT_BYTES: usize = 16 << 20;
 
-/// Calls `test(first, mask8)` for each run of eight primitive slots of a CWBVH node's primitive
-/// group that has a hit bit, consuming the whole group (the `traverse!` macro hands primitives out
-/// one at a time; taking the rest of the group at once lets the triangle test run eight wide).
-macro_rules! for_primitive_octets {
-    ($state:expr, |$first:ident, $mask:ident| $test:block) => {{
-        let base = $state.primitive_group.x;
-        let group = $state.primitive_group.y | (1u32 << ($state.primitive_id - base));
-        $state.primitive_group.y = 0;
-        for octet in 0..3u32 {
-            let $mask = (group >> (8 * octet)) & 0xff;
-            if $mask != 0 {
-                let $first = (base + 8 * octet) as usize;
-                $test
-            }
+/// Entries an [`InlineStack`] holds: a traversal at depth d keeps at most seven siblings per level
+/// above it plus the eight children just pushed, so BVHs up to 36 levels deep fit.
+const INLINE_STACK_ENTRIES: usize = 256;
+
+/// Inner nodes a traversal has still to visit, each with the ray parameter at which the ray enters
+/// its box. One node's children are pushed as a run kept sorted farthest first, so that the nearest
+/// is popped next.
+trait NodeStack: Default {
+    fn len(&self) -> usize;
+    /// Pushes `entry` (node, entry distance) on top.
+    fn push(&mut self, entry: (u32, f32));
+    /// Pushes `entry` into the run that starts at `run_start`.
+    fn push_sorted(&mut self, run_start: usize, entry: (u32, f32));
+    fn pop(&mut self) -> Option<(u32, f32)>;
+}
+
+/// A [`NodeStack`] in a fixed array on the traversal's own stack frame, for BVHs that cannot
+/// overflow it (not zero-filled: a traversal that misses everything touches one entry at most).
+struct InlineStack {
+    entries: [MaybeUninit<(u32, f32)>; INLINE_STACK_ENTRIES],
+    len: usize,
+}
+
+impl Default for InlineStack {
+    fn default() -> Self {
+        Self {
+            entries: [const { MaybeUninit::uninit() }; INLINE_STACK_ENTRIES],
+            len: 0,
         }
-    }};
+    }
+}
+
+impl NodeStack for InlineStack {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.len
+    }
+
+    #[inline(always)]
+    fn push(&mut self, entry: (u32, f32)) {
+        self.entries[self.len] = MaybeUninit::new(entry);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn push_sorted(&mut self, run_start: usize, entry: (u32, f32)) {
+        let mut k = self.len;
+        while k > run_start {
+            // SAFETY: entries below `len` have been written.
+            let below = unsafe { self.entries[k - 1].assume_init() };
+            if below.1 >= entry.1 {
+                break;
+            }
+            self.entries[k] = MaybeUninit::new(below);
+            k -= 1;
+        }
+        self.entries[k] = MaybeUninit::new(entry);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(u32, f32)> {
+        self.len = self.len.checked_sub(1)?;
+        // SAFETY: the entry at the old `len − 1` has been written.
+        Some(unsafe { self.entries[self.len].assume_init() })
+    }
+}
+
+/// The heap [`NodeStack`] for BVHs deeper than an [`InlineStack`] allows.
+impl NodeStack for Vec<(u32, f32)> {
+    fn len(&self) -> usize {
+        Vec::len(self)
+    }
+
+    fn push(&mut self, entry: (u32, f32)) {
+        Vec::push(self, entry);
+    }
+
+    fn push_sorted(&mut self, run_start: usize, entry: (u32, f32)) {
+        let at = run_start + self[run_start..].partition_point(|e| e.1 >= entry.1);
+        self.insert(at, entry);
+    }
+
+    fn pop(&mut self) -> Option<(u32, f32)> {
+        Vec::pop(self)
+    }
+}
+
+/// Primitives of a node's leaf children that a ray enters: bit j of `mask` is stored triangle
+/// `first + j` (j < 24, in runs of eight for the eight-wide triangle test).
+#[derive(Clone, Copy, Debug, Default)]
+struct Primitives {
+    first: u32,
+    mask: u32,
 }
 
 /// One ray's traversal in progress, for [`Accel::closest_hits`] and [`Accel::unoccluded_many`].
-struct InFlight {
+struct InFlight<S> {
     ray: NodeRay,
     sheared: ShearedRay,
-    state: Traversal,
+    stack: S,
     best: Option<(usize, TriangleHit)>,
     /// The node to test at the next step (already prefetched).
     next_node: Option<u32>,
+    /// Primitives to test at the next step (already prefetched).
+    pending: Primitives,
     /// Index of the ray in the caller's slice.
     index: usize,
+}
+
+/// The next node to visit: the nearest waiting one whose box the ray enters before `t_max`.
+#[inline(always)]
+fn next_node(stack: &mut impl NodeStack, t_max: f32) -> Option<u32> {
+    while let Some((node, t_enter)) = stack.pop() {
+        if t_enter <= t_max {
+            return Some(node);
+        }
+    }
+    None
+}
+
+/// Levels of the BVH (1 for a root alone, 0 when empty).
+fn depth(nodes: &[CwBvhNode]) -> usize {
+    let mut deepest = 0;
+    let mut todo = if nodes.is_empty() {
+        vec![]
+    } else {
+        vec![(0u32, 1usize)]
+    };
+    while let Some((i, level)) = todo.pop() {
+        deepest = deepest.max(level);
+        let node = &nodes[i as usize];
+        let inner = u32::from(node.imask).count_ones();
+        todo.extend((0..inner).map(|k| (node.child_base_idx + k, level + 1)));
+    }
+    deepest
 }
 
 /// Starts loading the cache lines of node `i` (a node is 80 bytes, so it spans two).
@@ -157,6 +272,7 @@ impl Accel {
         }));
         Self {
             original: bvh.primitive_indices.clone(),
+            deep: 7 * depth(&bvh.nodes) + 1 > INLINE_STACK_ENTRIES,
             bvh,
             triangles: stored,
             offset,
@@ -190,31 +306,23 @@ impl Accel {
     /// The closest hit along `origin + t · direction` (`direction` unit length) with t < t_max.
     #[must_use]
     pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<Hit> {
-        if self.triangles.is_empty() {
-            return None;
-        }
-        let (mut ray, sheared) = self.local_ray(origin, direction, t_max);
-        let mut best: Option<(usize, TriangleHit)> = None;
-        let mut state = self.bvh.new_traversal(Vec3A::from(direction));
-        let mut node;
-        obvhs::traverse!(
-            self.bvh,
-            node,
-            state,
-            ray.intersect(node, state.oct_inv4),
-            {
-                for_primitive_octets!(state, |first, mask| {
-                    if let Some((j, hit)) = self
-                        .triangles
-                        .intersect8(first, mask, &sheared, ray.t_min, ray.t_max)
-                    {
-                        ray.t_max = hit.t;
-                        best = Some((first + j as usize, hit));
-                    }
-                });
-            }
-        );
+        let best = if self.deep {
+            self.trace::<false, Vec<_>>(origin, direction, t_max)
+        } else {
+            self.trace::<false, InlineStack>(origin, direction, t_max)
+        };
         best.map(|(slot, hit)| self.world_hit(slot, hit))
+    }
+
+    /// True when nothing blocks the segment from `origin` along `direction` up to `t_max`.
+    #[must_use]
+    pub fn unoccluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
+        let blocker = if self.deep {
+            self.trace::<true, Vec<_>>(origin, direction, t_max)
+        } else {
+            self.trace::<true, InlineStack>(origin, direction, t_max)
+        };
+        blocker.is_none()
     }
 
     /// Bytes that traversal reads from: the BVH's nodes and the stored triangles.
@@ -239,15 +347,15 @@ impl Accel {
     /// If `hits` is shorter than `rays`.
     pub fn closest_hits(&self, rays: &[(Vec3, Vec3)], hits: &mut [Option<Hit>]) {
         assert!(hits.len() >= rays.len(), "one hit slot per ray");
-        if self.triangles.is_empty() {
-            hits[..rays.len()].fill(None);
-            return;
+        let ray = |i: usize| (rays[i].0, rays[i].1, f32::INFINITY);
+        let done = |i: usize, best: Option<(usize, TriangleHit)>| {
+            hits[i] = best.map(|(slot, hit)| self.world_hit(slot, hit));
+        };
+        if self.deep {
+            self.trace_interleaved::<false, Vec<_>>(rays.len(), ray, done);
+        } else {
+            self.trace_interleaved::<false, InlineStack>(rays.len(), ray, done);
         }
-        self.trace_interleaved::<false>(
-            rays.len(),
-            |i| (rays[i].0, rays[i].1, f32::INFINITY),
-            |i, best| hits[i] = best.map(|(slot, hit)| self.world_hit(slot, hit)),
-        );
     }
 
     /// For each segment `(origin, unit direction, t_max)`, whether nothing blocks it, the same as
@@ -260,45 +368,188 @@ impl Accel {
             unoccluded.len() >= segments.len(),
             "one answer slot per segment"
         );
+        let segment = |i: usize| segments[i];
+        let done = |i: usize, blocker: Option<(usize, TriangleHit)>| {
+            unoccluded[i] = blocker.is_none();
+        };
+        if self.deep {
+            self.trace_interleaved::<true, Vec<_>>(segments.len(), segment, done);
+        } else {
+            self.trace_interleaved::<true, InlineStack>(segments.len(), segment, done);
+        }
+    }
+
+    /// Every triangle crossed by the segment, nearest first is *not* guaranteed; calls `f` with
+    /// (triangle, t, b1, b2) for each. Used for shadow rays through alpha-masked surfaces.
+    pub fn for_each_hit(&self, origin: Vec3, direction: Vec3, t_max: f32, mut f: impl FnMut(Hit)) {
+        if self.deep {
+            self.visit_all::<Vec<_>>(origin, direction, t_max, &mut f);
+        } else {
+            self.visit_all::<InlineStack>(origin, direction, t_max, &mut f);
+        }
+    }
+
+    /// Tests node `index` against `ray`: pushes the inner children it enters onto `stack` (when
+    /// `nearest_first`, sorted so that the nearest is on top; a search for any hit or for all of
+    /// them does not need the order) and returns the primitives of the leaf children it enters.
+    #[inline(always)]
+    fn visit(
+        &self,
+        index: u32,
+        ray: &NodeRay,
+        stack: &mut impl NodeStack,
+        nearest_first: bool,
+    ) -> Primitives {
+        let node = &self.bvh.nodes[index as usize];
+        let hits = ray.intersect(node);
+        let run_start = stack.len();
+        let mut inner = hits.mask >> 24;
+        while inner != 0 {
+            let slot = inner.trailing_zeros();
+            inner &= inner - 1;
+            // A node's inner children are stored consecutively, in slot order.
+            let child =
+                node.child_base_idx + (u32::from(node.imask) & ((1u32 << slot) - 1)).count_ones();
+            let entry = (child, hits.t_enter[slot as usize]);
+            if nearest_first {
+                stack.push_sorted(run_start, entry);
+            } else {
+                stack.push(entry);
+            }
+        }
+        Primitives {
+            first: node.primitive_base_idx,
+            mask: hits.mask & 0x00ff_ffff,
+        }
+    }
+
+    /// The closest hit in (t_min, t_max) among `primitives`, or with `ANY_HIT` the first found.
+    #[inline(always)]
+    fn intersect_primitives<const ANY_HIT: bool>(
+        &self,
+        primitives: Primitives,
+        sheared: &ShearedRay,
+        t_min: f32,
+        mut t_max: f32,
+    ) -> Option<(usize, TriangleHit)> {
+        let mut best = None;
+        for octet in 0..3u32 {
+            let mask = (primitives.mask >> (8 * octet)) & 0xff;
+            if mask != 0 {
+                let first = (primitives.first + 8 * octet) as usize;
+                if let Some((j, hit)) = self
+                    .triangles
+                    .intersect8(first, mask, sheared, t_min, t_max)
+                {
+                    t_max = hit.t;
+                    best = Some((first + j as usize, hit));
+                    if ANY_HIT {
+                        break;
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// One ray's traversal: the closest hit (stored slot, hit) with t < t_max, or with `ANY_HIT`
+    /// the first hit found.
+    #[inline(always)]
+    fn trace<const ANY_HIT: bool, S: NodeStack>(
+        &self,
+        origin: Vec3,
+        direction: Vec3,
+        t_max: f32,
+    ) -> Option<(usize, TriangleHit)> {
         if self.triangles.is_empty() {
-            unoccluded[..segments.len()].fill(true);
+            return None;
+        }
+        let (mut ray, sheared) = self.local_ray(origin, direction, t_max);
+        let mut stack = S::default();
+        let mut best = None;
+        let mut node = Some(0);
+        while let Some(index) = node {
+            let primitives = self.visit(index, &ray, &mut stack, !ANY_HIT);
+            if primitives.mask != 0 {
+                if let Some(hit) =
+                    self.intersect_primitives::<ANY_HIT>(primitives, &sheared, ray.t_min, ray.t_max)
+                {
+                    ray.t_max = hit.1.t;
+                    best = Some(hit);
+                    if ANY_HIT {
+                        break;
+                    }
+                }
+            }
+            node = next_node(&mut stack, ray.t_max);
+        }
+        best
+    }
+
+    /// Calls `f` for every hit with t < t_max.
+    fn visit_all<S: NodeStack>(
+        &self,
+        origin: Vec3,
+        direction: Vec3,
+        t_max: f32,
+        f: &mut impl FnMut(Hit),
+    ) {
+        if self.triangles.is_empty() {
             return;
         }
-        self.trace_interleaved::<true>(
-            segments.len(),
-            |i| segments[i],
-            |i, blocker| unoccluded[i] = blocker.is_none(),
-        );
+        let (ray, sheared) = self.local_ray(origin, direction, t_max);
+        let mut stack = S::default();
+        let mut node = Some(0);
+        while let Some(index) = node {
+            let primitives = self.visit(index, &ray, &mut stack, false);
+            let mut mask = primitives.mask;
+            while mask != 0 {
+                let slot = (primitives.first + mask.trailing_zeros()) as usize;
+                mask &= mask - 1;
+                if let Some(hit) = self
+                    .triangles
+                    .intersect(slot, &sheared, ray.t_min, ray.t_max)
+                {
+                    f(self.world_hit(slot, hit));
+                }
+            }
+            node = next_node(&mut stack, ray.t_max);
+        }
     }
 
     /// Traces rays `0..count` (`ray(i)` = origin, unit direction, t_max in world units) with
     /// [`INTERLEAVED_RAYS`] traversals in flight, and reports each one's result to
     /// `done(i, hit)`: the closest hit, or with `ANY_HIT` the first one found.
     #[inline(always)]
-    fn trace_interleaved<const ANY_HIT: bool>(
+    fn trace_interleaved<const ANY_HIT: bool, S: NodeStack>(
         &self,
         count: usize,
         ray: impl Fn(usize) -> (Vec3, Vec3, f32),
         mut done: impl FnMut(usize, Option<(usize, TriangleHit)>),
     ) {
+        if self.triangles.is_empty() {
+            (0..count).for_each(|i| done(i, None));
+            return;
+        }
         let start = |index: usize| {
             let (origin, direction, t_max) = ray(index);
             let (ray, sheared) = self.local_ray(origin, direction, t_max);
             InFlight {
                 ray,
                 sheared,
-                state: self.bvh.new_traversal(Vec3A::from(direction)),
+                stack: S::default(),
                 best: None,
-                next_node: None,
+                next_node: Some(0),
+                pending: Primitives::default(),
                 index,
             }
         };
-        let mut flight: Vec<InFlight> = (0..count.min(INTERLEAVED_RAYS)).map(start).collect();
+        let mut flight: Vec<InFlight<S>> = (0..count.min(INTERLEAVED_RAYS)).map(start).collect();
         let mut next = flight.len();
         while !flight.is_empty() {
             let mut k = 0;
             while k < flight.len() {
-                if self.step::<ANY_HIT>(&mut flight[k]) {
+                if self.step::<ANY_HIT, S>(&mut flight[k]) {
                     done(flight[k].index, flight[k].best);
                     if next < count {
                         flight[k] = start(next);
@@ -314,126 +565,43 @@ impl Accel {
     }
 
     /// One step of an interleaved traversal: test the prefetched node (and prefetch the
-    /// triangles it hits, to be tested at the next step), or test those triangles, then choose
-    /// the next node and prefetch it. The order of nodes and triangles is that of obvhs's
-    /// `traverse!` in [`Self::closest_hit`]. True when the traversal is over, which with
-    /// `ANY_HIT` is at the first hit, as in [`Self::unoccluded`].
+    /// primitives it enters, to be tested at the next step), or test those primitives, then take
+    /// the next node and prefetch it. Nodes and primitives are visited in the order of
+    /// [`Self::trace`], so the answer is the same bit for bit. True when the traversal is over,
+    /// which with `ANY_HIT` is at the first hit.
     #[inline(always)]
-    fn step<const ANY_HIT: bool>(&self, f: &mut InFlight) -> bool {
-        let state = &mut f.state;
-        if let Some(i) = f.next_node.take() {
-            let node = &self.bvh.nodes[i as usize];
-            let hitmask = f.ray.intersect(node, state.oct_inv4);
-            state.current_group.x = node.child_base_idx;
-            state.primitive_group.x = node.primitive_base_idx;
-            state.current_group.y = (hitmask & 0xff00_0000) | u32::from(node.imask);
-            state.primitive_group.y = hitmask & 0x00ff_ffff;
-            if state.primitive_group.y != 0 {
-                let first = state.primitive_group.x + state.primitive_group.y.trailing_zeros();
+    fn step<const ANY_HIT: bool, S: NodeStack>(&self, f: &mut InFlight<S>) -> bool {
+        if let Some(index) = f.next_node.take() {
+            f.pending = self.visit(index, &f.ray, &mut f.stack, !ANY_HIT);
+            if f.pending.mask != 0 {
+                let first = f.pending.first + f.pending.mask.trailing_zeros();
                 self.triangles.prefetch(first as usize);
                 return false;
             }
         }
-        let group = state.primitive_group.y;
-        if group != 0 {
-            state.primitive_group.y = 0;
-            for octet in 0..3u32 {
-                let mask = (group >> (8 * octet)) & 0xff;
-                if mask != 0 {
-                    let first = (state.primitive_group.x + 8 * octet) as usize;
-                    if let Some((j, hit)) =
-                        self.triangles
-                            .intersect8(first, mask, &f.sheared, f.ray.t_min, f.ray.t_max)
-                    {
-                        f.ray.t_max = hit.t;
-                        f.best = Some((first + j as usize, hit));
-                        if ANY_HIT {
-                            return true;
-                        }
-                    }
+        let primitives = std::mem::take(&mut f.pending);
+        if primitives.mask != 0 {
+            if let Some(hit) = self.intersect_primitives::<ANY_HIT>(
+                primitives,
+                &f.sheared,
+                f.ray.t_min,
+                f.ray.t_max,
+            ) {
+                f.ray.t_max = hit.1.t;
+                f.best = Some(hit);
+                if ANY_HIT {
+                    return true;
                 }
             }
         }
-        loop {
-            let hits_imask = state.current_group.y;
-            if hits_imask & 0xff00_0000 != 0 {
-                // The nearest child left in the group, as `traverse!` picks it.
-                let child_index_offset = 31 - hits_imask.leading_zeros();
-                state.current_group.y &= !(1u32 << child_index_offset);
-                if state.current_group.y & 0xff00_0000 != 0 {
-                    state.stack.push(state.current_group);
-                }
-                let slot_index = (child_index_offset - 24) ^ (state.oct_inv4 & 0xff);
-                let relative_index = (hits_imask & !(u32::MAX << slot_index)).count_ones();
-                let child = state.current_group.x + relative_index;
-                prefetch_node(&self.bvh.nodes, child as usize);
-                f.next_node = Some(child);
-                return false;
+        match next_node(&mut f.stack, f.ray.t_max) {
+            Some(index) => {
+                prefetch_node(&self.bvh.nodes, index as usize);
+                f.next_node = Some(index);
+                false
             }
-            if state.stack.is_empty() {
-                return true;
-            }
-            state.current_group = state.stack.pop_fast();
+            None => true,
         }
-    }
-
-    /// True when nothing blocks the segment from `origin` along `direction` up to `t_max`.
-    #[must_use]
-    pub fn unoccluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
-        if self.triangles.is_empty() {
-            return true;
-        }
-        let (ray, sheared) = self.local_ray(origin, direction, t_max);
-        let mut state = self.bvh.new_traversal(Vec3A::from(direction));
-        let mut node;
-        let mut blocked = false;
-        'traversal: {
-            obvhs::traverse!(
-                self.bvh,
-                node,
-                state,
-                ray.intersect(node, state.oct_inv4),
-                {
-                    for_primitive_octets!(state, |first, mask| {
-                        if self
-                            .triangles
-                            .intersect8(first, mask, &sheared, ray.t_min, ray.t_max)
-                            .is_some()
-                        {
-                            blocked = true;
-                            break 'traversal;
-                        }
-                    });
-                }
-            );
-        }
-        !blocked
-    }
-
-    /// Every triangle crossed by the segment, nearest first is *not* guaranteed; calls `f` with
-    /// (triangle, t, b1, b2) for each. Used for shadow rays through alpha-masked surfaces.
-    pub fn for_each_hit(&self, origin: Vec3, direction: Vec3, t_max: f32, mut f: impl FnMut(Hit)) {
-        if self.triangles.is_empty() {
-            return;
-        }
-        let (ray, sheared) = self.local_ray(origin, direction, t_max);
-        let mut state = self.bvh.new_traversal(Vec3A::from(direction));
-        let mut node;
-        obvhs::traverse!(
-            self.bvh,
-            node,
-            state,
-            ray.intersect(node, state.oct_inv4),
-            {
-                let slot = state.primitive_id as usize;
-                if let Some(hit) = self
-                    .triangles
-                    .intersect(slot, &sheared, ray.t_min, ray.t_max)
-                {
-                    f(self.world_hit(slot, hit));
-                }
-            }
-        );
     }
 }
 
@@ -643,6 +811,110 @@ mod tests {
         let mut answers = [false; 2];
         Accel::build(&[], &[]).unoccluded_many(&[(Vec3::ZERO, Vec3::Z, 1.0); 2], &mut answers);
         assert_eq!(answers, [true, true]);
+    }
+
+    /// The nearest-first traversal finds what testing every triangle finds: the same closest
+    /// distance for every ray (and, away from exact ties, the same triangle), and every hit of
+    /// `for_each_hit`; with the heap stack of deep BVHs exactly what the inline stack gives.
+    #[test]
+    fn traversal_finds_what_testing_every_triangle_finds() {
+        let mut rnd = uniform_floats(0x9e37_79b9_7f4a_7c15);
+        let accel = triangle_soup(&mut rnd, 0.3);
+        assert!(depth(&accel.bvh.nodes) >= 3, "a BVH with several levels");
+        let mut hit_count = 0;
+        for _ in 0..3000 {
+            let origin = Vec3::new(rnd(), rnd(), rnd()) * 6.0 - 3.0;
+            let direction = (Vec3::new(rnd(), rnd(), rnd()) - 0.5).normalize_or(Vec3::Z);
+            let t_max = if rnd() < 0.5 {
+                f32::INFINITY
+            } else {
+                4.0 * rnd()
+            };
+            let (_, sheared) = accel.local_ray(origin, direction, t_max);
+            let local_t_max = t_max * accel.scale;
+            let all: Vec<(usize, TriangleHit)> = (0..accel.original.len())
+                .filter_map(|slot| {
+                    accel
+                        .triangles
+                        .intersect(slot, &sheared, 0.0, local_t_max)
+                        .map(|h| (slot, h))
+                })
+                .collect();
+            let nearest = all
+                .iter()
+                .min_by(|a, b| a.1.t.total_cmp(&b.1.t))
+                .map(|&(slot, hit)| accel.world_hit(slot, hit));
+            let hit = accel.closest_hit(origin, direction, t_max);
+            assert_eq!(
+                hit.map(|h| h.t),
+                nearest.map(|h| h.t),
+                "ray {origin} {direction}"
+            );
+            let ties = all
+                .iter()
+                .filter(|h| Some(h.1.t / accel.scale) == hit.map(|h| h.t))
+                .count();
+            if ties == 1 {
+                assert_eq!(hit, nearest);
+            }
+            assert_eq!(
+                accel.unoccluded(origin, direction, t_max),
+                all.is_empty(),
+                "segment {origin} {direction} {t_max}"
+            );
+            let mut found = Vec::new();
+            accel.for_each_hit(origin, direction, t_max, |h| found.push(h.triangle));
+            found.sort_unstable();
+            let mut expected: Vec<u32> = all.iter().map(|h| accel.original[h.0]).collect();
+            expected.sort_unstable();
+            assert_eq!(found, expected);
+            assert_eq!(
+                accel.trace::<false, Vec<_>>(origin, direction, t_max),
+                accel.trace::<false, InlineStack>(origin, direction, t_max)
+            );
+            hit_count += usize::from(hit.is_some());
+        }
+        assert!(hit_count > 300 && hit_count < 2900, "{hit_count} hits");
+    }
+
+    /// A BVH deeper than the inline stack allows is traced with the heap stack, and right.
+    #[test]
+    fn deep_bvhs_use_the_heap_stack() {
+        // Triangles at x = ±2^−k: each one's nearest neighbour is the next smaller, so the
+        // builder chains them, about one level per two triangles. (Symmetric about 0, so that
+        // the BVH's rescaled space keeps them apart in f32.)
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for k in 0..240u32 {
+            let x = 0.5f32.powi((k % 120) as i32) * if k < 120 { 1.0 } else { -1.0 };
+            let size = 0.1 * x;
+            let i = positions.len() as u32;
+            positions.extend([
+                Vec3::new(x, -size, -size),
+                Vec3::new(x, size, -size),
+                Vec3::new(x, 0.0, size),
+            ]);
+            triangles.push([i, i + 1, i + 2]);
+        }
+        let accel = Accel::build(&positions, &triangles);
+        let levels = depth(&accel.bvh.nodes);
+        assert!(accel.deep, "{levels} levels");
+        // Below x ≈ 2^−40 the triangle test's products underflow f32; aim at the larger ones,
+        // whose leaves are tens of levels down.
+        for k in 0..36 {
+            for (side, first) in [(1.0, 0), (-1.0, 120)] {
+                let x = side * 0.5f32.powi(k);
+                let hit = accel
+                    .closest_hit(Vec3::new(x * 1.5, 0.0, 0.0), -side * Vec3::X, f32::INFINITY)
+                    .unwrap_or_else(|| panic!("no hit towards x = {x} (k {k})"));
+                assert_eq!(
+                    hit.triangle,
+                    first + k as u32,
+                    "ray towards x = {x} ({levels} levels)"
+                );
+                assert!(!accel.unoccluded(Vec3::new(x * 1.5, 0.0, 0.0), -side * Vec3::X, x.abs()));
+            }
+        }
     }
 
     #[test]

@@ -6,10 +6,11 @@
 //! two cell size `2^e`). The ray is moved into the grid once per node, so each child plane costs a
 //! byte → float conversion and one fused multiply-add; the ray's sign per axis picks which of the
 //! min/max planes is near, which here is a choice of field offset made once per ray instead of a
-//! select per node. The child hit bits are then packed into the traversal's hit mask — inner
-//! children into the top byte at their octant-ordered slot, leaf children as their unary primitive
-//! count at their primitive offset — with a variable shift per lane and an OR-reduction, without
-//! a branch per child. Without AVX2, obvhs's own (4-wide SSE) test is used.
+//! select per node. The child hit bits are then packed into one mask — inner children into the top
+//! byte at their slot, leaf children as their unary primitive count at their primitive offset —
+//! with a variable shift per lane and an OR-reduction, without a branch per child; the entry
+//! distances come along, for the traversal to visit the nearest child first. Without AVX2 the same
+//! arithmetic runs one child at a time.
 
 use glam::Vec3A;
 use obvhs::cwbvh::node::CwBvhNode;
@@ -27,8 +28,18 @@ pub struct NodeRay {
     pub t_max: f32,
     /// For each axis, 0 when the direction is positive (min plane is near), 8 otherwise: the byte
     /// offset from `child_min_*` to the near plane's array.
-    #[cfg_attr(not(target_feature = "avx2"), allow(dead_code))]
     near_offset: [usize; 3],
+}
+
+/// The children of a node that a ray enters.
+#[derive(Clone, Copy, Debug)]
+pub struct NodeHits {
+    /// Bits 24..32: the inner children entered, by slot (bit 24 + slot). Bits 0..24: the
+    /// primitives of the leaf children entered, as offsets from the node's `primitive_base_idx`.
+    pub mask: u32,
+    /// Ray parameter at which each child's box is entered (clamped to t_min), by slot; only
+    /// meaningful for the children entered.
+    pub t_enter: [f32; 8],
 }
 
 impl NodeRay {
@@ -58,32 +69,61 @@ impl NodeRay {
         }
     }
 
-    /// Hit mask of `node`'s children over (t_min, t_max), in obvhs's traversal encoding.
+    /// Which of `node`'s children the ray's interval (t_min, t_max) enters, and where.
     #[inline(always)]
     #[must_use]
-    pub fn intersect(&self, node: &CwBvhNode, oct_inv4: u32) -> u32 {
+    pub fn intersect(&self, node: &CwBvhNode) -> NodeHits {
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
         {
             // SAFETY: AVX2 is enabled at compile time (cfg above).
-            unsafe { self.intersect_avx2(node, oct_inv4) }
+            unsafe { self.intersect_avx2(node) }
         }
         #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
         {
-            // obvhs reads the direction only for its signs, which 1/direction shares.
-            let ray = obvhs::ray::Ray {
-                origin: self.origin,
-                direction: self.inv_direction,
-                inv_direction: self.inv_direction,
-                tmin: self.t_min,
-                tmax: self.t_max,
-            };
-            node.intersect_ray(&ray, oct_inv4)
+            self.intersect_scalar(node)
         }
+    }
+
+    /// [`Self::intersect`] one child at a time: the same arithmetic, fused the same way.
+    #[cfg_attr(all(target_arch = "x86_64", target_feature = "avx2"), allow(dead_code))]
+    #[must_use]
+    pub fn intersect_scalar(&self, node: &CwBvhNode) -> NodeHits {
+        let scale = node.compute_extent() * self.inv_direction;
+        let shift = (Vec3A::from(node.p) - self.origin) * self.inv_direction;
+        let (child_bits8, bit_index8) = node.get_child_and_index_bits(0);
+        let mut hits = NodeHits {
+            mask: 0,
+            t_enter: [0.0; 8],
+        };
+        let planes = [
+            (&node.child_min_x, &node.child_max_x),
+            (&node.child_min_y, &node.child_max_y),
+            (&node.child_min_z, &node.child_max_z),
+        ];
+        for child in 0..8 {
+            let (mut t_enter, mut t_exit) = (self.t_min, self.t_max);
+            for (axis, (min, max)) in planes.iter().enumerate() {
+                let (near, far) = if self.near_offset[axis] == 0 {
+                    (min[child], max[child])
+                } else {
+                    (max[child], min[child])
+                };
+                t_enter = t_enter.max(f32::from(near).mul_add(scale[axis], shift[axis]));
+                t_exit = t_exit.min(f32::from(far).mul_add(scale[axis], shift[axis]));
+            }
+            hits.t_enter[child] = t_enter;
+            if t_enter <= t_exit {
+                let bits = (child_bits8 >> (8 * child)) & 0xff;
+                let index = (bit_index8 >> (8 * child)) & 0xff;
+                hits.mask |= (bits << index) as u32;
+            }
+        }
+        hits
     }
 
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     #[inline(always)]
-    unsafe fn intersect_avx2(&self, node: &CwBvhNode, oct_inv4: u32) -> u32 {
+    unsafe fn intersect_avx2(&self, node: &CwBvhNode) -> NodeHits {
         use std::arch::x86_64::*;
         // The grid: child plane q (0..=255) lies at p + q · 2^e; in ray parameter,
         // t = q · (2^e / d) + (p − o) / d.
@@ -119,7 +159,7 @@ impl NodeRay {
         );
         let hit = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_LE_OQ>(t_enter, t_exit));
         // Each child's contribution to the mask: child_bits << bit_index, kept where hit.
-        let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
+        let (child_bits8, bit_index8) = node.get_child_and_index_bits(0);
         let bits = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(child_bits8 as i64));
         let index = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(bit_index8 as i64));
         let lanes = _mm256_and_si256(_mm256_sllv_epi32(bits, index), hit);
@@ -130,7 +170,12 @@ impl NodeRay {
         );
         let m = _mm_or_si128(m, _mm_shuffle_epi32::<0b01_00_11_10>(m));
         let m = _mm_or_si128(m, _mm_shuffle_epi32::<0b10_11_00_01>(m));
-        _mm_cvtsi128_si32(m) as u32
+        let mut hits = NodeHits {
+            mask: _mm_cvtsi128_si32(m) as u32,
+            t_enter: [0.0; 8],
+        };
+        _mm256_storeu_ps(hits.t_enter.as_mut_ptr(), t_enter);
+        hits
     }
 }
 
@@ -142,9 +187,10 @@ mod tests {
     use obvhs::BvhBuildParams;
 
     /// The hit mask equals the one from obvhs's own node test on every node of a random BVH, for
-    /// rays in all octants.
+    /// rays in all octants; the entry distances are the slab test's, computed here in f64 from
+    /// the dequantised boxes; and the one-child-at-a-time test answers bit for bit the same.
     #[test]
-    fn agrees_with_obvhs_node_test() {
+    fn agrees_with_obvhs_node_test_and_the_slab_test() {
         let mut rnd = crate::accel::uniform_floats(0x2545_f491_4f6c_dd1d);
         let mut tris = Vec::new();
         for _ in 0..500 {
@@ -168,14 +214,61 @@ mod tests {
             let dir = (Vec3A::new(rnd(), rnd(), rnd()) * 2.0 - 1.0).normalize();
             // obvhs clamps box entry at 1e-4; use the same t_min to compare like with like.
             let ray = NodeRay::new(origin, dir, 1e-4, 10.0);
-            let oct_inv4 = bvh.new_traversal(dir).oct_inv4;
             let reference = obvhs::ray::Ray::new(origin, dir, 0.0, 10.0);
             for node in &bvh.nodes {
-                let a = ray.intersect(node, oct_inv4);
-                let b = node.intersect_ray(&reference, oct_inv4);
-                assert_eq!(a, b, "node {node:?} ray {origin} {dir}");
+                let hits = ray.intersect(node);
+                assert_eq!(
+                    hits.mask,
+                    node.intersect_ray(&reference, 0),
+                    "node {node:?} ray {origin} {dir}"
+                );
+                let scalar = ray.intersect_scalar(node);
+                assert_eq!(hits.mask, scalar.mask);
+                let extent = node.compute_extent();
+                let inner = hits.mask >> 24;
+                for slot in 0..8 {
+                    let is_inner = node.imask & (1 << slot) != 0;
+                    if is_inner && inner & (1 << slot) == 0 {
+                        continue;
+                    }
+                    if !is_inner && hits.mask & 0x00ff_ffff == 0 {
+                        continue;
+                    }
+                    assert_eq!(hits.t_enter[slot].to_bits(), scalar.t_enter[slot].to_bits());
+                    if !is_inner {
+                        continue;
+                    }
+                    // Slab test in f64 on the dequantised box.
+                    let bounds = |q: [u8; 8], axis: usize| {
+                        f64::from(node.p[axis]) + f64::from(q[slot]) * f64::from(extent[axis])
+                    };
+                    let mut t_enter = 1e-4f64;
+                    // The f32 test's rounding is relative to the planes' distances, not to t.
+                    let mut magnitude = 1.0f64;
+                    for (axis, (lo, hi)) in [
+                        (node.child_min_x, node.child_max_x),
+                        (node.child_min_y, node.child_max_y),
+                        (node.child_min_z, node.child_max_z),
+                    ]
+                    .into_iter()
+                    .enumerate()
+                    {
+                        let inv = f64::from(ray.inv_direction[axis]);
+                        let (a, b) = (
+                            (bounds(lo, axis) - f64::from(origin[axis])) * inv,
+                            (bounds(hi, axis) - f64::from(origin[axis])) * inv,
+                        );
+                        t_enter = t_enter.max(a.min(b));
+                        magnitude = magnitude.max(a.abs()).max(b.abs());
+                    }
+                    let got = f64::from(hits.t_enter[slot]);
+                    assert!(
+                        (got - t_enter).abs() <= 1e-6 * magnitude,
+                        "slot {slot}: t_enter {got} against {t_enter}"
+                    );
+                }
                 compared += 1;
-                nonzero += usize::from(a != 0);
+                nonzero += usize::from(hits.mask != 0);
             }
         }
         assert!(
