@@ -42,7 +42,9 @@ def main():
         a = np.fromfile(path, dtype="<f4").reshape(-1, width)
         o = mi.Point3f(*(np.ascontiguousarray(a[:, i]) for i in range(3)))
         d = mi.Vector3f(*(np.ascontiguousarray(a[:, i]) for i in range(3, 6)))
-        ray = mi.Ray3f(o, d) if width == 6 else mi.Ray3f(o, d, mi.Float(np.ascontiguousarray(a[:, 6])))
+        ray = mi.Ray3f(o, d)
+        if width == 7:
+            ray.maxt = mi.Float(np.ascontiguousarray(a[:, 6]))
         dr.eval(ray)
         return ray, len(a)
 
