@@ -63,9 +63,10 @@ pub struct Accel {
 }
 
 /// Traversals [`Accel::closest_hits`] keeps in flight: enough to cover a miss to memory with
-/// other rays' node and triangle tests. On the 1 M-triangle spheres scene, 12 trace 1.27× the
-/// rays per second of one at a time (`examples/ray_throughput.rs`); 8 and 16 did about as well
-/// in a first trial, 4 less.
+/// other rays' node and triangle tests. On the 1 M-triangle spheres scene, 12 trace 1.5× the
+/// path-like rays per second of one at a time (`examples/ray_throughput.rs`, nearest-first
+/// traversal; 1.27× with the CWBVH's octant order); 8, 16 and 24 measured within noise of 12,
+/// 4 less.
 pub const INTERLEAVED_RAYS: usize = 12;
 
 /// Above this many bytes of nodes and triangles [`Accel::prefers_batches`]. Measured with
@@ -185,7 +186,8 @@ struct InFlight<S> {
     index: usize,
 }
 
-/// The next node to visit: the nearest waiting one whose box the ray enters before `t_max`.
+/// The next node to visit: the top waiting one (the nearest, on a stack pushed sorted) whose box
+/// the ray enters before `t_max`.
 #[inline(always)]
 fn next_node(stack: &mut impl NodeStack, t_max: f32) -> Option<u32> {
     while let Some((node, t_enter)) = stack.pop() {
