@@ -30,9 +30,39 @@ pub struct ShearedRay {
 
 impl ShearedRay {
     /// Prepares a ray with origin `origin` and direction `d` (any length).
+    ///
+    /// Without a branch on the direction (random directions mispredict them): the shear
+    /// constants of all three choices of kz come from three vector divisions, each lane the
+    /// same IEEE quotient as the scalar `d[kx] / d[kz]`, and the choice is an index.
     #[inline]
     #[must_use]
     pub fn new(origin: Vec3A, d: Vec3A) -> Self {
+        let a = d.abs();
+        let x_largest = a.x >= a.y && a.x >= a.z;
+        let y_largest = !x_largest && a.y >= a.z;
+        let kz = usize::from(y_largest) + 2 * usize::from(!x_largest && !y_largest);
+        // For kz = 0, 1, 2 the next two axes in cyclic order are (1, 2), (2, 0), (0, 1): the
+        // quotients d[kz + 1] / d[kz] and d[kz + 2] / d[kz] are lane kz of these.
+        let next = Vec3A::new(d.y, d.z, d.x) / d;
+        let after_next = Vec3A::new(d.z, d.x, d.y) / d;
+        let inv = Vec3A::ONE / d;
+        let (k1, k2) = ((kz + 1) % 3, (kz + 2) % 3);
+        let (s1, s2) = (next[kz], after_next[kz]);
+        // A negative d[kz] mirrors the sheared frame; swapping x and y keeps it right-handed.
+        let mirrored = d[kz] < 0.0;
+        let (kx, ky) = if mirrored { (k2, k1) } else { (k1, k2) };
+        let (sx, sy) = if mirrored { (s2, s1) } else { (s1, s2) };
+        Self {
+            origin: origin.to_array(),
+            k: [kx, ky, kz],
+            s: [sx, sy, inv[kz]],
+        }
+    }
+
+    /// The ray as the textbook construction gives it (branches, scalar divisions), which
+    /// [`Self::new`] must equal bit for bit.
+    #[cfg(test)]
+    fn reference(origin: Vec3A, d: Vec3A) -> Self {
         let a = d.abs();
         let kz = if a.x >= a.y && a.x >= a.z {
             0
@@ -333,6 +363,34 @@ impl TriangleSoa {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The branch-free construction equals the textbook one bit for bit: random directions,
+    /// the axes, ±0 components and ties between the largest components.
+    #[test]
+    fn sheared_ray_equals_the_reference_construction() {
+        let mut rnd = crate::accel::uniform_floats(0x5851_f42d_4c95_7f2d);
+        let mut directions: Vec<Vec3A> = (0..20_000)
+            .map(|_| Vec3A::new(rnd(), rnd(), rnd()) * 2.0 - 1.0)
+            .collect();
+        for x in [-1.0f32, -0.0, 0.0, 0.5, 1.0] {
+            for y in [-1.0f32, -0.0, 0.0, 0.5, 1.0] {
+                for z in [-1.0f32, -0.0, 0.0, 1.0] {
+                    directions.push(Vec3A::new(x, y, z));
+                }
+            }
+        }
+        for d in directions
+            .into_iter()
+            .filter(|d| d.abs().max_element() > 0.0)
+        {
+            let (a, b) = (
+                ShearedRay::new(Vec3A::ONE, d),
+                ShearedRay::reference(Vec3A::ONE, d),
+            );
+            assert_eq!(a.k, b.k, "{d}");
+            assert_eq!(a.s.map(f32::to_bits), b.s.map(f32::to_bits), "{d}");
+        }
+    }
 
     /// Eight-wide and one-at-a-time tests find the same closest hit, bit for bit, on random
     /// triangle soups, including masked-out lanes, lanes beyond the end and near-edge rays.
