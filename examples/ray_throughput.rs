@@ -95,11 +95,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let d = if d.dot(normal) < 0.0 { -d } else { d };
         rays.push((p + normal * 1e-4, d));
     }
+    let first_hits: Vec<_> = rays
+        .iter()
+        .map(|&(o, d)| accel.closest_hit(o, d, f32::INFINITY))
+        .collect();
+    let hit_count = first_hits.iter().flatten().count();
     let segments: Vec<(Vec3, Vec3, f32)> = if camera_rays {
         let sun = Vec3::new(0.4, 0.8, 0.45).normalize();
         rays.iter()
-            .filter_map(|&(o, d)| {
-                let hit = accel.closest_hit(o, d, f32::INFINITY)?;
+            .zip(&first_hits)
+            .filter_map(|(&(o, d), hit)| {
+                let hit = (*hit)?;
                 let [a, b, c] =
                     scene.triangles[hit.triangle as usize].map(|v| scene.positions[v as usize]);
                 let n = (b - a).cross(c - a).normalize_or_zero();
@@ -110,10 +116,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         rays.iter().map(|&(o, d)| (o, d, rnd() * size)).collect()
     };
-    let hit_count = rays
-        .iter()
-        .filter(|&&(o, d)| accel.closest_hit(o, d, f32::INFINITY).is_some())
-        .count();
     println!(
         "{path}: {} triangles, {} {} rays ({:.0} % hit), {} shadow rays, BVH {:.1} MiB, {} cache (prefers batches: {})",
         scene.triangles.len(),

@@ -164,6 +164,20 @@ impl NodeStack for Vec<(u32, f32)> {
     }
 }
 
+/// Evaluates `$body` with the type name `$stack` bound to the [`NodeStack`] that `$accel`'s BVH
+/// needs: an [`InlineStack`], or a heap one when the BVH is too deep for it.
+macro_rules! with_node_stack {
+    ($accel:expr, $stack:ident => $body:expr) => {
+        if $accel.deep {
+            type $stack = Vec<(u32, f32)>;
+            $body
+        } else {
+            type $stack = InlineStack;
+            $body
+        }
+    };
+}
+
 /// Primitives of a node's leaf children that a ray enters: bit j of `mask` is stored triangle
 /// `first + j` (j < 24, in runs of eight for the eight-wide triangle test).
 #[derive(Clone, Copy, Debug, Default)]
@@ -308,23 +322,14 @@ impl Accel {
     /// The closest hit along `origin + t · direction` (`direction` unit length) with t < t_max.
     #[must_use]
     pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<Hit> {
-        let best = if self.deep {
-            self.trace::<false, Vec<_>>(origin, direction, t_max)
-        } else {
-            self.trace::<false, InlineStack>(origin, direction, t_max)
-        };
+        let best = with_node_stack!(self, S => self.trace::<false, S>(origin, direction, t_max));
         best.map(|(slot, hit)| self.world_hit(slot, hit))
     }
 
     /// True when nothing blocks the segment from `origin` along `direction` up to `t_max`.
     #[must_use]
     pub fn unoccluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
-        let blocker = if self.deep {
-            self.trace::<true, Vec<_>>(origin, direction, t_max)
-        } else {
-            self.trace::<true, InlineStack>(origin, direction, t_max)
-        };
-        blocker.is_none()
+        with_node_stack!(self, S => self.trace::<true, S>(origin, direction, t_max)).is_none()
     }
 
     /// Bytes that traversal reads from: the BVH's nodes and the stored triangles.
@@ -353,11 +358,7 @@ impl Accel {
         let done = |i: usize, best: Option<(usize, TriangleHit)>| {
             hits[i] = best.map(|(slot, hit)| self.world_hit(slot, hit));
         };
-        if self.deep {
-            self.trace_interleaved::<false, Vec<_>>(rays.len(), ray, done);
-        } else {
-            self.trace_interleaved::<false, InlineStack>(rays.len(), ray, done);
-        }
+        with_node_stack!(self, S => self.trace_interleaved::<false, S>(rays.len(), ray, done));
     }
 
     /// For each segment `(origin, unit direction, t_max)`, whether nothing blocks it, the same as
@@ -374,21 +375,15 @@ impl Accel {
         let done = |i: usize, blocker: Option<(usize, TriangleHit)>| {
             unoccluded[i] = blocker.is_none();
         };
-        if self.deep {
-            self.trace_interleaved::<true, Vec<_>>(segments.len(), segment, done);
-        } else {
-            self.trace_interleaved::<true, InlineStack>(segments.len(), segment, done);
-        }
+        with_node_stack!(self, S => {
+            self.trace_interleaved::<true, S>(segments.len(), segment, done);
+        });
     }
 
     /// Every triangle crossed by the segment, nearest first is *not* guaranteed; calls `f` with
     /// (triangle, t, b1, b2) for each. Used for shadow rays through alpha-masked surfaces.
     pub fn for_each_hit(&self, origin: Vec3, direction: Vec3, t_max: f32, mut f: impl FnMut(Hit)) {
-        if self.deep {
-            self.visit_all::<Vec<_>>(origin, direction, t_max, &mut f);
-        } else {
-            self.visit_all::<InlineStack>(origin, direction, t_max, &mut f);
-        }
+        with_node_stack!(self, S => self.visit_all::<S>(origin, direction, t_max, &mut f));
     }
 
     /// Tests node `index` against `ray`: pushes the inner children it enters onto `stack` (when

@@ -26,8 +26,8 @@ pub struct NodeRay {
     pub t_min: f32,
     /// End of the interval; lowered to the closest hit found so far.
     pub t_max: f32,
-    /// For each axis, 0 when the direction is positive (min plane is near), 8 otherwise: the byte
-    /// offset from `child_min_*` to the near plane's array.
+    /// For each axis, 0 when 1/d is positive (min plane is near), 8 otherwise (−0.0 included):
+    /// the byte offset from `child_min_*` to the near plane's array.
     near_offset: [usize; 3],
 }
 
