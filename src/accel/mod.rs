@@ -421,6 +421,12 @@ impl Accel {
     }
 
     /// The closest hit in (t_min, t_max) among `primitives`, or with `ANY_HIT` the first found.
+    ///
+    /// The triangles are tested eight at a time in windows that start at the lowest primitive
+    /// still to test, not at fixed octets of the node's 24: the leaves a ray enters hold 2–3
+    /// triangles each, and fixed octets split neighbouring leaves across two tests (2.03 tests
+    /// of 4.6 triangles per ray on the Cornell box). Windows go up in slot order as the octets
+    /// did, so ties between equally distant triangles resolve the same way.
     #[inline(always)]
     fn intersect_primitives<const ANY_HIT: bool>(
         &self,
@@ -430,19 +436,20 @@ impl Accel {
         mut t_max: f32,
     ) -> Option<(usize, TriangleHit)> {
         let mut best = None;
-        for octet in 0..3u32 {
-            let mask = (primitives.mask >> (8 * octet)) & 0xff;
-            if mask != 0 {
-                let first = (primitives.first + 8 * octet) as usize;
-                if let Some((j, hit)) = self
-                    .triangles
-                    .intersect8(first, mask, sheared, t_min, t_max)
-                {
-                    t_max = hit.t;
-                    best = Some((first + j as usize, hit));
-                    if ANY_HIT {
-                        break;
-                    }
+        let mut pending = primitives.mask;
+        while pending != 0 {
+            let low = pending.trailing_zeros();
+            let window = (pending >> low) & 0xff;
+            pending &= !(0xff << low);
+            let first = (primitives.first + low) as usize;
+            if let Some((j, hit)) = self
+                .triangles
+                .intersect8(first, window, sheared, t_min, t_max)
+            {
+                t_max = hit.t;
+                best = Some((first + j as usize, hit));
+                if ANY_HIT {
+                    break;
                 }
             }
         }
