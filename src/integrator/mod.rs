@@ -153,7 +153,7 @@ struct Path {
     depth: u32,
     sampler: Sampler,
     wl: SampledWavelengths,
-    /// Next-event estimation whose shadow ray is still to be traced (batched bounces only):
+    /// Next-event estimation whose shadow ray is still to be traced, after its bounce:
     /// the contribution, throughput included, that the path gains if the ray is unblocked.
     shadowed: Option<(ShadowRay, SampledSpectrum)>,
 }
@@ -374,12 +374,23 @@ impl<C: Carrier> Context<'_, C> {
     }
 
     /// One camera path traced to its end, one ray at a time: film value and first-hit AOVs.
+    ///
+    /// A vertex's shadow ray is traced after its BSDF sample, not between the light sample and
+    /// it: the BSDF sample does not wait for the answer, so its arithmetic overlaps the shadow
+    /// ray's traversal. The unblocked contribution is still added before the next vertex's
+    /// emission, so the radiance sums its terms in the same order either way.
     #[inline(always)]
     fn radiance(&self, path: &mut Path) {
         loop {
             let u = self.bounce_samples(path);
             let hit = self.accel.closest_hit(path.origin, path.dir, f32::INFINITY);
-            if !self.bounce::<false>(path, hit, u) {
+            let goes_on = self.bounce(path, hit, u);
+            if let Some((ray, contribution)) = path.shadowed.take() {
+                if self.visible(&ray) {
+                    path.radiance += contribution;
+                }
+            }
+            if !goes_on {
                 return;
             }
         }
@@ -407,7 +418,7 @@ impl<C: Carrier> Context<'_, C> {
             shadowed.clear();
             for k in 0..active.len() {
                 let i = active[k];
-                let goes_on = self.bounce::<true>(&mut paths[i], hits[k], us[k]);
+                let goes_on = self.bounce(&mut paths[i], hits[k], us[k]);
                 if paths[i].shadowed.is_some() {
                     shadowed.push(i);
                 }
@@ -445,16 +456,10 @@ impl<C: Carrier> Context<'_, C> {
 
     /// Continues `path` from `hit`, the closest hit of its ray: emission, next-event estimation,
     /// the BSDF sample and Russian roulette. False when the path ends there; otherwise its next
-    /// ray is set. With `DEFER_SHADOW_RAY` the next-event estimate's shadow ray is left in
-    /// `path.shadowed` for the caller to trace; otherwise it is traced here. `u` is the hit
-    /// vertex's [`Self::bounce_samples`].
+    /// ray is set. The next-event estimate's shadow ray is left in `path.shadowed` for the caller
+    /// to trace. `u` is the hit vertex's [`Self::bounce_samples`].
     #[inline(always)]
-    fn bounce<const DEFER_SHADOW_RAY: bool>(
-        &self,
-        path: &mut Path,
-        hit: Option<Hit>,
-        u: BounceSamples,
-    ) -> bool {
+    fn bounce(&self, path: &mut Path, hit: Option<Hit>, u: BounceSamples) -> bool {
         let scene = self.scene;
         let max_depth = self.settings.max_depth;
         'bounce: {
@@ -527,12 +532,7 @@ impl<C: Carrier> Context<'_, C> {
                 if let Some((contrib, ray)) =
                     self.sample_light(&sp, &shading, wo_local, u.u_light, u.u_point, &path.wl)
                 {
-                    let contribution = path.throughput * contrib;
-                    if DEFER_SHADOW_RAY {
-                        path.shadowed = Some((ray, contribution));
-                    } else if self.visible(&ray) {
-                        path.radiance += contribution;
-                    }
+                    path.shadowed = Some((ray, path.throughput * contrib));
                 }
             }
             // -- BSDF sampling --
