@@ -172,7 +172,7 @@ impl Sampler {
     }
 
     /// Next dimension, in [0, 1).
-    #[inline]
+    #[inline(always)]
     pub fn next_1d(&mut self) -> f32 {
         if self.kind == SamplerKind::Independent {
             return to_unit(self.independent());
@@ -185,7 +185,7 @@ impl Sampler {
     }
 
     /// Next two dimensions, stratified together.
-    #[inline]
+    #[inline(always)]
     pub fn next_2d(&mut self) -> glam::Vec2 {
         if self.kind == SamplerKind::Independent {
             let x = to_unit(self.independent());
