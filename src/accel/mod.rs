@@ -440,9 +440,10 @@ impl Accel {
     ///
     /// The triangles are tested eight at a time in windows that start at the lowest primitive
     /// still to test, not at fixed octets of the node's 24: the leaves a ray enters hold 2–3
-    /// triangles each, and fixed octets split neighbouring leaves across two tests (2.03 tests
-    /// of 4.6 triangles per ray on the Cornell box). Windows go up in slot order as the octets
-    /// did, so ties between equally distant triangles resolve the same way.
+    /// triangles each, and fixed octets split neighbouring leaves across two tests (on the
+    /// Cornell box 2.03 tests per ray for 4.6 triangles; windows take 1.66). Windows go up in
+    /// slot order as the octets did, so ties between equally distant triangles resolve the same
+    /// way.
     #[inline(always)]
     fn intersect_primitives<const ANY_HIT: bool>(
         &self,

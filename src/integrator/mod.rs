@@ -375,10 +375,10 @@ impl<C: Carrier> Context<'_, C> {
 
     /// One camera path traced to its end, one ray at a time: film value and first-hit AOVs.
     ///
-    /// A vertex's shadow ray is traced after its BSDF sample, not between the light sample and
-    /// it: the BSDF sample does not wait for the answer, so its arithmetic overlaps the shadow
-    /// ray's traversal. The unblocked contribution is still added before the next vertex's
-    /// emission, so the radiance sums its terms in the same order either way.
+    /// A vertex's shadow ray is traced after its bounce, as [`Self::radiance_of_paths`] traces
+    /// them, not between the light sample and the BSDF sample (measured the same speed). The
+    /// unblocked contribution is still added before the next vertex's emission, so the radiance
+    /// sums its terms in the same order either way.
     #[inline(always)]
     fn radiance(&self, path: &mut Path) {
         loop {
