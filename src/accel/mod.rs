@@ -46,10 +46,6 @@ pub struct Hit {
     pub b1: f32,
     /// Second barycentric coordinate.
     pub b2: f32,
-    /// Unit normal of the triangle's front face (counter-clockwise winding), world space; +Z
-    /// for a degenerate triangle. Stored with the triangles, as Embree returns `Ng`: the
-    /// cross product and normalisation were 4 % of the Cornell box's render time at every hit.
-    pub n_face: Vec3,
 }
 
 /// The acceleration structure.
@@ -59,8 +55,6 @@ pub struct Accel {
     triangles: TriangleSoa,
     /// Original triangle index of each stored triangle.
     original: Vec<u32>,
-    /// [`Hit::n_face`] of each stored triangle.
-    face_normals: Vec<Vec3>,
     /// World → BVH space: p′ = (p − offset) · scale.
     offset: Vec3A,
     scale: f32,
@@ -292,17 +286,8 @@ impl Accel {
             let t = &tris[i as usize];
             [t.v0, t.v1, t.v2]
         }));
-        let face_normals = bvh
-            .primitive_indices
-            .iter()
-            .map(|&i| {
-                let [p0, p1, p2] = triangles[i as usize].map(|v| positions[v as usize]);
-                (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z)
-            })
-            .collect();
         Self {
             original: bvh.primitive_indices.clone(),
-            face_normals,
             deep: 7 * depth(&bvh.nodes) + 1 > INLINE_STACK_ENTRIES,
             bvh,
             triangles: stored,
@@ -331,7 +316,6 @@ impl Accel {
             t: hit.t / self.scale,
             b1: hit.b1,
             b2: hit.b2,
-            n_face: self.face_normals[slot],
         }
     }
 
@@ -795,8 +779,7 @@ mod tests {
                 triangle: 0,
                 t: 1.0,
                 b1: 0.0,
-                b2: 0.0,
-                n_face: Vec3::Z,
+                b2: 0.0
             });
             2
         ];

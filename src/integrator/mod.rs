@@ -445,8 +445,9 @@ impl<C: Carrier> Context<'_, C> {
             u_point: s.next_2d(),
             u_lobe: s.next_1d(),
             u_dir: s.next_2d(),
-            // The roulette after this vertex, which runs once the depth exceeds `rr_depth`.
-            u_roulette: if path.depth >= self.settings.rr_depth {
+            // The roulette after this vertex's bounce, which tests the depth it leaves behind
+            // (`path.depth + 1`) against `rr_depth` as `bounce` does.
+            u_roulette: if path.depth + 1 > self.settings.rr_depth {
                 s.next_1d()
             } else {
                 0.0

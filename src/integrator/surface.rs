@@ -89,7 +89,7 @@ impl SurfacePoint {
             scene.positions[i1],
             scene.positions[i2],
         );
-        let ng = hit.n_face;
+        let ng = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
         let n = b0 * scene.normals[i0] + b1 * scene.normals[i1] + b2 * scene.normals[i2];
         let mut ns = n.normalize_or(ng);
         if ns.dot(ng) < 0.0 {
