@@ -21,5 +21,6 @@ pub mod integrator;
 pub mod io;
 pub mod light;
 pub mod metamer;
+mod prefetch;
 pub mod scene;
 pub mod spectrum;

@@ -232,16 +232,7 @@ fn depth(nodes: &[CwBvhNode]) -> usize {
 /// Starts loading the cache lines of node `i` (a node is 80 bytes, so it spans two).
 #[inline(always)]
 fn prefetch_node(nodes: &[CwBvhNode], i: usize) {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(node) = nodes.get(i) {
-        let p: *const CwBvhNode = node;
-        // SAFETY: a prefetch is a hint that never faults.
-        unsafe {
-            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            _mm_prefetch::<_MM_HINT_T0>(p.cast());
-            _mm_prefetch::<_MM_HINT_T0>(p.cast::<i8>().add(64));
-        }
-    }
+    crate::prefetch::prefetch(nodes, i, 1);
 }
 
 impl Accel {

@@ -131,15 +131,8 @@ impl TriangleSoa {
     /// of the nine coordinate arrays), so that their misses overlap with other work.
     #[inline(always)]
     pub fn prefetch(&self, first: usize) {
-        #[cfg(target_arch = "x86_64")]
-        for per_vertex in &self.coords {
-            for per_axis in per_vertex {
-                // SAFETY: a prefetch is a hint that never faults; `first` < len + PAD anyway.
-                unsafe {
-                    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-                    _mm_prefetch::<_MM_HINT_T0>(per_axis.as_ptr().add(first).cast());
-                }
-            }
+        for per_axis in self.coords.iter().flatten() {
+            crate::prefetch::prefetch(per_axis, first, 0);
         }
     }
 

@@ -42,6 +42,11 @@ use surface::{emitted, is_transparent, shade, SurfacePoint};
 /// ray stopped there neither escapes to the environment nor reaches what lies behind.
 const MAX_TRANSPARENT_LAYERS: usize = 64;
 
+/// How many paths ahead [`Context::radiance_of_paths`] prefetches the vertex data of a path's hit
+/// (and twice as far ahead its vertex indices): shading one vertex takes longer than a miss to
+/// memory, so a short distance covers it.
+const SHADING_PREFETCH_PATHS: usize = 2;
+
 /// Render settings.
 #[derive(Clone, Debug)]
 pub struct RenderSettings {
@@ -417,6 +422,14 @@ impl<C: Carrier> Context<'_, C> {
             let mut kept = 0;
             shadowed.clear();
             for k in 0..active.len() {
+                // The surface data of the hits a few paths ahead, two hops of misses in a scene
+                // larger than the caches, start loading while this path is shaded.
+                if let Some(Some(hit)) = hits[..active.len()].get(k + 2 * SHADING_PREFETCH_PATHS) {
+                    self.scene.prefetch_triangle(hit.triangle);
+                }
+                if let Some(Some(hit)) = hits[..active.len()].get(k + SHADING_PREFETCH_PATHS) {
+                    self.scene.prefetch_vertices(hit.triangle);
+                }
                 let i = active[k];
                 let goes_on = self.bounce(&mut paths[i], hits[k], us[k]);
                 if paths[i].shadowed.is_some() {

@@ -153,6 +153,32 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Starts loading what shading a hit on triangle `t` reads first, its vertex indices and its
+    /// material index, for a loop over many hits to call a few hits ahead of
+    /// [`Self::prefetch_vertices`].
+    #[inline(always)]
+    pub(crate) fn prefetch_triangle(&self, t: u32) {
+        crate::prefetch::prefetch(&self.triangles, t as usize, 0);
+        crate::prefetch::prefetch(&self.triangle_materials, t as usize, 0);
+    }
+
+    /// Starts loading the vertex attributes a hit on triangle `t` interpolates (positions,
+    /// normals, both UV sets). Reads the vertex indices, so it waits for them unless
+    /// [`Self::prefetch_triangle`] was called for `t` some time before.
+    #[inline(always)]
+    pub(crate) fn prefetch_vertices(&self, t: u32) {
+        let Some(vertices) = self.triangles.get(t as usize) else {
+            return;
+        };
+        for &v in vertices {
+            let v = v as usize;
+            crate::prefetch::prefetch(&self.positions, v, 0);
+            crate::prefetch::prefetch(&self.normals, v, 0);
+            crate::prefetch::prefetch(&self.uvs, v, 0);
+            crate::prefetch::prefetch(&self.uvs1, v, 0);
+        }
+    }
+
     /// Gives every primitive instance the material its `KHR_materials_variants` mapping names for
     /// `variant` (a name, or an index into [`Scene::variants`]); primitives without a mapping for
     /// it keep their own material.
