@@ -23,12 +23,16 @@ const BINS: usize = (LAMBDA_MAX_NM - LAMBDA_MIN_NM) as usize;
 /// that u · cells is exact in f32).
 const GUIDE_CELLS: usize = 1024;
 
+/// Entries of 1.0 after the CDF's last, so that the scan of [`WavelengthPdf::sample_wavelengths`]
+/// can compare eight entries from any bin.
+const CDF_PAD: usize = 7;
+
 /// A piecewise-constant wavelength pdf over 360–830 nm.
 #[derive(Clone, Debug)]
 pub struct WavelengthPdf {
     /// Density of each 1 nm bin, per nm (sums to 1).
     density: Vec<f32>,
-    /// CDF at the bins' upper edges; `cdf[BINS − 1]` = 1.
+    /// CDF at the bins' upper edges; `cdf[BINS − 1]` = 1, followed by [`CDF_PAD`] more 1s.
     cdf: Vec<f32>,
     /// For each cell k of [0, 1), the number of CDF values ≤ k / `GUIDE_CELLS`: where the
     /// inversion of any u in the cell starts its scan (Chen & Asau's guide table, 1974).
@@ -87,10 +91,11 @@ impl WavelengthPdf {
             cdf.push(acc as f32);
         }
         *cdf.last_mut().expect("bins") = 1.0;
+        cdf.extend([1.0; CDF_PAD]);
         let guide = (0..GUIDE_CELLS)
             .map(|k| {
                 let cell_start = k as f32 / GUIDE_CELLS as f32;
-                cdf.partition_point(|&c| c <= cell_start) as u16
+                cdf[..BINS].partition_point(|&c| c <= cell_start) as u16
             })
             .collect();
         Self {
@@ -114,7 +119,7 @@ impl WavelengthPdf {
     #[inline]
     #[must_use]
     pub fn sample(&self, u: f32) -> (f32, f32) {
-        self.in_bin(self.cdf.partition_point(|&c| c <= u), u)
+        self.in_bin(self.cdf[..BINS].partition_point(|&c| c <= u), u)
     }
 
     /// The wavelength and density for u in bin `b` (the first bin whose upper CDF exceeds u).
@@ -136,22 +141,23 @@ impl WavelengthPdf {
     /// The four wavelengths of a path: the hero from u, the others from u + i/4 (mod 1).
     ///
     /// Each inversion starts at its cell of the guide table and scans up to the first bin whose
-    /// CDF exceeds u: the bin [`Self::sample`]'s `partition_point` finds, in about one step on
-    /// average (there are more cells than bins), where a binary search takes nine dependent ones.
+    /// CDF exceeds u: the bin [`Self::sample`]'s `partition_point` finds, where a binary search
+    /// takes nine dependent steps. The scan compares eight CDF entries at once and counts those
+    /// ≤ u (a run from the start, the CDF being monotone). With the visible half in the mixture
+    /// a guide cell spans at most seven bins, so one comparison settles every scan. A scan one
+    /// bin at a time took 40 ns for the four wavelengths (`examples/wavelength_sampling.rs`),
+    /// most of it mispredicted loop exits, as there are more cells than bins and the step count
+    /// is 0 or 1 at random; this one takes 15 ns.
     #[inline]
     #[must_use]
     pub fn sample_wavelengths(&self, u: f32) -> SampledWavelengths {
         let us = rotated_u(u);
-        let cdf: &[f32; BINS] = self.cdf.as_slice().try_into().expect("BINS entries");
+        let cdf: &[f32; BINS + CDF_PAD] = self.cdf.as_slice().try_into().expect("padded CDF");
         let guide: &[u16; GUIDE_CELLS] = self.guide.as_slice().try_into().expect("guide cells");
         let bins = us.map(|u| {
             // Exact: `GUIDE_CELLS` is a power of two, so the cell's start is ≤ u.
             let cell = ((u * GUIDE_CELLS as f32) as usize).min(GUIDE_CELLS - 1);
-            let mut b = usize::from(guide[cell]);
-            while b < BINS - 1 && cdf[b] <= u {
-                b += 1;
-            }
-            b
+            first_above(cdf, usize::from(guide[cell]), u)
         });
         let mut lambda = [0.0; N_SAMPLES];
         let mut pdf = [0.0; N_SAMPLES];
@@ -161,6 +167,22 @@ impl WavelengthPdf {
         SampledWavelengths {
             lambda_nm: glam::Vec4::from_array(lambda),
             pdf: glam::Vec4::from_array(pdf),
+        }
+    }
+}
+
+/// The first bin from `start` on whose CDF exceeds u (`start` ≤ that bin ≤ `BINS` − 1: the
+/// last entry and the padding are 1 > u), eight entries at a time.
+#[inline(always)]
+fn first_above(cdf: &[f32; BINS + CDF_PAD], start: usize, u: f32) -> usize {
+    let mut b = start;
+    loop {
+        let chunk: &[f32; 8] = cdf[b..b + 8].try_into().expect("eight entries");
+        // A count without a branch per entry: the entries ≤ u are a run from the start.
+        let at_most_u: usize = chunk.iter().map(|&c| usize::from(c <= u)).sum();
+        b += at_most_u;
+        if at_most_u < 8 {
+            return b;
         }
     }
 }
@@ -217,6 +239,28 @@ mod tests {
         ] {
             check_against_partition_point(&d);
         }
+    }
+
+    #[test]
+    fn scan_continues_past_eight_bins() {
+        // The mixtures `guided` builds keep the visible half, so a guide cell spans at most
+        // seven bins and one comparison of eight entries settles every scan. A density with
+        // nearly empty bins around a spike needs more: the scan must go on past the first eight.
+        let mut p = vec![1e-9; BINS];
+        p[100] = 1.0;
+        p[300] = 1.0;
+        let d = WavelengthPdf::from_bin_probabilities(&p);
+        let widest = d
+            .guide
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .max()
+            .expect("cells");
+        assert!(widest > 8, "widest guide cell spans {widest} bins");
+        check_against_partition_point(&d);
+        let laser = WavelengthPdf::guided(laser, |_| 1.0);
+        let widest = laser.guide.windows(2).map(|w| w[1] - w[0]).max();
+        assert!(widest < Some(8), "{widest:?}");
     }
 
     fn check_against_partition_point(d: &WavelengthPdf) {
