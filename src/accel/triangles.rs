@@ -131,8 +131,12 @@ impl TriangleSoa {
     /// of the nine coordinate arrays), so that their misses overlap with other work.
     #[inline(always)]
     pub fn prefetch(&self, first: usize) {
-        for per_axis in self.coords.iter().flatten() {
-            crate::prefetch::prefetch(per_axis, first, 0);
+        // Nested loops over the fixed arrays unroll; `iter().flatten()` compiled to a loop with
+        // a branch per array (6.6 % of the spheres' `closest_hits`).
+        for per_vertex in &self.coords {
+            for per_axis in per_vertex {
+                crate::prefetch::prefetch(per_axis, first, 0);
+            }
         }
     }
 
