@@ -154,6 +154,9 @@ impl WavelengthPdf {
         let us = rotated_u(u);
         let cdf: &[f32; BINS + CDF_PAD] = self.cdf.as_slice().try_into().expect("padded CDF");
         let guide: &[u16; GUIDE_CELLS] = self.guide.as_slice().try_into().expect("guide cells");
+        // A u of 1 or more (no sampler gives one) is taken as the largest float below 1, which
+        // every u < 1 already is at most: the scan must stop inside the padding.
+        let us = us.map(|u| u.min(1.0 - f32::EPSILON / 2.0));
         let bins = us.map(|u| {
             // Exact: `GUIDE_CELLS` is a power of two, so the cell's start is ≤ u.
             let cell = ((u * GUIDE_CELLS as f32) as usize).min(GUIDE_CELLS - 1);
@@ -171,10 +174,11 @@ impl WavelengthPdf {
     }
 }
 
-/// The first bin from `start` on whose CDF exceeds u (`start` ≤ that bin ≤ `BINS` − 1: the
-/// last entry and the padding are 1 > u), eight entries at a time.
+/// The first bin from `start` on whose CDF exceeds u < 1 (so `start` ≤ that bin ≤ `BINS` − 1:
+/// the last entry and the padding are 1), eight entries at a time.
 #[inline(always)]
 fn first_above(cdf: &[f32; BINS + CDF_PAD], start: usize, u: f32) -> usize {
+    debug_assert!(u < 1.0 || u.is_nan());
     let mut b = start;
     loop {
         let chunk: &[f32; 8] = cdf[b..b + 8].try_into().expect("eight entries");
@@ -261,6 +265,25 @@ mod tests {
         let laser = WavelengthPdf::guided(laser, |_| 1.0);
         let widest = laser.guide.windows(2).map(|w| w[1] - w[0]).max();
         assert!(widest < Some(8), "{widest:?}");
+    }
+
+    #[test]
+    fn u_at_or_above_one_gets_the_last_bins() {
+        let mut p = vec![1e-9; BINS];
+        p[10] = 1.0;
+        let d = WavelengthPdf::from_bin_probabilities(&p);
+        let below_one = d.sample_wavelengths(1.0 - f32::EPSILON / 2.0);
+        for u in [1.0, 1.5, 7.0, f32::INFINITY] {
+            let wl = d.sample_wavelengths(u);
+            // The lanes that do not wrap below 1 are those of the largest u below 1.
+            for i in 0..N_SAMPLES {
+                let rotated = rotated_u(u)[i];
+                if rotated >= 1.0 {
+                    assert_eq!(wl.lambda_nm[i], below_one.lambda_nm[0], "u {u} lane {i}");
+                }
+                assert!((LAMBDA_MIN_NM..LAMBDA_MAX_NM).contains(&wl.lambda_nm[i]));
+            }
+        }
     }
 
     fn check_against_partition_point(d: &WavelengthPdf) {
