@@ -424,8 +424,18 @@ pub fn run(args: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// A progressive render: one sample per pixel at a time until done or interrupted, with
-/// checkpoints on schedule.
+/// Most samples per pixel in one pass over the image. A pass renders each row's samples one after
+/// another, so the geometry a row's rays reach is still in the caches for its next sample: on the
+/// 1 M-triangle spheres (256², 16 spp, one thread) passes of 8 took 0.726 s and passes of 1
+/// 0.790 s (minimum of 7), the image bit for bit the same.
+const MAX_SAMPLES_PER_PASS: u64 = 8;
+
+/// Passes double in size, up to [`MAX_SAMPLES_PER_PASS`], while twice the last pass's time stays
+/// under this, so that an interrupt or a checkpoint still comes about this soon.
+const PASS_SECONDS: f64 = 0.5;
+
+/// A progressive render: passes of a few samples per pixel until done or interrupted, with
+/// checkpoints on schedule between passes.
 struct Progressive<'a> {
     scene: &'a Scene,
     accel: &'a Accel,
@@ -456,14 +466,24 @@ impl Progressive<'_> {
         }
         let progress = |n: u64| self.bar.inc(n);
         let mut last_checkpoint = Instant::now();
-        for s in self.first_sample..self.settings.sample_end {
+        let (mut s, end) = (self.first_sample, self.settings.sample_end);
+        let mut pass_spp = 1;
+        while s < end {
             if INTERRUPTED.load(Ordering::SeqCst) {
                 break;
             }
-            renderer.render_samples(film, s..s + 1, &progress);
+            let samples = s..(s + pass_spp).min(end);
+            let t_pass = Instant::now();
+            // Every pixel gets its samples in index order, so the passes' sizes do not change
+            // the image.
+            renderer.render_samples(film, samples.clone(), &progress);
+            s = samples.end;
+            if 2.0 * t_pass.elapsed().as_secs_f64() < PASS_SECONDS {
+                pass_spp = (2 * pass_spp).min(MAX_SAMPLES_PER_PASS);
+            }
             if let Some(every) = self.checkpoint_every_s {
                 if last_checkpoint.elapsed().as_secs_f64() >= every {
-                    checkpoint::write(self.checkpoint_path, film, s + 1, self.settings_hash)?;
+                    checkpoint::write(self.checkpoint_path, film, s, self.settings_hash)?;
                     last_checkpoint = Instant::now();
                 }
             }
