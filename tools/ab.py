@@ -32,7 +32,8 @@ def render(build, args, out_exr, stats_json):
            "--stats", stats_json, "-o", out_exr]
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode != 0:
-        sys.exit(f"error: {' '.join(cmd)} failed: {done.stderr.strip().splitlines()[-1:]}")
+        last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+        sys.exit(f"error: {' '.join(cmd)} failed: {last}")
     with open(stats_json) as f:
         return json.load(f)["render_seconds"]
 
