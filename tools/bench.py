@@ -470,16 +470,20 @@ def quality(args, tmp, llvm):
 # -- main ----------------------------------------------------------------------------------------
 
 def machine():
-    cpu = ""
+    cpu, flags = "", set()
     with open("/proc/cpuinfo") as f:
         for line in f:
-            if line.startswith("model name"):
+            if line.startswith("model name") and not cpu:
                 cpu = line.split(":", 1)[1].strip()
-                break
+            elif line.startswith("flags") and not flags:
+                flags = set(line.split(":", 1)[1].split())
     with open("/proc/meminfo") as f:
         mem_kb = int(f.readline().split()[1])
-    return {"cpu": cpu, "cores": os.cpu_count(), "memory_gb": round(mem_kb / 2**20, 1), "kernel": platform.release(),
-            "python": platform.python_version()}
+    # The widest vector unit decides how many paths Mitsuba's LLVM kernels run per instruction (16 with
+    # AVX-512, 8 with AVX2), so ratios against that variant are only comparable between machines of one width.
+    simd = "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "SSE" if "sse2" in flags else ""
+    return {"cpu": cpu, "simd": simd, "cores": os.cpu_count(), "memory_gb": round(mem_kb / 2**20, 1),
+            "kernel": platform.release(), "python": platform.python_version()}
 
 
 def main():

@@ -89,7 +89,8 @@ def main():
         with open(path) as f:
             r = json.load(f)
         rev = (r.get("unweave_rev") or "?")[:7]
-        print(f"<!-- from {path}, {r['date']}, {r['machine']['cpu']}, {r['machine']['cores']} cores -->")
+        simd = f" ({r['machine']['simd']})" if r["machine"].get("simd") else ""
+        print(f"<!-- from {path}, {r['date']}, {r['machine']['cpu']}{simd}, {r['machine']['cores']} cores -->")
         for sc in r["scenes"]:
             print("\n".join(scene_tables(sc, rev)))
             print()
