@@ -272,14 +272,16 @@ mod tests {
         let mut p = vec![1e-9; BINS];
         p[10] = 1.0;
         let d = WavelengthPdf::from_bin_probabilities(&p);
-        let below_one = d.sample_wavelengths(1.0 - f32::EPSILON / 2.0);
+        // The binary search of `sample` at the largest float below 1 (the first bin whose f32 CDF
+        // rounds to 1).
+        let below_one = d.sample(1.0 - f32::EPSILON / 2.0);
         for u in [1.0, 1.5, 7.0, f32::INFINITY] {
             let wl = d.sample_wavelengths(u);
             // The lanes that do not wrap below 1 are those of the largest u below 1.
             for i in 0..N_SAMPLES {
                 let rotated = rotated_u(u)[i];
                 if rotated >= 1.0 {
-                    assert_eq!(wl.lambda_nm[i], below_one.lambda_nm[0], "u {u} lane {i}");
+                    assert_eq!((wl.lambda_nm[i], wl.pdf[i]), below_one, "u {u} lane {i}");
                 }
                 assert!((LAMBDA_MIN_NM..LAMBDA_MAX_NM).contains(&wl.lambda_nm[i]));
             }
