@@ -117,6 +117,70 @@ fn perfect_white_under_illuminant_is_y_100_and_neutral() {
 }
 
 #[test]
+fn black_is_achromatic() {
+    // CIE 015:2018 §9.1 defines dominant wavelength and purity only for a stimulus with a
+    // chromaticity; black has none, and is given the white's (colour-science's XYZ_to_xyY
+    // convention): no dominant wavelength, purity 0 — not a purity above 1 towards (0, 0).
+    let white = json(&[
+        "color",
+        "spectrum",
+        "constant:1",
+        "--illuminant",
+        "A",
+        "--json",
+    ]);
+    for black in ["constant:0", "constant:-1"] {
+        let v = json(&["color", "spectrum", black, "--illuminant", "A", "--json"]);
+        assert!(v["dominant_wavelength_nm"].is_null(), "{black}: {v}");
+        assert_eq!(v["excitation_purity"].as_f64(), Some(0.0), "{black}: {v}");
+        let (xyy, w) = (arr(&v["xyY"]), arr(&white["xyY"]));
+        assert_eq!(xyy[2], 0.0);
+        assert!(
+            (xyy[0] - w[0]).abs() < 1e-12 && (xyy[1] - w[1]).abs() < 1e-12,
+            "{xyy:?}"
+        );
+        assert_eq!(arr(&v["uv_prime"]), arr(&white["uv_prime"]));
+    }
+}
+
+#[test]
+fn emissive_blackbody_at_any_temperature_is_finite() {
+    // Below ~150 K Planck's radiance underflows f32 across 360–830 nm; the shape, normalised at
+    // its maximum in the domain (830 nm), is still defined and tends to the 830 nm end of the
+    // locus (CIE 1931 2°: x = 0.734690, y = 0.265310 in ../shared/data/cmfs).
+    for t in ["1", "100", "150"] {
+        let v = json(&[
+            "color",
+            "spectrum",
+            &format!("blackbody:{t}"),
+            "--emissive",
+            "--json",
+        ]);
+        let xyy = arr(&v["xyY"]);
+        assert!(
+            xyy.iter().all(|c| c.is_finite()) && xyy[2] > 0.0,
+            "{t} K: {v}"
+        );
+        assert!(
+            (xyy[0] - 0.734_69).abs() < 1e-5 && (xyy[1] - 0.265_31).abs() < 1e-5,
+            "{t} K: {xyy:?}"
+        );
+    }
+    // The range's ends are CCTs: 1000 K and 100 000 K blackbodies are their own temperature.
+    for t in [1000.0, 100_000.0] {
+        let v = json(&[
+            "color",
+            "spectrum",
+            &format!("blackbody:{t}"),
+            "--emissive",
+            "--json",
+        ]);
+        let cct = v["cct_k"].as_f64().unwrap_or(f64::NAN);
+        assert!((cct / t - 1.0).abs() < 1e-5, "{t} K: {v}");
+    }
+}
+
+#[test]
 fn emissive_blackbody_cct_and_efficacy() {
     let v = json(&[
         "color",

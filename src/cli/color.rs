@@ -249,8 +249,12 @@ fn spectrum(a: &SpectrumArgs, o: &mut String) -> anyhow::Result<()> {
     // As the warning says, a negative reflectance is clamped to 0 (as the renderer does).
     let reflectance = spd.clone().clamped_below(0.0);
     let xyz = observer.reflectance_to_xyz(|l| f64::from(reflectance.eval(l as f32)), illum_eval);
-    let xyy = xyz_to_xyy(xyz);
-    let uv = xyz_to_uv_prime(xyz);
+    // Black has no chromaticity of its own; it is given the white's (as colour-science's
+    // XYZ_to_xyY does), so that it is achromatic: no dominant wavelength, purity 0.
+    let black = xyz.element_sum() == 0.0;
+    let chromatic = if black { white } else { xyz };
+    let xyy = xyz_to_xyy(chromatic).truncate().extend(xyz.y);
+    let uv = xyz_to_uv_prime(chromatic);
     let lab_v = lab::xyz_to_lab(xyz, white);
     let srgb = RgbSpace::srgb();
     let xyz_for_srgb = match a.adapt {
@@ -269,13 +273,7 @@ fn spectrum(a: &SpectrumArgs, o: &mut String) -> anyhow::Result<()> {
     let (dom_nm, purity) = match &dominant {
         Ok(d) => (Some(d.wavelength_nm), d.excitation_purity),
         Err(ColorError::AtWhitePoint { .. }) => (None, 0.0),
-        Err(e) => {
-            if xyz.y == 0.0 {
-                (None, 0.0)
-            } else {
-                return Err(anyhow::anyhow!("{e}")).context("dominant wavelength");
-            }
-        }
+        Err(e) => return Err(anyhow::anyhow!("{e}")).context("dominant wavelength"),
     };
     if a.json {
         let v = json!({
@@ -342,6 +340,7 @@ fn spectrum(a: &SpectrumArgs, o: &mut String) -> anyhow::Result<()> {
             -nm
         ),
         Some(nm) => say!(o, "dominant      {nm:.1} nm, excitation purity {purity:.4}"),
+        None if black => say!(o, "dominant      none (black)"),
         None => say!(o, "dominant      none (the stimulus is the white point)"),
     }
     Ok(())

@@ -65,8 +65,10 @@ pub fn cct_duv_with(observer: &Observer, xy: DVec2) -> Result<Cct, ColorError> {
     }
     let uv = xy_to_uv_1960(xy);
     let dist2 = |mired: f64| planckian_uv(observer, 1e6 / mired).distance_squared(uv);
-    // Coarse grid in mired, 10–1000 (100 000–1000 K).
-    let (lo_mired, hi_mired) = (1e6 / CCT_MAX_K, 1e6 / CCT_MIN_K);
+    // Coarse grid in mired over 10–1000 (100 000–1000 K), reaching a step or more past both ends
+    // (5–1020 mired) so that a chromaticity whose nearest locus point is at or just inside an end
+    // is found as such.
+    let (lo_mired, hi_mired) = (0.5e6 / CCT_MAX_K, 1.02e6 / CCT_MIN_K);
     let steps = 200;
     let grid = |i: usize| lo_mired + (hi_mired - lo_mired) * i as f64 / steps as f64;
     let best = (0..=steps)
@@ -74,13 +76,13 @@ pub fn cct_duv_with(observer: &Observer, xy: DVec2) -> Result<Cct, ColorError> {
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, i)| i)
         .expect("grid is not empty");
+    let out_of_range = |t_k: f64| ColorError::OutOfDomain {
+        what: "correlated colour temperature, K",
+        value: t_k,
+        expected: "1000–100000 K (the chromaticity is too far from the Planckian locus ends)",
+    };
     if best == 0 || best == steps {
-        let t_k = 1e6 / grid(best);
-        return Err(ColorError::OutOfDomain {
-            what: "correlated colour temperature, K",
-            value: t_k,
-            expected: "1000–100000 K (the chromaticity is too far from the Planckian locus ends)",
-        });
+        return Err(out_of_range(1e6 / grid(best)));
     }
     // Golden-section search on [grid(best−1), grid(best+1)].
     let (mut a, mut b) = (grid(best - 1), grid(best + 1));
@@ -105,6 +107,11 @@ pub fn cct_duv_with(observer: &Observer, xy: DVec2) -> Result<Cct, ColorError> {
     }
     let mired = 0.5 * (a + b);
     let cct_k = 1e6 / mired;
+    // The search resolves 1e-7 mired: 1e-4 K at 1000 K.
+    if !(CCT_MIN_K - 1e-3..=CCT_MAX_K * (1.0 + 1e-6)).contains(&cct_k) {
+        return Err(out_of_range(cct_k));
+    }
+    let cct_k = cct_k.clamp(CCT_MIN_K, CCT_MAX_K);
     let locus = planckian_uv(observer, cct_k);
     let duv = locus.distance(uv).copysign(uv.y - locus.y);
     Ok(Cct { cct_k, duv })
@@ -118,7 +125,9 @@ mod tests {
     fn blackbody_chromaticity_has_its_own_temperature() {
         // A point on the locus has CCT = its temperature and Duv = 0.
         let o = Observer::cie1931_2();
-        for t_k in [1500.0, 2856.0, 6500.0, 20000.0] {
+        for t_k in [
+            1000.0, 1001.0, 1500.0, 2856.0, 6500.0, 20000.0, 99_000.0, 100_000.0,
+        ] {
             let c = cct_duv(planckian_xy(o, t_k)).unwrap();
             assert!((c.cct_k - t_k).abs() < 1e-3 * t_k / 1000.0, "{t_k}: {c:?}");
             assert!(c.duv.abs() < 1e-9, "{c:?}");
@@ -138,5 +147,10 @@ mod tests {
     fn out_of_range_is_an_error() {
         assert!(cct_duv(DVec2::new(0.7, 0.29)).is_err());
         assert!(cct_duv(DVec2::new(f64::NAN, 0.3)).is_err());
+        // Blackbodies just outside the range: their nearest locus point is outside it too.
+        let o = Observer::cie1931_2();
+        for t_k in [980.0, 900.0, 102_000.0, 150_000.0] {
+            assert!(cct_duv(planckian_xy(o, t_k)).is_err(), "{t_k} K");
+        }
     }
 }

@@ -22,6 +22,30 @@ pub fn planck_radiance(lambda_nm: f64, temperature_k: f64) -> f64 {
     c1 / lambda_m.powi(5) / ((c2 / (lambda_m * temperature_k)).exp_m1())
 }
 
+/// `L(λ, T) / L(λ_ref, T)`: the blackbody's radiance at `lambda_nm` relative to that at
+/// `reference_nm`, finite for every T > 0 K.
+///
+/// Where `e^x` with `x = hc / (λ k T)` would overflow, it is evaluated in logarithms,
+/// `5 ln(λ_ref/λ) + ln(e^{x_ref} − 1) − ln(e^{x} − 1)`: below about 150 K the radiance itself
+/// is too small for f32 (and below about 25 K for f64) across the visible range, while the
+/// ratio stays well defined.
+#[must_use]
+pub fn planck_relative(lambda_nm: f64, reference_nm: f64, temperature_k: f64) -> f64 {
+    if temperature_k <= 0.0 || lambda_nm <= 0.0 || reference_nm <= 0.0 {
+        return 0.0;
+    }
+    let c2_m_k = PLANCK_H_J_S * SPEED_OF_LIGHT_M_S / BOLTZMANN_K_J_PER_K;
+    let x = c2_m_k / (lambda_nm * 1e-9 * temperature_k);
+    let x_ref = c2_m_k / (reference_nm * 1e-9 * temperature_k);
+    if x.max(x_ref) < 700.0 {
+        // e^x stays finite: the plain quotient.
+        return (reference_nm / lambda_nm).powi(5) * x_ref.exp_m1() / x.exp_m1();
+    }
+    // ln(e^x − 1) = x + ln(1 − e^{−x}), which does not overflow for large x.
+    let ln_exp_m1 = |x: f64| x + (-(-x).exp()).ln_1p();
+    (5.0 * (reference_nm / lambda_nm).ln() + ln_exp_m1(x_ref) - ln_exp_m1(x)).exp()
+}
+
 /// Wavelength of the blackbody's radiance peak (Wien's displacement law), in nm.
 #[must_use]
 pub fn wien_peak_nm(temperature_k: f64) -> f64 {
@@ -33,6 +57,38 @@ pub fn wien_peak_nm(temperature_k: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn relative_radiance_is_the_ratio_of_radiances() {
+        for t in [800.0, 2856.0, 6500.0, 25_000.0] {
+            for (l, r) in [(400.0, 555.0), (830.0, 360.0), (500.0, 500.0)] {
+                let direct = planck_radiance(l, t) / planck_radiance(r, t);
+                assert!(
+                    (planck_relative(l, r, t) / direct - 1.0).abs() < 1e-12,
+                    "{t} K"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn relative_radiance_is_finite_where_the_radiance_underflows() {
+        // Where hc/(λkT) ≫ 1, Planck's law tends to Wien's approximation
+        // L ∝ λ⁻⁵ exp(−hc/(λkT)), whose ratio needs no exponential of a large number.
+        let c2 = PLANCK_H_J_S * SPEED_OF_LIGHT_M_S / BOLTZMANN_K_J_PER_K * 1e9; // nm·K
+        for t in [1.0, 20.0, 100.0, 150.0] {
+            let (l, r) = (829.0_f64, 830.0_f64);
+            let wien = (r / l).powi(5) * (c2 / t * (1.0 / r - 1.0 / l)).exp();
+            let ratio = planck_relative(l, r, t);
+            assert!(ratio > 0.0, "{t} K: {ratio}");
+            assert!(
+                (ratio / wien - 1.0).abs() < 1e-9,
+                "{t} K: {ratio} vs {wien}"
+            );
+        }
+        // The direct route fails there: the normalisation 1 / L(830 nm) overflows f32 at 100 K.
+        assert!((1.0 / (planck_radiance(830.0, 100.0) * 1e-9)) as f32 == f32::INFINITY);
+    }
 
     #[test]
     fn wien_constant_matches_codata() {

@@ -97,12 +97,13 @@ pub enum Spectrum {
     Constant(f32),
     /// Samples with linear interpolation, end values held.
     Tabulated(Arc<Tabulated>),
-    /// Planck's law at `temperature_k`, multiplied by `scale` (see [`Spectrum::blackbody`]).
+    /// Planck's law at `temperature_k`, relative to its value at `reference_nm` (see
+    /// [`Spectrum::blackbody`]).
     Blackbody {
         /// Temperature, K.
         temperature_k: f32,
-        /// Factor applied to the radiance in W·sr⁻¹·m⁻²·nm⁻¹.
-        scale: f32,
+        /// Wavelength where the spectrum is 1, nm.
+        reference_nm: f32,
     },
     /// A product of two spectra (e.g. an uplifted RGB shape times an illuminant).
     Product(Arc<Spectrum>, Arc<Spectrum>),
@@ -128,10 +129,9 @@ impl Spectrum {
     pub fn blackbody(temperature_k: f32) -> Self {
         let peak_nm = blackbody::wien_peak_nm(temperature_k as f64)
             .clamp(LAMBDA_MIN_NM as f64, LAMBDA_MAX_NM as f64);
-        let peak = blackbody::planck_radiance(peak_nm, temperature_k as f64) * 1e-9;
         Self::Blackbody {
             temperature_k,
-            scale: (1.0 / peak) as f32,
+            reference_nm: peak_nm as f32,
         }
     }
 
@@ -144,11 +144,12 @@ impl Spectrum {
             Self::Tabulated(t) => t.eval(lambda_nm),
             Self::Blackbody {
                 temperature_k,
-                scale,
-            } => {
-                (blackbody::planck_radiance(lambda_nm as f64, *temperature_k as f64) * 1e-9) as f32
-                    * scale
-            }
+                reference_nm,
+            } => blackbody::planck_relative(
+                lambda_nm as f64,
+                *reference_nm as f64,
+                *temperature_k as f64,
+            ) as f32,
             Self::Product(a, b) => a.eval(lambda_nm) * b.eval(lambda_nm),
             Self::Scaled(s, a) => s * a.eval(lambda_nm),
         }
