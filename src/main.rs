@@ -41,8 +41,63 @@ enum Command {
     Merge(cli::merge::MergeArgs),
 }
 
+/// The arguments, or exit: help and version as clap prints them; a usage error as one line
+/// naming the argument and what was expected (clap's first line, whose tips and usage block
+/// follow it on lines of their own), with a pointer to the subcommand's --help.
+fn parse_arguments() -> Cli {
+    use clap::error::ErrorKind;
+    match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => match e.kind() {
+            ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+            _ => {
+                // clap's message up to its usage block: the error line, then the possible values
+                // or a tip ("a similar subcommand exists") on lines of their own.
+                let text = e.render().to_string();
+                let message: Vec<&str> = text
+                    .lines()
+                    .take_while(|l| {
+                        !l.starts_with("Usage:") && !l.starts_with("For more information")
+                    })
+                    .map(str::trim)
+                    .filter(|l| !l.is_empty())
+                    .collect();
+                let mut joined = String::new();
+                for line in &message {
+                    if !joined.is_empty() {
+                        joined.push_str(if joined.ends_with(':') { " " } else { "; " });
+                    }
+                    joined.push_str(line);
+                }
+                if joined.is_empty() {
+                    joined = "error: invalid arguments".to_owned();
+                }
+                // The (sub)subcommand whose --help explains the argument.
+                let args: Vec<String> = std::env::args().skip(1).collect();
+                let mut path = vec!["unweave"];
+                if e.kind() != ErrorKind::InvalidSubcommand {
+                    if let Some(first) = args.first().filter(|a| !a.starts_with('-')) {
+                        path.push(first);
+                        if ["color", "lut"].contains(&first.as_str()) {
+                            path.extend(
+                                args.get(1)
+                                    .filter(|a| !a.starts_with('-'))
+                                    .map(String::as_str),
+                            );
+                        }
+                    }
+                }
+                note!("{joined} (see `{} --help`)", path.join(" "));
+                std::process::exit(2);
+            }
+        },
+    }
+}
+
 fn main() -> std::process::ExitCode {
-    let cli = Cli::parse();
+    let cli = parse_arguments();
     let result = match cli.command {
         Command::Render(args) => cli::render::run(args),
         Command::Color(args) => cli::color::run(args),

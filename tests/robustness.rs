@@ -1945,3 +1945,191 @@ fn identity_strip_and_cube(dir: &Path) -> (String, String) {
     run_ok(&["lut", "bake", "--size", "3", "-o", &cube]);
     (strip, cube)
 }
+
+/// The structure rules of glTF 2.0 that the `gltf` crate does not check (or panics on), each
+/// refused with its JSON path: §5.12 a camera has exactly the projection its `type` names;
+/// §5.24 a mesh has at least one primitive of topology 0–6; §5.1 an accessor has count ≥ 1 and
+/// is aligned to its component size in its view and its buffer; §5.11 a view lies inside its
+/// buffer's byteLength with a byteStride of 4–252 in steps of 4; §3.5.2 a scene lists distinct
+/// root nodes; §5.2 minVersion is not above what the reader supports; KHR_lights_punctual
+/// outerConeAngle > 0.
+#[test]
+fn document_structure_follows_the_specification() {
+    let set_camera = |d: &mut Value, cam: Value| {
+        add_camera(d, "perspective", json!({"yfov": 0.5, "znear": 0.1}));
+        d["cameras"][0] = cam;
+    };
+    let persp = json!({"yfov": 0.5, "znear": 0.1});
+    let ortho = json!({"xmag": 1.0, "ymag": 1.0, "znear": 0.1, "zfar": 10.0});
+    assert_refused(
+        |d| set_camera(d, json!({"type": "orthographic", "perspective": persp})),
+        &[
+            "/cameras/0",
+            "type \"orthographic\" needs a `orthographic` object",
+        ],
+    );
+    assert_refused(
+        |d| set_camera(d, json!({"type": "perspective", "orthographic": ortho})),
+        &["/cameras/0", "needs a `perspective` object"],
+    );
+    assert_refused(
+        |d| {
+            set_camera(
+                d,
+                json!({"type": "perspective", "perspective": persp, "orthographic": ortho}),
+            )
+        },
+        &["/cameras/0/orthographic", "must not also have"],
+    );
+    assert_refused(
+        |d| set_camera(d, json!({"type": "fisheye", "perspective": persp})),
+        &[
+            "/cameras/0/type",
+            "\"perspective\" or \"orthographic\"",
+            "\"fisheye\"",
+        ],
+    );
+    assert_refused(
+        |d| d["meshes"][0]["primitives"] = json!([]),
+        &["/meshes/0/primitives", "at least one primitive"],
+    );
+    assert_refused(
+        |d| d["meshes"][0]["primitives"][0]["mode"] = json!(7),
+        &["/meshes/0/primitives/0/mode", "0–6", "found 7"],
+    );
+    let position = |d: &Value| {
+        d["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
+            .as_u64()
+            .unwrap() as usize
+    };
+    assert_refused(
+        |d| {
+            let a = position(d);
+            d["accessors"][a]["byteOffset"] = json!(2);
+        },
+        &["/byteOffset", "multiples of its 4-byte component"],
+    );
+    assert_refused(
+        |d| {
+            let a = position(d);
+            d["accessors"][a]["count"] = json!(0);
+        },
+        &["/count", "at least 1, found 0"],
+    );
+    assert_refused(
+        |d| d["buffers"][0]["byteLength"] = json!(4),
+        &[
+            "/bufferViews/",
+            "past the end of its buffer (buffer 0, byteLength 4)",
+        ],
+    );
+    for stride in [2, 6, 256] {
+        assert_refused(
+            |d| d["bufferViews"][0]["byteStride"] = json!(stride),
+            &[
+                "/bufferViews/0/byteStride",
+                "multiple of 4 from 4 to 252",
+                &format!("found {stride}"),
+            ],
+        );
+    }
+    assert_refused(
+        |d| {
+            let first = d["scenes"][0]["nodes"][0].clone();
+            d["scenes"][0]["nodes"].as_array_mut().unwrap().push(first);
+        },
+        &["/scenes/0/nodes/", "listed twice"],
+    );
+    assert_refused(
+        |d| {
+            let n = d["nodes"].as_array().unwrap().len();
+            d["nodes"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!({"children": [0]}));
+            d["scenes"][0]["nodes"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!(n));
+        },
+        &[
+            "/scenes/0/nodes/0",
+            "child of another node",
+            "root nodes only",
+        ],
+    );
+    assert_refused(
+        |d| d["asset"]["minVersion"] = json!("2.1"),
+        &["/asset/minVersion", "needs glTF 2.1"],
+    );
+    assert_refused(
+        |d| {
+            let lights = &mut d["extensions"]["KHR_lights_punctual"]["lights"];
+            lights[0] = json!({"type": "spot", "intensity": 10.0, "spot": {"innerConeAngle": 0.0, "outerConeAngle": 0.0}});
+        },
+        &["/extensions/KHR_lights_punctual/lights/0/spot", "outer > 0"],
+    );
+    // Paths name extensions as files spell them, not as the `gltf` crate's fields.
+    assert_refused(
+        |d| {
+            d["extensions"]["KHR_lights_punctual"]["lights"][0] =
+                json!({"type": "spot", "intensity": 1.0})
+        },
+        &[
+            "/extensions/KHR_lights_punctual/lights/0/spot",
+            "needs a `spot` object",
+        ],
+    );
+    // A hard-edged spot (inner = outer, as Blender writes a spot with blend 0) loads.
+    let mut doc = triangle_doc();
+    doc["extensions"]["KHR_lights_punctual"]["lights"][0] = json!({"type": "spot", "intensity": 10.0, "spot": {"innerConeAngle": 0.5, "outerConeAngle": 0.5}});
+    assert!(load(&doc).is_ok());
+}
+
+/// glTF 2.0 §3.2: JSON without a byte-order mark; §4.4.3: one JSON chunk, at most one BIN chunk.
+#[test]
+fn byte_order_mark_and_duplicate_glb_chunks() {
+    let json = serde_json::to_vec(&triangle_doc()).unwrap();
+    let load_bytes = |bytes: &[u8], name: &str| {
+        Scene::load_from_slice(bytes, Path::new(name), Path::new("."))
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    let mut bom = b"\xEF\xBB\xBF".to_vec();
+    bom.extend_from_slice(&json);
+    let e = load_bytes(&bom, "bom.gltf").unwrap_err();
+    assert!(
+        e.contains("bom.gltf") && e.contains("byte-order mark"),
+        "{e}"
+    );
+    let glb = |chunks: &[(&[u8; 4], &[u8])]| {
+        let mut body = Vec::new();
+        for (kind, data) in chunks {
+            let mut data = data.to_vec();
+            let pad = if **kind == *b"JSON" { b' ' } else { 0 };
+            while data.len() % 4 != 0 {
+                data.push(pad);
+            }
+            body.extend_from_slice(&(data.len() as u32).to_le_bytes());
+            body.extend_from_slice(*kind);
+            body.extend_from_slice(&data);
+        }
+        let mut out = b"glTF".to_vec();
+        out.extend_from_slice(&2u32.to_le_bytes());
+        out.extend_from_slice(&(12 + body.len() as u32).to_le_bytes());
+        out.extend_from_slice(&body);
+        out
+    };
+    assert!(load_bytes(&glb(&[(b"JSON", &json)]), "one.glb").is_ok());
+    let e = load_bytes(&glb(&[(b"JSON", &json), (b"JSON", &json)]), "two.glb").unwrap_err();
+    assert!(
+        e.contains("two.glb") && e.contains("a second JSON chunk"),
+        "{e}"
+    );
+    let e = load_bytes(
+        &glb(&[(b"JSON", &json), (b"BIN\0", &[0; 8]), (b"BIN\0", &[0; 8])]),
+        "bins.glb",
+    )
+    .unwrap_err();
+    assert!(e.contains("a second BIN chunk"), "{e}");
+}

@@ -339,6 +339,39 @@ pub fn check_writable(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// The file `path` names, for telling whether two paths are one file: canonical when it exists,
+/// else its directory's canonical path joined with its name.
+pub fn file_identity(path: &Path) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    match (dir.canonicalize(), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// Fails when two of `files` (each with the option or role that names it: "the scene",
+/// "--stats", …) are one file, so that an output never overwrites an input or another output.
+pub fn check_distinct(files: &[(&str, &Path)]) -> Result<()> {
+    let ids: Vec<PathBuf> = files.iter().map(|(_, p)| file_identity(p)).collect();
+    for (i, a) in ids.iter().enumerate() {
+        if let Some(j) = ids[..i].iter().position(|b| b == a) {
+            bail!(
+                "{}: {} and {} are the same file; refusing to overwrite it",
+                files[i].1.display(),
+                files[j].0,
+                files[i].0
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Fails unless `path` ends in `.<extension>` (any case): `what` names the format written, so a
 /// PNG is not silently given an EXR's bytes.
 pub fn check_extension(path: &Path, extension: &str, what: &str) -> Result<()> {

@@ -231,7 +231,7 @@ pub struct DisplayArgs {
     pub options: DisplayOptions,
 }
 
-fn check_output(path: &Path, display: &DisplayEncoding) -> anyhow::Result<()> {
+pub fn check_output(path: &Path, display: &DisplayEncoding) -> anyhow::Result<()> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -293,6 +293,12 @@ pub fn display_file(
 
 /// Runs `unweave display`.
 pub fn run(args: DisplayArgs) -> anyhow::Result<()> {
+    let mut files = vec![
+        ("the input", args.input.as_path()),
+        ("-o", args.output.as_path()),
+    ];
+    files.extend(args.options.transform.lut.as_deref().map(|p| ("--lut", p)));
+    crate::cli::common::check_distinct(&files)?;
     display_file(&args.input, &args.output, &args.options, args.quiet)?;
     if !args.quiet {
         note!("wrote {}", args.output.display());
@@ -448,6 +454,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             }
         }
         LutCommand::FromImage { input, output } => {
+            crate::cli::common::check_distinct(&[("the strip", &input), ("-o", &output)])?;
             check_writable(&output)?;
             check_extension(&output, "cube", "lut from-image")?;
             let png = read_png(&input)?;
@@ -517,6 +524,11 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             let Some(lut_path) = options.transform.lut.clone() else {
                 bail!("unweave lut apply needs --lut FILE.cube")
             };
+            crate::cli::common::check_distinct(&[
+                ("the input", &input),
+                ("-o", &output),
+                ("--lut", &lut_path),
+            ])?;
             check_writable(&output)?;
             let ext = input
                 .extension()
@@ -525,6 +537,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
                 .to_ascii_lowercase();
             if ext == "png" {
                 refuse_options_a_png_lut_ignores(&options)?;
+                check_extension(&output, "png", "lut apply to a PNG")?;
                 let png = read_png(&input)?;
                 let cube = CubeFile::read(&lut_path)?;
                 let max = f64::from((1u32 << png.bits) - 1);

@@ -25,7 +25,12 @@ pub struct MergeArgs {
 
 /// Runs `unweave merge`.
 pub fn run(args: MergeArgs) -> Result<()> {
-    if let Some(part) = args.parts.iter().find(|p| **p == args.output) {
+    let output = crate::cli::common::file_identity(&args.output);
+    if let Some(part) = args
+        .parts
+        .iter()
+        .find(|p| crate::cli::common::file_identity(p) == output)
+    {
         bail!(
             "{}: the output is also a part; write the merge to another file",
             part.display()

@@ -77,8 +77,8 @@ fn scene_spd(reference: &str, base: &Path, spectra_dir: &Path) -> Result<String>
         .and_then(|n| n.to_str())
         .unwrap_or("illuminant.csv")
         .to_string();
-    let text =
-        std::fs::read_to_string(&src).with_context(|| format!("{}: cannot read", src.display()))?;
+    let text = unweave::io::bounded::read_text_bounded(&src, unweave::io::bounded::MAX_TEXT_BYTES)
+        .with_context(|| format!("{}: cannot read", src.display()))?;
     write_text(&spectra_dir.join(&name), &text)?;
     Ok(format!("spectra/{name}"))
 }

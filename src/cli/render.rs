@@ -151,6 +151,11 @@ fn parse_range(s: &str) -> Result<(u64, u64)> {
     if b <= a {
         bail!("--sample-range {s}: END must be greater than START");
     }
+    // The sample indices of a pixel are those of --spp: at most 2^24 (which keeps them exact in
+    // the EXR's int header attributes and in f32 sample weights).
+    if b > MAX_SPP {
+        bail!("--sample-range {s}: END must be at most {MAX_SPP} (the largest --spp)");
+    }
     Ok((a, b))
 }
 
@@ -168,6 +173,9 @@ fn install_interrupt_handler() {
     });
 }
 
+/// Largest sample count, and largest END of --sample-range.
+const MAX_SPP: u64 = 1 << 24;
+
 /// FNV-1a, 64 bit: a stable hash of the scene bytes and every setting that changes pixels.
 fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
     for b in bytes {
@@ -184,9 +192,19 @@ pub fn run(args: RenderArgs) -> Result<()> {
     for p in [&args.png, &args.stats].into_iter().flatten() {
         check_writable(p)?;
     }
+    let mut files = vec![("-o", args.output.as_path())];
+    files.extend(args.scene.as_deref().map(|p| ("the scene", p)));
+    files.extend(args.png.as_deref().map(|p| ("--png", p)));
+    files.extend(args.stats.as_deref().map(|p| ("--stats", p)));
+    crate::cli::common::check_distinct(&files)?;
+    if let Some(png) = &args.png {
+        // The preview's options are checked before the render, not after it.
+        let transform = args.display.to_transform()?;
+        crate::cli::display::check_output(png, &transform.display)?;
+    }
     args.sampling.check()?;
-    if args.spp == 0 || args.spp > 1 << 24 {
-        bail!("--spp {}: must be 1–16777216", args.spp);
+    if args.spp == 0 || args.spp > MAX_SPP {
+        bail!("--spp {}: must be 1–{MAX_SPP}", args.spp);
     }
     args.depth.check()?;
     if args.spectral_bands > 0 && (args.mode != ModeArg::Spectral || args.spectral_bands > 470) {
@@ -212,8 +230,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let t_load = Instant::now();
     let (mut scene, scene_bytes) = match &args.scene {
         Some(path) => {
-            let bytes = std::fs::read(path)
-                .map_err(|e| anyhow::anyhow!("{}: cannot read the scene: {e}", path.display()))?;
+            let bytes = unweave::scene::read_scene_bytes(path)?;
             (Scene::load(path)?, bytes)
         }
         None => (
@@ -364,15 +381,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
     write_exr(&args.output, &exr)?;
     if let Some(png) = &args.png {
         // The render is kept: a preview that fails (an exposure the image makes unusable) says so.
-        crate::cli::display::display_file(&args.output, png, &args.display, false).with_context(
-            || {
+        crate::cli::display::display_file(&args.output, png, &args.display, args.quiet)
+            .with_context(|| {
                 format!(
                     "{}: no preview written ({} is written and complete)",
                     png.display(),
                     args.output.display()
                 )
-            },
-        )?;
+            })?;
     }
     note!(
         "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s, lights {lights_seconds:.2} s), {:.2} M paths/s{}",

@@ -433,10 +433,11 @@ impl CubeFile {
     /// # Errors
     /// As [`CubeFile::parse`], or [`LutError::Io`] if the file cannot be read.
     pub fn read(path: &Path) -> Result<CubeFile, LutError> {
-        let text = std::fs::read_to_string(path).map_err(|source| IoError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::io::bounded::read_text_bounded(path, crate::io::bounded::MAX_TEXT_BYTES)
+            .map_err(|source| IoError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
         Self::parse(&text, path)
     }
 

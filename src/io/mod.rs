@@ -7,6 +7,7 @@
 
 pub mod atomic;
 pub mod base64;
+pub mod bounded;
 pub mod exr;
 pub mod merge;
 pub mod mitsuba;

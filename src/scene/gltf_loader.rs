@@ -131,22 +131,36 @@ pub fn available_memory_bytes() -> Option<u64> {
 }
 
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
-    let meta = std::fs::metadata(path)
-        .map_err(|e| SceneError::new(path, "", format!("cannot read the scene: {e}")))?;
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(SceneError::new(
-            path,
-            "",
-            format!(
-                "file is {} bytes; the limit is {MAX_FILE_BYTES}",
-                meta.len()
-            ),
-        ));
-    }
-    let bytes = std::fs::read(path)
-        .map_err(|e| SceneError::new(path, "", format!("cannot read the scene: {e}")))?;
+    let bytes = read_scene_bytes(path)?;
     let base_dir = path.parent().unwrap_or(Path::new("."));
     load_slice(&bytes, path, base_dir)
+}
+
+/// The file an external (not `data:`) URI of the glTF names, checked to be a regular file of at
+/// most [`MAX_FILE_BYTES`] before the `gltf` crate reads it whole; None for a data URI.
+///
+/// # Errors
+/// A message naming the file: missing, unreadable, a device or FIFO, or over the limit.
+pub(super) fn check_external_uri(uri: &str, base_dir: &Path) -> Result<(), String> {
+    if uri.starts_with("data:") {
+        return Ok(());
+    }
+    let decoded = urlencoding::decode(uri).map_or(std::borrow::Cow::Borrowed(uri), |d| d);
+    let path = base_dir.join(decoded.as_ref());
+    crate::io::bounded::check_bounded(&path, MAX_FILE_BYTES)
+        .map(|_| ())
+        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))
+}
+
+/// The bytes of a scene file: a regular file of at most [`MAX_FILE_BYTES`] (a device such as
+/// /dev/zero reports no size and never ends).
+///
+/// # Errors
+/// The file cannot be read, is not a regular file, or is over the limit.
+pub fn read_scene_bytes(path: &Path) -> Result<Vec<u8>, SceneError> {
+    crate::io::bounded::check_bounded(path, MAX_FILE_BYTES)
+        .and_then(|_| crate::io::bounded::read_bounded(path, MAX_FILE_BYTES))
+        .map_err(|e| SceneError::new(path, "", format!("cannot read the scene: {e}")))
 }
 
 fn json_error_location(bytes: &[u8]) -> Option<String> {
@@ -322,13 +336,71 @@ fn pointer_at_offset(json: &[u8], offset: usize) -> Option<String> {
 }
 
 /// `meshes[0].primitives[1].indices` → `/meshes/0/primitives/1/indices`.
+/// What a validation error of the `gltf` crate means at `pointer`, with the value found there.
+fn validation_message(
+    root: &serde_json::Value,
+    pointer: &str,
+    e: &gltf::json::validation::Error,
+) -> String {
+    use gltf::json::validation::Error;
+    let found = root
+        .pointer(pointer)
+        .map(|v| format!(", found {}", truncated(&v.to_string(), 80)))
+        .unwrap_or_default();
+    match e {
+        Error::Missing if pointer.ends_with("/POSITION/min") || pointer.ends_with("/POSITION/max") => {
+            "a POSITION accessor needs `min` and `max` (glTF 2.0 §3.7.2.1)".into()
+        }
+        Error::Missing if pointer.ends_with("/spot") => {
+            "a light of type \"spot\" needs a `spot` object (KHR_lights_punctual)".into()
+        }
+        Error::Missing => "a required property is missing".into(),
+        Error::IndexOutOfBounds => format!("not the index of an existing entry{found}"),
+        Error::Invalid if pointer.contains("<invalid semantic name>") => "an attribute name that is not a glTF semantic (POSITION, NORMAL, TANGENT, TEXCOORD_n, COLOR_n, JOINTS_n, WEIGHTS_n, or an application-specific name starting with `_`; glTF 2.0 §3.7.2.1)".into(),
+        Error::Invalid => format!("a value the glTF 2.0 schema does not allow here{found}"),
+        Error::Unsupported => format!("not supported{found}"),
+        Error::Oversize => format!("larger than the glTF 2.0 schema allows{found}"),
+    }
+}
+
+/// `text` cut to at most `max` characters, with an ellipsis when cut.
+fn truncated(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        Some((i, _)) => format!("{}…", &text[..i]),
+        None => text.to_string(),
+    }
+}
+
+/// The glTF name of a JSON key as the `gltf` crate's paths spell it: its extension fields are
+/// camel-cased Rust names (`khrLightsPunctual`, `extMeshGpuInstancing`), and a file says
+/// `KHR_lights_punctual`.
+fn gltf_key(key: &str) -> String {
+    for (prefix, vendor) in [("khr", "KHR"), ("ext", "EXT")] {
+        if let Some(rest) = key.strip_prefix(prefix) {
+            if rest.starts_with(|c: char| c.is_ascii_uppercase()) {
+                let mut out = vendor.to_string();
+                for c in rest.chars() {
+                    if c.is_ascii_uppercase() {
+                        out.push('_');
+                        out.push(c.to_ascii_lowercase());
+                    } else {
+                        out.push(c);
+                    }
+                }
+                return out;
+            }
+        }
+    }
+    key.to_string()
+}
+
 fn pointer_from_gltf_path(path: &str) -> String {
     let mut out = String::new();
     for part in path.split('.') {
         let mut rest = part;
         while let Some(open) = rest.find('[') {
             out.push('/');
-            out.push_str(&rest[..open]);
+            out.push_str(&gltf_key(&rest[..open]));
             let close = rest[open..].find(']').map_or(rest.len(), |c| open + c);
             out.push('/');
             out.push_str(rest[open + 1..close].trim_matches('"'));
@@ -340,7 +412,7 @@ fn pointer_from_gltf_path(path: &str) -> String {
         }
         if !rest.is_empty() {
             out.push('/');
-            out.push_str(rest);
+            out.push_str(&gltf_key(rest));
         }
     }
     out.replace("//", "/")
@@ -392,6 +464,12 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     // JSON that is not JSON (bad syntax, or invalid UTF-8 in a string, which the `gltf` crate's
     // parser skips inside members it ignores) is refused here, before the crate reads a document
     // the precheck has not seen.
+    if json.starts_with(b"\xEF\xBB\xBF") {
+        return Err(err(
+            "",
+            "not a valid glTF 2.0 file: the JSON starts with a UTF-8 byte-order mark, which glTF 2.0 §3.2 forbids (remove its first 3 bytes)".to_string(),
+        ));
+    }
     let root = serde_json::from_slice::<serde_json::Value>(json).map_err(|e| {
         err(
             "",
@@ -410,10 +488,9 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
             } else {
                 String::new()
             };
-            return Err(err(
-                &pointer_from_gltf_path(&path.to_string()),
-                format!("invalid glTF: {e}{more}"),
-            ));
+            let pointer = pointer_from_gltf_path(&path.to_string());
+            let message = validation_message(&root, &pointer, e);
+            return Err(err(&pointer, format!("invalid glTF: {message}{more}")));
         }
         Err(e) => {
             if let gltf::Error::Deserialize(de) = &e {
@@ -469,6 +546,9 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
     let mut buffers = Vec::new();
     for buffer in gltf.document.buffers() {
         let pointer = format!("/buffers/{}", buffer.index());
+        if let gltf::buffer::Source::Uri(uri) = buffer.source() {
+            check_external_uri(uri, base_dir).map_err(|e| err(&format!("{pointer}/uri"), e))?;
+        }
         let data =
             gltf::buffer::Data::from_source_and_blob(buffer.source(), Some(base_dir), &mut blob)
                 .map_err(|e| {
@@ -573,12 +653,15 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
                     inner_cone_angle,
                     outer_cone_angle,
                 } => {
-                    if !(0.0..=std::f32::consts::FRAC_PI_2).contains(&outer_cone_angle)
-                        || !(0.0..=outer_cone_angle).contains(&inner_cone_angle)
-                    {
+                    // KHR_lights_punctual: outer in (0, π/2], inner in [0, outer). inner = outer
+                    // (a hard-edged cone, as Blender exports a spot with blend 0) is accepted.
+                    let valid = outer_cone_angle > 0.0
+                        && outer_cone_angle <= std::f32::consts::FRAC_PI_2
+                        && (0.0..=outer_cone_angle).contains(&inner_cone_angle);
+                    if !valid {
                         return Err(err(
                             &format!("{pointer}/spot"),
-                            format!("cone angles must satisfy 0 ≤ inner ({inner_cone_angle}) ≤ outer ({outer_cone_angle}) ≤ π/2"),
+                            format!("cone angles must satisfy 0 ≤ inner ({inner_cone_angle}) ≤ outer ({outer_cone_angle}) ≤ π/2 with outer > 0"),
                         ));
                     }
                     PunctualKind::Spot {

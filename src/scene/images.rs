@@ -105,6 +105,15 @@ pub fn load_textures(
     let mut images = Vec::new();
     for image in document.images() {
         let pointer = format!("/images/{}", image.index());
+        if let gltf::image::Source::Uri { uri, .. } = image.source() {
+            super::gltf_loader::check_external_uri(uri, base_dir).map_err(|e| {
+                SceneError::new(
+                    file,
+                    &format!("{pointer}/uri"),
+                    format!("cannot load the image: {e}"),
+                )
+            })?;
+        }
         let data = if is_webp(&image) {
             decode_webp(&image, buffers, base_dir)
         } else {

@@ -27,7 +27,7 @@ mod variants_ext;
 
 pub use camera::{Camera, FilmRays, Projection};
 pub use environment::{Environment, EnvironmentMap};
-pub use gltf_loader::{available_memory_bytes, SUPPORTED_EXTENSIONS};
+pub use gltf_loader::{available_memory_bytes, read_scene_bytes, SUPPORTED_EXTENSIONS};
 pub use material::{
     AlphaMode, Anisotropy, Attenuation, Clearcoat, ColorSpec, DiffuseTransmission, Ior,
     Iridescence, Material, MaterialModel, Sheen,

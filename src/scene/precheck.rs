@@ -208,12 +208,28 @@ pub fn glb_json<'a>(bytes: &'a [u8], file: &Path) -> Result<&'a [u8], SceneError
         )));
     }
     let mut offset = 20 + ((chunk + 3) & !3);
+    let mut bin_chunks = 0;
     while offset + 8 <= length {
         let n = u32_at(offset).unwrap_or(0);
         if offset + 8 + n > length {
             return Err(err(format!(
                 "a chunk at byte {offset} declares {n} bytes past the end of the file"
             )));
+        }
+        // glTF 2.0 §4.4.3: one JSON chunk, first; at most one BIN chunk.
+        match bytes.get(offset + 4..offset + 8) {
+            Some(b"JSON") => {
+                return Err(err(format!(
+                    "a second JSON chunk at byte {offset} (a GLB has exactly one)"
+                )))
+            }
+            Some(b"BIN\0") if bin_chunks > 0 => {
+                return Err(err(format!(
+                    "a second BIN chunk at byte {offset} (a GLB has at most one)"
+                )))
+            }
+            Some(b"BIN\0") => bin_chunks += 1,
+            _ => {}
         }
         offset += 8 + ((n + 3) & !3);
     }
@@ -387,6 +403,153 @@ impl Check<'_> {
         Ok(())
     }
 
+    /// glTF 2.0 §5.12 (camera): `type` names which of `perspective` and `orthographic` the
+    /// camera has, and it has exactly that one. (The `gltf` crate panics on a camera whose type
+    /// names the object it lacks.)
+    fn cameras(&self) -> Result<(), SceneError> {
+        for (i, cam) in each(self.root, "cameras") {
+            let p = format!("/cameras/{i}");
+            let ty = cam.get("type");
+            let Some(ty) = ty
+                .and_then(Value::as_str)
+                .filter(|t| ["perspective", "orthographic"].contains(t))
+            else {
+                return Err(self.err(
+                    &format!("{p}/type"),
+                    format!(
+                        "expected \"perspective\" or \"orthographic\", found {}",
+                        ty.map_or("nothing".into(), Value::to_string)
+                    ),
+                ));
+            };
+            let other = if ty == "perspective" {
+                "orthographic"
+            } else {
+                "perspective"
+            };
+            if !cam.get(ty).is_some_and(Value::is_object) {
+                return Err(self.err(
+                    &p,
+                    format!("a camera of type \"{ty}\" needs a `{ty}` object"),
+                ));
+            }
+            if cam.get(other).is_some() {
+                return Err(self.err(
+                    &format!("{p}/{other}"),
+                    format!(
+                        "a camera of type \"{ty}\" must not also have `{other}` (glTF 2.0 §5.12)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// glTF 2.0 §3.6 and §5.11 (bufferView): a view lies inside its buffer's `byteLength`, and
+    /// its `byteStride`, when given, is 4–252 and a multiple of 4.
+    fn buffer_views(&self) -> Result<(), SceneError> {
+        for (i, v) in each(self.root, "bufferViews") {
+            let p = format!("/bufferViews/{i}");
+            let b = v.get("buffer").and_then(Value::as_u64).unwrap_or(0) as usize;
+            let buffer_len = self.root["buffers"][b]
+                .get("byteLength")
+                .and_then(Value::as_u64);
+            let offset = v.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
+            let len = v.get("byteLength").and_then(Value::as_u64).unwrap_or(0);
+            if let Some(buffer_len) = buffer_len {
+                if offset.saturating_add(len) > buffer_len {
+                    return Err(self.err(
+                        &p,
+                        format!(
+                            "bytes {offset}..{} lie past the end of its buffer (buffer {b}, byteLength {buffer_len})",
+                            offset.saturating_add(len)
+                        ),
+                    ));
+                }
+            }
+            if let Some(stride) = v.get("byteStride") {
+                let ok = stride
+                    .as_u64()
+                    .is_some_and(|s| (4..=252).contains(&s) && s % 4 == 0);
+                if !ok {
+                    return Err(self.err(
+                        &format!("{p}/byteStride"),
+                        format!("expected a multiple of 4 from 4 to 252 bytes, found {stride}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// glTF 2.0 §3.6.2.4 and §5.1 (accessor): `count` ≥ 1, and the accessor's offset into its
+    /// view and into its buffer are multiples of its component size.
+    fn accessor_layout(&self, i: usize, a: &Value, component_type: u64) -> Result<(), SceneError> {
+        let p = format!("/accessors/{i}");
+        // (A count that is not an integer is the deserialiser's type error, reported later.)
+        if a.get("count").and_then(Value::as_u64) == Some(0) {
+            return Err(self.err(
+                &format!("{p}/count"),
+                "expected a count of at least 1, found 0".into(),
+            ));
+        }
+        let size = match component_type {
+            BYTE | UNSIGNED_BYTE => 1,
+            SHORT | UNSIGNED_SHORT => 2,
+            _ => 4,
+        };
+        let offset = a.get("byteOffset").and_then(Value::as_u64).unwrap_or(0);
+        let view_offset = a
+            .get("bufferView")
+            .and_then(Value::as_u64)
+            .and_then(|v| self.root["bufferViews"][v as usize].get("byteOffset"))
+            .and_then(Value::as_u64)
+            .unwrap_or(0);
+        if offset % size != 0 || (offset + view_offset) % size != 0 {
+            return Err(self.err(
+                &format!("{p}/byteOffset"),
+                format!(
+                    "{} starts at byte {offset} of its bufferView and byte {} of its buffer; both must be multiples of its {size}-byte component",
+                    component_name(component_type),
+                    offset + view_offset
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// glTF 2.0 §3.5.2 (scene): a scene's `nodes` are distinct root nodes.
+    fn scene_roots(&self) -> Result<(), SceneError> {
+        let mut is_child = vec![false; self.len("nodes")];
+        for (_, node) in each(self.root, "nodes") {
+            for (_, c) in each(node, "children") {
+                if let Some(flag) = c.as_u64().and_then(|c| is_child.get_mut(c as usize)) {
+                    *flag = true;
+                }
+            }
+        }
+        for (i, scene) in each(self.root, "scenes") {
+            let mut seen = std::collections::HashSet::new();
+            for (k, n) in each(scene, "nodes") {
+                let p = format!("/scenes/{i}/nodes/{k}");
+                let n = n.as_u64().unwrap_or(0) as usize;
+                if !seen.insert(n) {
+                    return Err(self.err(
+                        &p,
+                        format!("node {n} is listed twice (a scene's nodes are distinct)"),
+                    ));
+                }
+                if is_child[n] {
+                    return Err(self.err(
+                        &p,
+                        format!("node {n} is a child of another node; a scene lists root nodes only (glTF 2.0 §3.5.2)"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn accessor(&self, i: usize) -> &Value {
         &self.root["accessors"][i]
     }
@@ -405,7 +568,20 @@ impl Check<'_> {
                     minor.parse::<u32>().ok()?;
                     major.parse::<u32>().ok()
                 });
+            let minor = v
+                .as_str()
+                .and_then(|t| t.split_once('.'))
+                .and_then(|(_, m)| m.parse::<u32>().ok());
             match major {
+                Some(2) if key == "minVersion" && minor != Some(0) => {
+                    return Err(self.err(
+                        &format!("/asset/{key}"),
+                        format!(
+                            "the file needs glTF {} (unweave reads glTF 2.0)",
+                            v.as_str().unwrap_or_default()
+                        ),
+                    ))
+                }
                 Some(2) => {}
                 Some(m) => {
                     return Err(self.err(
@@ -673,6 +849,7 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
                 format!("{ct} is not a glTF component type"),
             ));
         }
+        c.accessor_layout(i, a, ct)?;
     }
     for (i, v) in each(root, "bufferViews") {
         c.index(
@@ -684,6 +861,8 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
             return Err(c.err(&format!("/bufferViews/{i}"), "has no `buffer`".into()));
         }
     }
+    c.buffer_views()?;
+    c.cameras()?;
     for (i, img) in each(root, "images") {
         let p = format!("/images/{i}");
         let view = c.index(
@@ -716,8 +895,22 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
     let mut mesh_targets = Vec::new();
     for (m, mesh) in each(root, "meshes") {
         let mut target_counts = Vec::new();
+        if each(mesh, "primitives").next().is_none() {
+            return Err(c.err(
+                &format!("/meshes/{m}/primitives"),
+                "expected at least one primitive".into(),
+            ));
+        }
         for (k, prim) in each(mesh, "primitives") {
             let p = format!("/meshes/{m}/primitives/{k}");
+            if let Some(mode) = prim.get("mode") {
+                if mode.as_u64().is_none_or(|m| m > 6) {
+                    return Err(c.err(
+                        &format!("{p}/mode"),
+                        format!("expected a topology 0–6 (POINTS … TRIANGLE_FAN), found {mode}"),
+                    ));
+                }
+            }
             c.index(prim.get("material"), &format!("{p}/material"), "materials")?;
             if let Some(i) = c.index(prim.get("indices"), &format!("{p}/indices"), "accessors")? {
                 let a = c.accessor(i);
@@ -842,6 +1035,7 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
             c.index(Some(n), &format!("/scenes/{i}/nodes/{k}"), "nodes")?;
         }
     }
+    c.scene_roots()?;
     c.index(root.get("scene"), "/scene", "scenes")?;
     super::instancing_ext::check(root, file)?;
     Ok(())

@@ -286,10 +286,11 @@ impl Spectrum {
     /// # Errors
     /// I/O errors naming the file, CSV errors with file and line, several value columns.
     pub fn from_csv_file(path: &Path) -> Result<Self, SpectrumError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SpectrumError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = crate::io::bounded::read_text_bounded(path, crate::io::bounded::MAX_TEXT_BYTES)
+            .map_err(|e| SpectrumError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
         Self::from_csv_text(&text, &path.display().to_string())
     }
 
