@@ -2133,3 +2133,115 @@ fn byte_order_mark_and_duplicate_glb_chunks() {
     .unwrap_err();
     assert!(e.contains("a second BIN chunk"), "{e}");
 }
+
+/// An output never replaces an input or another output (the scene, the EXR, the --png preview
+/// and the --stats JSON of one render; the input, output and LUT of `display` and `lut apply`),
+/// whatever spelling of the path names it; and inputs that never end (/dev/zero) are refused
+/// instead of read until memory runs out.
+#[test]
+fn outputs_never_overwrite_inputs_and_reads_are_bounded() {
+    let d = scratch("same-file");
+    let scene = d.join("s.gltf");
+    std::fs::copy(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/punctual.gltf"),
+        &scene,
+    )
+    .unwrap();
+    let original = std::fs::read(&scene).unwrap();
+    let s = scene.to_str().unwrap();
+    let exr = d.join("r.exr");
+    let exr = exr.to_str().unwrap();
+    let dotted = format!("{}/./s.gltf", d.display());
+    let base = ["render", s, "--res", "4x4", "--spp", "1", "-q"];
+    let run = |extra: &[&str]| {
+        let out = bin().args(base).args(extra).output().unwrap();
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    for (extra, says) in [
+        (
+            vec!["-o", exr, "--stats", &dotted],
+            "the scene and --stats are the same file",
+        ),
+        (
+            vec!["-o", exr, "--stats", exr],
+            "-o and --stats are the same file",
+        ),
+        (
+            vec!["-o", exr, "--png", "x.png", "--stats", "./x.png"],
+            "--png and --stats are the same file",
+        ),
+    ] {
+        let (ok, stderr) = run(&extra);
+        assert!(
+            !ok && stderr.lines().count() == 1 && stderr.contains(says),
+            "{extra:?}: {stderr}"
+        );
+    }
+    assert_eq!(
+        std::fs::read(&scene).unwrap(),
+        original,
+        "the scene is intact"
+    );
+    assert!(!Path::new(exr).exists());
+    if Path::new("/dev/zero").exists() {
+        let out = bin()
+            .args(["render", "/dev/zero", "-o", exr])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success()
+                && stderr.contains("/dev/zero: cannot read the scene: not a regular file"),
+            "{stderr}"
+        );
+        let mut doc = triangle_doc();
+        doc["buffers"][0]["uri"] = json!("/dev/zero");
+        let e = load(&doc).unwrap_err();
+        assert!(
+            e.contains("/buffers/0/uri: cannot read `/dev/zero`: not a regular file"),
+            "{e}"
+        );
+    }
+}
+
+/// Usage errors are one line naming the argument, with clap's possible values or tip folded in
+/// and the --help that explains it; a --sample-range beyond the largest --spp and a --png the
+/// preview cannot write are refused before the render.
+#[test]
+fn usage_errors_are_one_line_and_checked_before_the_render() {
+    let d = scratch("usage");
+    let exr = d.join("r.exr");
+    let exr = exr.to_str().unwrap();
+    for (args, says) in [
+        (vec!["render", "--mode", "foo"], "invalid value 'foo' for '--mode <MODE>'; [possible values: spectral, rgb] (see `unweave render --help`)"),
+        (vec!["rendr"], "unrecognized subcommand 'rendr'; tip: a similar subcommand exists: 'render' (see `unweave --help`)"),
+        (vec!["color", "convert", "--from", "srgb", "--to", "lab", "1", "2"], "(see `unweave color convert --help`)"),
+        (vec!["lut", "apply"], "the following required arguments were not provided: --output"),
+    ] {
+        let out = bin().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.starts_with("error: ") && stderr.contains(says), "{args:?}: {stderr}");
+    }
+    let render = ["render", "--res", "4x4", "-q", "-o", exr];
+    for (extra, says) in [
+        (
+            vec!["--sample-range", "4294967296..4294967297"],
+            "END must be at most 16777216",
+        ),
+        (
+            vec!["--spp", "1", "--png", "x.exr2"],
+            "name the output *.png",
+        ),
+        (
+            vec!["--spp", "1", "--png", "x.png", "--bits", "3"],
+            "--bits 3: expected 8 or 16",
+        ),
+    ] {
+        assert_cli_refused(&d, &[&render[..], &extra[..]].concat(), says);
+    }
+}
