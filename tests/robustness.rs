@@ -2245,3 +2245,148 @@ fn usage_errors_are_one_line_and_checked_before_the_render() {
         assert_cli_refused(&d, &[&render[..], &extra[..]].concat(), says);
     }
 }
+
+/// Inputs that rendered black without a word: a camera or an aimed light on a node whose world
+/// transform collapses (scale 0; a camera has no orientation, a spot or directional light no
+/// direction), and EXR headers whose `whiteLuminance` or `chromaticities` are no calibration.
+#[test]
+fn degenerate_transforms_and_exr_calibration_are_refused() {
+    let light_node = |d: &Value| {
+        d["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|n| n.pointer("/extensions/KHR_lights_punctual").is_some())
+            .unwrap()
+    };
+    for light in [
+        json!({"type": "directional", "intensity": 2.0}),
+        json!({"type": "spot", "intensity": 2.0, "spot": {"outerConeAngle": 0.5}}),
+    ] {
+        assert_refused(
+            |d| {
+                d["extensions"]["KHR_lights_punctual"]["lights"][0] = light;
+                let n = light_node(d);
+                d["nodes"][n]["scale"] = json!([0.0, 0.0, 0.0]);
+            },
+            &["/nodes/", "collapses its −Z axis", "no direction"],
+        );
+    }
+    // A point light has no direction to lose; a tiny scale keeps a direction (found in f64).
+    let mut doc = triangle_doc();
+    let n = light_node(&doc);
+    doc["nodes"][n]["scale"] = json!([0.0, 0.0, 0.0]);
+    assert!(load(&doc).is_ok());
+    doc["extensions"]["KHR_lights_punctual"]["lights"][0] =
+        json!({"type": "directional", "intensity": 2.0});
+    doc["nodes"][n]["scale"] = json!([1e-30, 1e-30, 1e-30]);
+    assert!(load(&doc).is_ok());
+    for scale in [[0.0, 0.0, 0.0], [0.0, 1.0, 1.0]] {
+        assert_refused(
+            |d| {
+                add_camera(d, "perspective", json!({"yfov": 0.5, "znear": 0.1}));
+                let last = d["nodes"].as_array().unwrap().len() - 1;
+                d["nodes"][last]["scale"] = json!(scale);
+            },
+            &["/nodes/", "camera's world transform is singular"],
+        );
+    }
+    // A valid EXR whose header values are then overwritten in place (the writer refuses to
+    // write them): `name\0type\0`, a 4-byte size, then the value.
+    let dir = scratch("calibration");
+    let good = dir.join("good.exr");
+    let srgb = unweave::color::RgbSpace::srgb();
+    unweave::io::write_exr(
+        &good,
+        &unweave::io::ExrImage::rgb(2, 2, srgb, |_| [0.5, 0.2, 0.1]),
+    )
+    .unwrap();
+    let bytes = std::fs::read(&good).unwrap();
+    let patched = |attribute: &[u8], value: &[f32]| {
+        let at = bytes
+            .windows(attribute.len())
+            .position(|w| w == attribute)
+            .unwrap()
+            + attribute.len()
+            + 4;
+        let mut b = bytes.clone();
+        for (k, v) in value.iter().enumerate() {
+            b[at + 4 * k..at + 4 * k + 4].copy_from_slice(&v.to_le_bytes());
+        }
+        b
+    };
+    let white: &[u8] = b"whiteLuminance\0float\0";
+    let chroma: &[u8] = b"chromaticities\0chromaticities\0";
+    for (name, file, says) in [
+        (
+            "w0.exr",
+            patched(white, &[0.0]),
+            "attribute whiteLuminance is 0; expected a positive number",
+        ),
+        (
+            "wnan.exr",
+            patched(white, &[f32::NAN]),
+            "attribute whiteLuminance is NaN",
+        ),
+        (
+            "flat.exr",
+            patched(chroma, &[0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3127, 0.329]),
+            "is not an RGB space",
+        ),
+        (
+            "nan.exr",
+            patched(chroma, &[f32::NAN; 8]),
+            "is not an RGB space",
+        ),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, file).unwrap();
+        let out_dir = scratch(&format!("calibration-out-{name}"));
+        let png = out_dir.join("o.png");
+        assert_cli_refused(
+            &out_dir,
+            &[
+                "display",
+                path.to_str().unwrap(),
+                "-o",
+                png.to_str().unwrap(),
+            ],
+            says,
+        );
+    }
+    // The unpatched file displays.
+    let out_dir = scratch("calibration-out-good");
+    run_ok(&[
+        "display",
+        good.to_str().unwrap(),
+        "-o",
+        out_dir.join("o.png").to_str().unwrap(),
+    ]);
+}
+
+/// `color`: an xyY with y = 0 but Y ≠ 0 has no XYZ, and a ΔE that overflows f64 is no answer;
+/// both are refused instead of printed as black or NaN.
+#[test]
+fn colour_values_without_an_answer_are_refused() {
+    let d = scratch("no-answer");
+    assert_cli_refused(
+        &d,
+        &[
+            "color", "convert", "--from", "xyy", "--to", "srgb", "0.2", "0", "0.5",
+        ],
+        "y = 0 with Y ≠ 0 is no colour",
+    );
+    assert_cli_refused(
+        &d,
+        &["color", "delta-e", "1e200", "0", "0", "50", "0", "0"],
+        "is not a finite number",
+    );
+    // Black (Y = 0) at y = 0 is still black.
+    let out = bin()
+        .args([
+            "color", "convert", "--from", "xyy", "--to", "srgb", "--json", "0.2", "0", "0",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+}

@@ -492,6 +492,14 @@ fn convert(a: &ConvertArgs, o: &mut String) -> anyhow::Result<()> {
         bail!("value {bad} is not a finite number");
     }
     let v = DVec3::from_slice(&a.values);
+    if matches!(from, Space::Xyy) && v.y == 0.0 && v.z != 0.0 {
+        bail!(
+            "xyY {} {} {}: y = 0 with Y ≠ 0 is no colour (X = xY/y and Z = (1 − x − y)Y/y are undefined)",
+            v.x,
+            v.y,
+            v.z
+        );
+    }
     let out = match (from, to) {
         // RGB → RGB through the combined matrix (identical result, one rounding).
         (Space::Rgb(f), Space::Rgb(t)) if a.adapt.is_none() => conversion_matrix(f, t, None) * v,
@@ -532,6 +540,12 @@ fn delta(a: &DeltaEArgs, o: &mut String) -> anyhow::Result<()> {
         Formula::Ciede2000 => DeltaEFormula::Ciede2000,
     };
     let d = delta_e(formula, lab1, lab2);
+    if !d.is_finite() {
+        bail!(
+            "ΔE of L*a*b* {:e} {:e} {:e} and {:e} {:e} {:e} is not a finite number (the components are too large for the formula in f64)",
+            lab1.x, lab1.y, lab1.z, lab2.x, lab2.y, lab2.z
+        );
+    }
     if a.json {
         say!(o, "{}", json!({ "delta_e": d }));
     } else {

@@ -528,12 +528,32 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
         attributes.push((name.to_string(), value));
     }
     attributes.sort_by(|a, b| a.0.cmp(&b.0));
+    let white_luminance = first.attributes.white_luminance;
+    if let Some(w) = white_luminance.filter(|w| !(w.is_finite() && *w > 0.0)) {
+        return Err(format_error(
+            path,
+            format!("attribute whiteLuminance is {w}; expected a positive number (the cd/m² of RGB 1, 1, 1)"),
+        ));
+    }
+    if let Some(c) = chromaticities {
+        // Finite, the white inside the diagram (y > 0), the primaries spanning a triangle.
+        let [r, g, b, w] = c.map(|p| glam::DVec2::new(f64::from(p[0]), f64::from(p[1])));
+        let area = (g - r).perp_dot(b - r).abs() / 2.0;
+        if !(c.iter().flatten().all(|v| v.is_finite()) && w.y > 0.0 && area > 1e-6) {
+            return Err(format_error(
+                path,
+                format!(
+                    "attribute chromaticities {c:?} is not an RGB space: expected finite CIE xy of three primaries that span a triangle and a white with y > 0"
+                ),
+            ));
+        }
+    }
     Ok(ExrImage {
         width,
         height,
         layers,
         chromaticities,
-        white_luminance: first.attributes.white_luminance,
+        white_luminance,
         attributes,
         half: all_half,
     })

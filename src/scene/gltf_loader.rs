@@ -1371,15 +1371,40 @@ impl<'a> Builder<'a> {
             if let Some(def) = light_defs.get(light.index()) {
                 let mut l = def.clone();
                 l.position = world.transform_point3(Vec3::ZERO);
-                l.direction = world
-                    .transform_vector3(Vec3::NEG_Z)
-                    .normalize_or(Vec3::NEG_Z);
+                // In f64, so that a tiny but non-zero scale still gives a direction.
+                let direction = world.as_dmat4().transform_vector3(glam::DVec3::NEG_Z);
+                let aimed = !matches!(l.kind, PunctualKind::Point);
+                match direction.try_normalize() {
+                    Some(d) => l.direction = d.as_vec3(),
+                    None if aimed => {
+                        return Err(SceneError::new(
+                            self.file,
+                            &format!("/nodes/{}", node.index()),
+                            format!(
+                                "the world transform of light `{}` collapses its −Z axis (a scale of 0), so the light has no direction",
+                                l.name
+                            ),
+                        ))
+                    }
+                    None => {}
+                }
                 self.lights.push(l);
             }
         }
         if let Some(cam) = node.camera() {
             let projection = self.camera_projection(&cam)?;
-            let (_scale, rotation, translation) = world.to_scale_rotation_translation();
+            // The rigid part, in f64 so that a tiny but non-zero scale still gives a rotation.
+            let (scale, rotation, translation) = world.as_dmat4().to_scale_rotation_translation();
+            let (rotation, translation) = (rotation.as_quat(), translation.as_vec3());
+            if !(scale.is_finite() && scale.cmpne(glam::DVec3::ZERO).all() && rotation.is_finite())
+            {
+                return Err(SceneError::new(
+                    self.file,
+                    &format!("/nodes/{}", node.index()),
+                    "the camera's world transform is singular (a scale of 0): it has no orientation"
+                        .to_string(),
+                ));
+            }
             self.cameras.push(Camera {
                 name: cam
                     .name()

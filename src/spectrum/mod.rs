@@ -88,6 +88,11 @@ fn line_suffix(line: usize) -> String {
     }
 }
 
+/// Smallest and largest peak of an emission spectrum's shape (see
+/// [`Spectrum::check_emission_shape`]).
+const EMISSION_PEAK_MIN: f32 = 1e-30;
+const EMISSION_PEAK_MAX: f32 = 1e30;
+
 /// A continuous spectral function of wavelength (nm).
 ///
 /// Cheap to clone: tabulated data are shared behind an `Arc`.
@@ -206,6 +211,20 @@ impl Spectrum {
         }
     }
 
+    /// When every tabulated sample lies below 360 nm or above 830 nm, so that the spectrum is
+    /// its end value held over the whole domain: a sentence saying so (None otherwise).
+    #[must_use]
+    pub fn samples_outside_domain(&self) -> Option<String> {
+        let knots = self.knots_nm();
+        let lo = knots.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = knots.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        (!knots.is_empty() && (hi < LAMBDA_MIN_NM || lo > LAMBDA_MAX_NM)).then(|| {
+            format!(
+                "its samples lie at {lo}–{hi} nm, outside {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm, so it is one end value held over the whole domain"
+            )
+        })
+    }
+
     /// Smallest and largest value over 360–830 nm (sampled at 1 nm and at table knots).
     #[must_use]
     pub fn range_on_domain(&self) -> (f32, f32) {
@@ -247,6 +266,16 @@ impl Spectrum {
         if hi <= 0.0 {
             return Err(SpectrumError::Invalid(format!(
                 "the emission spectrum is zero over {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm, so it cannot carry a luminance"
+            )));
+        }
+        if let Some(outside) = self.samples_outside_domain() {
+            return Err(SpectrumError::Invalid(outside));
+        }
+        // The shape is scaled to the photometric quantity in f32: its integral against the CMFs
+        // (≈ 100 × its peak) must neither overflow nor lose its digits to subnormals.
+        if !(EMISSION_PEAK_MIN..=EMISSION_PEAK_MAX).contains(&hi) {
+            return Err(SpectrumError::Invalid(format!(
+                "the emission spectrum's largest value over {LAMBDA_MIN_NM}–{LAMBDA_MAX_NM} nm is {hi:e}, outside {EMISSION_PEAK_MIN:e}–{EMISSION_PEAK_MAX:e}; it sets only the shape (the photometric quantity sets the scale), so rescale its values"
             )));
         }
         Ok(())
@@ -341,6 +370,9 @@ impl Spectrum {
     pub fn reflectance_warnings(&self, what: &str) -> Vec<String> {
         let (lo, hi) = self.range_on_domain();
         let mut w = Vec::new();
+        if let Some(outside) = self.samples_outside_domain() {
+            w.push(format!("{what}: {outside}"));
+        }
         if lo < 0.0 {
             w.push(format!(
                 "{what}: reflectance has negative values (min {lo}); they are clamped to 0"
@@ -388,6 +420,26 @@ mod tests {
         assert!(table(vec![531.0, 532.0, 533.0], vec![0.0, 1.0, 0.0])
             .check_emission_shape()
             .is_ok());
+        // A table wholly outside the domain is one value held over it: refused as an emission,
+        // warned about as a reflectance; one that reaches into the domain is neither.
+        let infrared = table(vec![1000.0, 1100.0], vec![0.5, 0.3]);
+        let e = infrared.check_emission_shape().unwrap_err().to_string();
+        assert!(
+            e.contains("its samples lie at 1000–1100 nm, outside 360–830 nm"),
+            "{e}"
+        );
+        assert_eq!(infrared.reflectance_warnings("ir.csv").len(), 1);
+        let reaching = table(vec![800.0, 1100.0], vec![0.5, 0.3]);
+        assert!(reaching.check_emission_shape().is_ok());
+        assert!(reaching.reflectance_warnings("r.csv").is_empty());
+        // Peaks beyond what the f32 scaling to a photometric quantity can carry.
+        for peak in [1e-35_f32, 1e35] {
+            let e = table(vec![400.0, 700.0], vec![peak, peak])
+                .check_emission_shape()
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("rescale its values"), "{e}");
+        }
     }
 
     #[test]
