@@ -498,7 +498,7 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             check_extension(&output, "cube", "lut bake")?;
             let lut = bake_lut(&transform, shaper, size, scene_max);
             let title = format!(
-                "unweave bake: {:?} on {}",
+                "unweave bake: {:?} on {}; apply with --baked --shaper {shaper}",
                 transform.tone,
                 display_name(&transform.display)
             );

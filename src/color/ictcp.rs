@@ -3,15 +3,22 @@
 //! Input is **absolute** CIE XYZ in cd/m² with a D65 white (no chromatic adaptation): XYZ →
 //! linear BT.2020 RGB (matrix derived from the BT.2020 primaries, see [`RgbSpace::rec2020`]) →
 //! LMS (BT.2100 matrix, integers/4096) → SMPTE ST 2084 PQ inverse EOTF of each channel in
-//! cd/m² (`display::transfer::pq_inverse_eotf`, 10 000 cd/m² = 1) → ICtCp (BT.2100 matrix,
-//! integers/4096). Note that PQ(0) = 7.3·10⁻⁷, so black has I = 7.3·10⁻⁷, not 0.
+//! cd/m² (10 000 cd/m² = 1) → ICtCp (BT.2100 matrix, integers/4096). Note that PQ(0) =
+//! 7.3·10⁻⁷, so black has I = 7.3·10⁻⁷, not 0.
+//!
+//! The PQ curve is not clamped to 0–10 000 cd/m² here (`display::transfer::
+//! pq_inverse_eotf_extended`, as colour-science's `XYZ_to_ICtCp`): clamping each LMS channel
+//! separately would shift the hue of colours brighter than 10 000 cd/m² or outside the BT.2020
+//! LMS gamut; a negative LMS channel gets the curve's odd continuation.
 
 use std::sync::OnceLock;
 
 use glam::{DMat3, DVec3};
 
 use super::RgbSpace;
-use crate::display::transfer::{pq_eotf, pq_inverse_eotf};
+use crate::display::transfer::{
+    pq_eotf_extended as pq_eotf, pq_inverse_eotf_extended as pq_inverse_eotf,
+};
 
 struct Matrices {
     xyz_to_lms: DMat3,
@@ -72,6 +79,32 @@ pub fn ictcp_to_xyz(ictcp: DVec3) -> DVec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn colours_beyond_the_pq_range_keep_their_hue_and_round_trip() {
+        // colour-science 0.4.7, XYZ_to_ICtCp(RGB_to_XYZ(sRGB, rgb) × 10 000): an out-of-gamut
+        // sRGB colour at 10 000 cd/m² (negative and above-range LMS) and a white at 10⁶ cd/m².
+        let srgb = RgbSpace::srgb();
+        for (rgb, want) in [
+            (
+                [-0.2, 0.5, 1.3],
+                [0.906_787_11, 0.099_797_91, -0.153_899_69],
+            ),
+            ([100.0, 100.0, 100.0], [1.419_107_54, 0.0, 0.0]),
+        ] {
+            let xyz = srgb.rgb_to_xyz * DVec3::from_array(rgb) * 10_000.0;
+            let v = xyz_to_ictcp(xyz);
+            assert!(
+                (v - DVec3::from_array(want)).abs().max_element() < 3e-5,
+                "{rgb:?}: {v}"
+            );
+            let back = ictcp_to_xyz(v);
+            assert!(
+                ((back - xyz).abs() / xyz.abs().max_element()).max_element() < 1e-9,
+                "{back} vs {xyz}"
+            );
+        }
+    }
 
     #[test]
     fn white_is_achromatic_and_round_trips() {

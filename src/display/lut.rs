@@ -558,6 +558,22 @@ pub enum Shaper {
     },
 }
 
+/// The shaper as `--shaper` spells it (`log2:min=-10,max=6.5`), so that a baked LUT's title
+/// says which shaper to apply it with.
+impl std::fmt::Display for Shaper {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Log2 {
+                min_stops,
+                max_stops,
+            } => write!(f, "log2:min={min_stops},max={max_stops}"),
+            Self::Pq { scale_cd_m2 } => write!(f, "pq:scale={scale_cd_m2}"),
+            Self::Sqrt { max } => write!(f, "sqrt:max={max}"),
+            Self::Sqrt2 { max } => write!(f, "sqrt2:max={max}"),
+        }
+    }
+}
+
 /// Names accepted by `--shaper`.
 pub const SHAPER_NAMES: [&str; 4] = ["log2", "pq", "sqrt", "sqrt2"];
 
@@ -726,6 +742,21 @@ pub fn lut_from_strip(
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn shaper_is_written_as_the_command_line_spells_it() {
+        for text in [
+            "log2:min=-10,max=6.5",
+            "pq:scale=100",
+            "sqrt:max=16",
+            "sqrt2:max=4",
+        ] {
+            let shaper: Shaper = text.parse().unwrap();
+            assert_eq!(shaper.to_string(), text);
+            assert_eq!(shaper.to_string().parse::<Shaper>().unwrap(), shaper);
+        }
+    }
+
     use super::*;
 
     fn p() -> &'static Path {

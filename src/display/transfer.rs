@@ -146,6 +146,29 @@ pub fn pq_eotf(n: f64) -> f64 {
     PQ_PEAK_CD_M2 * y
 }
 
+/// `x^p` with the sign of `x` (colour-science's `spow`): the PQ curve continued through 0.
+fn signed_pow(x: f64, p: f64) -> f64 {
+    x.abs().powf(p).copysign(x)
+}
+
+/// The PQ inverse EOTF without its clamp to 0–10 000 cd/m²: the curve continued below 0 (odd
+/// powers) and above 10 000, as colour-science's `eotf_inverse_ST2084` and the ICtCp of
+/// out-of-range or negative LMS need it (BT.2100's ICtCp is defined by this formula on LMS).
+#[must_use]
+pub fn pq_inverse_eotf_extended(l_cd_m2: f64) -> f64 {
+    let ym = signed_pow(l_cd_m2 / PQ_PEAK_CD_M2, PQ_M1);
+    signed_pow((PQ_C1 + PQ_C2 * ym) / (1.0 + PQ_C3 * ym), PQ_M2)
+}
+
+/// The inverse of [`pq_inverse_eotf_extended`] for signals whose luminance is ≥ 0 (colour-
+/// science's `eotf_ST2084`: a signal below PQ(0) decodes to 0 cd/m²), without the clamp of the
+/// signal to 0–1.
+#[must_use]
+pub fn pq_eotf_extended(n: f64) -> f64 {
+    let np = signed_pow(n, 1.0 / PQ_M2);
+    PQ_PEAK_CD_M2 * signed_pow((np - PQ_C1).max(0.0) / (PQ_C2 - PQ_C3 * np), 1.0 / PQ_M1)
+}
+
 const HLG_A: f64 = 0.178_832_77;
 const HLG_B: f64 = 1.0 - 4.0 * HLG_A;
 // c = 0.5 − a ln(4a)  (BT.2100-2 Table 5: 0.55991073)

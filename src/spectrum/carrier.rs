@@ -188,6 +188,30 @@ impl ColorContext {
         self.xyz_to_working * (xyz * (luminance_cd_m2 / xyz.y))
     }
 
+    /// An emission's working RGB brought into the working gamut at its own luminance: a colour
+    /// with a negative channel (a laser line outside the gamut) is mixed with the grey of equal
+    /// luminance just enough to make that channel 0, so it keeps its luminance and its dominant
+    /// wavelength as seen from the white, and lands on the gamut's boundary. (Clipping the channel
+    /// instead would add luminance: +19 % for a 532 nm line in linear sRGB, +57 % at 465 nm.)
+    #[must_use]
+    pub fn emission_into_gamut(&self, rgb: Vec3) -> Vec3 {
+        let y = self.working_to_xyz.row(1).dot(rgb);
+        if rgb.min_element() >= 0.0 {
+            return rgb;
+        }
+        if y <= 0.0 {
+            return Vec3::ZERO;
+        }
+        // rgb + s (y·1 − rgb) has channel c at 0 for s = −c / (y − c); the largest such s.
+        let s = rgb
+            .to_array()
+            .into_iter()
+            .filter(|c| *c < 0.0)
+            .map(|c| -c / (y - c))
+            .fold(0.0, f32::max);
+        (rgb + s * (Vec3::splat(y) - rgb)).max(Vec3::ZERO)
+    }
+
     /// `s` scaled so that ∫ ȳ s dλ = `luminance` (luminance-normalised carrier units).
     #[must_use]
     pub fn normalise_emission(&self, s: &Spectrum, luminance: f32) -> Spectrum {
@@ -364,12 +388,12 @@ impl Carrier for Rgb {
     }
 
     fn emission(ctx: &ColorContext, c: &ColorSpec) -> Vec3 {
-        // Narrow-band emitters (lasers) can fall outside the working gamut: clipped likewise.
-        match &c.spectrum {
+        // Narrow-band emitters (lasers) can fall outside the working gamut: brought onto its
+        // boundary at their own luminance, which the photometric quantity fixes.
+        ctx.emission_into_gamut(match &c.spectrum {
             Some(s) => ctx.project_emission(s, ColorContext::rec709_luminance(c.rgb)),
             None => ctx.rec709_to_working * c.rgb,
-        }
-        .max(Vec3::ZERO)
+        })
     }
 
     #[inline]
@@ -518,5 +542,31 @@ mod tests {
         assert!(((c.working_to_xyz * rgb).y - 50.0).abs() < 1e-2);
         // Illuminant A is reddish: R > B in sRGB.
         assert!(rgb.x > rgb.z);
+    }
+
+    #[test]
+    fn out_of_gamut_emission_keeps_its_luminance_and_hue() {
+        // A 532 nm laser line (3 nm) at 100 cd/m²: linear sRGB ≈ (−0.77, 1.48, −0.13) per unit Y,
+        // outside the gamut. Clipping the negative channels made it 119 cd/m²; brought to the
+        // boundary along the line from the white it keeps Y = 100 and its dominant wavelength.
+        let c = ctx();
+        let line = Spectrum::tabulated(vec![529.0, 532.0, 535.0], vec![0.0, 1.0, 0.0]).unwrap();
+        let spec = ColorSpec {
+            rgb: Vec3::splat(100.0),
+            spectrum: Some(line.clone()),
+        };
+        let unclipped = c.project_emission(&line, 100.0);
+        assert!(unclipped.x < -50.0 && unclipped.z < 0.0, "{unclipped}");
+        let rgb = Rgb::emission(&c, &spec);
+        let xyz = c.working_to_xyz * rgb;
+        assert!((xyz.y / 100.0 - 1.0).abs() < 1e-5, "{xyz}");
+        assert_eq!(rgb.min_element(), 0.0, "{rgb}");
+        let xy = |v: Vec3| glam::Vec2::new(v.x, v.y) / v.element_sum();
+        let white = xy(c.working_to_xyz * Vec3::ONE);
+        let (to_laser, to_result) = (xy(c.working_to_xyz * unclipped) - white, xy(xyz) - white);
+        assert!(to_laser.perp_dot(to_result).abs() < 1e-5 && to_laser.dot(to_result) > 0.0);
+        // In gamut, nothing changes.
+        let grey = Vec3::new(0.2, 0.5, 0.1);
+        assert_eq!(c.emission_into_gamut(grey), grey);
     }
 }
