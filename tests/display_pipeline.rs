@@ -380,3 +380,53 @@ fn a_luminance_only_exr_is_shown_grey() {
         assert_eq!(&png.rgb[3 * x..3 * x + 3], &[*w; 3], "pixel {x}");
     }
 }
+
+/// The default gamut map (`compress`, ACES S-2020-001's curve with threshold 0.8, power 1.2)
+/// acts once: a colour on the gamut's non-negative boundary, linear Rec.709 (0.5, 0, 0) at
+/// 80 cd/m² white, has relative chroma q = 1, which the curve maps to
+/// q' = 0.8 + 0.2 / (1 + 1^1.2)^(1/1.2) = 0.912 25 along the line to the grey of its luminance
+/// Y = 0.2126 × 0.5; compressing it again after the tone curve gave (0.453, 0.013, 0.013).
+/// `desaturate` and `clip` leave an in-gamut colour alone.
+#[test]
+fn compress_gamut_map_acts_once() {
+    let srgb = unweave::color::RgbSpace::srgb();
+    let input = scratch("primary.exr");
+    write_exr(&input, &ExrImage::rgb(1, 1, srgb, |_| [40.0, 0.0, 0.0])).unwrap();
+    let decode = |extra: &[&str]| {
+        let out = scratch(&format!("primary{}.png", extra.len()));
+        let mut args = vec![
+            "display",
+            s(&input),
+            "-o",
+            s(&out),
+            "--exposure",
+            "nits:80",
+            "--tonemap",
+            "clip",
+            "--bits",
+            "16",
+        ];
+        args.extend_from_slice(extra);
+        let (ok, err) = run_cli(&args);
+        assert!(ok, "{err}");
+        let png = unweave::io::read_png(&out).unwrap();
+        png.rgb
+            .iter()
+            .map(|&v| unweave::display::transfer::srgb_decode(f64::from(v) / 65535.0))
+            .collect::<Vec<f64>>()
+    };
+    let y = 0.212_639 * 0.5;
+    let t = 0.8 + 0.2 / 2f64.powf(1.0 / 1.2);
+    let want = [y + (0.5 - y) * t, y * (1.0 - t), y * (1.0 - t)];
+    let got = decode(&[]);
+    for (g, w) in got.iter().zip(want) {
+        assert!((g - w).abs() < 2e-4, "{got:?} vs {want:?}");
+    }
+    for map in ["desaturate", "clip"] {
+        let got = decode(&["--gamut-map", map]);
+        assert!(
+            (got[0] - 0.5).abs() < 1e-4 && got[1] < 1e-4 && got[2] < 1e-4,
+            "{map}: {got:?}"
+        );
+    }
+}

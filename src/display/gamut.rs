@@ -16,7 +16,13 @@
 //!   far-out colours keep their chroma ordering instead of piling up on the boundary.
 //!
 //! The same mappers with an unbounded top are used before the tone curve to remove the
-//! negative components of out-of-gamut scene colours.
+//! negative components of out-of-gamut scene colours; `compress` then also compresses, once,
+//! the relative chroma above its threshold towards the non-negative boundary (in scene-linear,
+//! where ACES applies its gamut compression). After the tone curve, which can push a colour
+//! past the peak, `compress` gives way to `desaturate` ([`GamutMap::after_tone_curve`]): a
+//! second compression would desaturate every colour near the edge twice (a display primary at
+//! half intensity, linear (0.5, 0, 0), came out as (0.453, 0.013, 0.013) instead of
+//! (0.466, 0.009, 0.009)).
 
 use std::str::FromStr;
 
@@ -92,6 +98,17 @@ fn boundary_t(y: f64, d: DVec3, top: f64) -> f64 {
 }
 
 impl GamutMap {
+    /// The mapper for the display-referred pass after the tone curve: `compress` has already
+    /// compressed chroma in the scene-referred pass, so there it only desaturates what the
+    /// curve pushed out of `[0, peak]³`; the others are themselves.
+    #[must_use]
+    pub fn after_tone_curve(&self) -> GamutMap {
+        match self {
+            GamutMap::Compress { .. } => GamutMap::Desaturate,
+            other => *other,
+        }
+    }
+
     /// Maps `rgb` into `[0, top]³` (`top = f64::INFINITY` removes only negative components),
     /// keeping its luminance `luminance · rgb` where the method is luminance-preserving.
     #[must_use]

@@ -5,10 +5,10 @@
 //! EXR RGB (primaries from `chromaticities`, Rec.709 if absent; × whiteLuminance → cd/m²)
 //!   → exposure            scale × cd/m² → scene value (0.18 = middle grey)       [exposure]
 //!   → display primaries   colorimetric matrix (Bradford if the whites differ)
-//!   → remove negatives    the gamut mapper with an open top
+//!   → gamut map (scene)   the gamut mapper with an open top: negatives removed   [gamut]
 //!   → (scene LUT)         shaper → 3D LUT → inverse shaper                       [lut]
 //!   → tone curve          per channel or on luminance, to [0, peak]              [tonemap]
-//!   → gamut map           into [0, peak]³                                        [gamut]
+//!   → gamut map (display) into [0, peak]³ (compress: by desaturation, once only) [gamut]
 //!   → encode              sRGB / BT.1886 / gamma 2.2 / PQ / HLG / scRGB          [encode, transfer]
 //!   → (display LUT)       3D LUT on the signal
 //!   → quantise            8-bit with TPDF dither, or 16-bit; or half-float EXR
@@ -345,7 +345,11 @@ impl Prepared<'_> {
             }
         }
         let toned = self.t.tone.apply(scene.0, self.t.tone_on, &self.ctx);
-        let mapped = DisplayLinear(self.t.gamut.map(toned, self.ctx.luminance, self.ctx.peak));
+        let mapped = DisplayLinear(self.t.gamut.after_tone_curve().map(
+            toned,
+            self.ctx.luminance,
+            self.ctx.peak,
+        ));
         let encoded = self.t.display.encode(mapped);
         match &self.t.lut {
             Some(LutGrade {
