@@ -2390,3 +2390,65 @@ fn colour_values_without_an_answer_are_refused() {
         .unwrap();
     assert!(out.status.success());
 }
+
+/// A NaN or infinite normal or tangent is refused with its accessor, as positions and texture
+/// coordinates are (it made every path meeting the surface a NaN sample, silently dropped).
+#[test]
+fn non_finite_normals_and_tangents() {
+    for (semantic, ty, values) in [
+        (
+            "NORMAL",
+            "VEC3",
+            vec![0.0, 0.0, 1.0, f32::INFINITY, 0.0, 1.0, 0.0, 0.0, 1.0],
+        ),
+        (
+            "TANGENT",
+            "VEC4",
+            vec![
+                1.0,
+                0.0,
+                0.0,
+                1.0,
+                1.0,
+                0.0,
+                0.0,
+                1.0,
+                f32::NAN,
+                0.0,
+                0.0,
+                1.0,
+            ],
+        ),
+    ] {
+        assert_refused(
+            |d| {
+                let bytes: Vec<u8> = values.iter().flat_map(|c| c.to_le_bytes()).collect();
+                let uri = format!(
+                    "data:application/octet-stream;base64,{}",
+                    unweave::io::base64::encode(&bytes)
+                );
+                let n = bytes.len();
+                d["buffers"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(json!({"byteLength": n, "uri": uri}));
+                let views = d["bufferViews"].as_array_mut().unwrap();
+                views.push(json!({"buffer": 1, "byteLength": n}));
+                let view = views.len() - 1;
+                let accessors = d["accessors"].as_array_mut().unwrap();
+                accessors.push(
+                    json!({"bufferView": view, "componentType": 5126, "count": 3, "type": ty}),
+                );
+                let acc = accessors.len() - 1;
+                d["meshes"][0]["primitives"][0]["attributes"][semantic] = json!(acc);
+            },
+            &[
+                "/accessors/2",
+                &format!(
+                    "{semantic} {} is not finite",
+                    if semantic == "NORMAL" { 1 } else { 2 }
+                ),
+            ],
+        );
+    }
+}

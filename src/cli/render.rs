@@ -96,6 +96,8 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub variant: VariantArgs,
     /// Working space of the film and EXR (and of RGB-mode arithmetic): srgb, acescg, rec2020, p3.
+    /// acescg's white is not D65: colours are Bradford-adapted to it, so the EXR's luminance is
+    /// exact for neutrals and within a few per cent for saturated colours.
     #[arg(long, default_value = "srgb")]
     pub working_space: String,
     /// Observer for the spectral → XYZ projection: cie1931-2, cie1964-10, cie2015-2, cie2015-10.

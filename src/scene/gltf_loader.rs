@@ -1624,6 +1624,33 @@ impl<'a> Builder<'a> {
                     ));
                 }
             }
+            // Non-finite shading frames would turn every path that meets them into NaN.
+            let not_finite =
+                |semantic: gltf::Semantic, what: &str, bad: Option<(usize, String)>| {
+                    bad.map(|(i, v)| {
+                        let acc = prim.get(&semantic).map_or(0, |a| a.index());
+                        self.err(
+                            &format!("/accessors/{acc}"),
+                            format!("{what} {i} is not finite ({v})"),
+                        )
+                    })
+                };
+            let bad_normal = normals.as_ref().and_then(|v| {
+                v.iter()
+                    .position(|n| !n.is_finite())
+                    .map(|i| (i, v[i].to_string()))
+            });
+            if let Some(e) = not_finite(gltf::Semantic::Normals, "NORMAL", bad_normal) {
+                return Err(e);
+            }
+            let bad_tangent = tangents.as_ref().and_then(|v| {
+                v.iter()
+                    .position(|t| !t.is_finite())
+                    .map(|i| (i, v[i].to_string()))
+            });
+            if let Some(e) = not_finite(gltf::Semantic::Tangents, "TANGENT", bad_tangent) {
+                return Err(e);
+            }
             for (what, len) in [
                 ("NORMAL", normals.as_ref().map(Vec::len)),
                 ("TEXCOORD_0", uvs.as_ref().map(Vec::len)),

@@ -188,7 +188,7 @@ impl Context<'_> {
                 }
                 "reflectance" => {
                     let s = self.spectrum(value, &p)?;
-                    let w = s.reflectance_warnings(&p);
+                    let w = s.reflectance_warnings(&format!("{}: {p}", self.file.display()));
                     self.warnings.extend(w);
                     // As the warning says: negative reflectance is clamped to 0.
                     out.reflectance = Some(s.clamped_below(0.0));
