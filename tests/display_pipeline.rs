@@ -318,7 +318,12 @@ fn scrgb_exr_and_sdr_png_are_written() {
 /// `unweave display` with 80 cd/m² mapped to display white through the clip curve, as a 16-bit
 /// PNG (no dither, so every code value is exact): (success, stderr).
 fn display_at_80_cd_m2_white(input: &Path, out: &Path) -> (bool, String) {
-    run_cli(&[
+    display_at_80_cd_m2_white_with(input, out, &[])
+}
+
+/// As [`display_at_80_cd_m2_white`], with `extra` options.
+fn display_at_80_cd_m2_white_with(input: &Path, out: &Path, extra: &[&str]) -> (bool, String) {
+    let mut args = vec![
         "display",
         s(input),
         "-o",
@@ -329,7 +334,9 @@ fn display_at_80_cd_m2_white(input: &Path, out: &Path) -> (bool, String) {
         "clip",
         "--bits",
         "16",
-    ])
+    ];
+    args.extend_from_slice(extra);
+    run_cli(&args)
 }
 
 #[test]
@@ -394,20 +401,7 @@ fn compress_gamut_map_acts_once() {
     write_exr(&input, &ExrImage::rgb(1, 1, srgb, |_| [40.0, 0.0, 0.0])).unwrap();
     let decode = |extra: &[&str]| {
         let out = scratch(&format!("primary{}.png", extra.len()));
-        let mut args = vec![
-            "display",
-            s(&input),
-            "-o",
-            s(&out),
-            "--exposure",
-            "nits:80",
-            "--tonemap",
-            "clip",
-            "--bits",
-            "16",
-        ];
-        args.extend_from_slice(extra);
-        let (ok, err) = run_cli(&args);
+        let (ok, err) = display_at_80_cd_m2_white_with(&input, &out, extra);
         assert!(ok, "{err}");
         let png = unweave::io::read_png(&out).unwrap();
         png.rgb

@@ -2102,24 +2102,6 @@ fn byte_order_mark_and_duplicate_glb_chunks() {
         e.contains("bom.gltf") && e.contains("byte-order mark"),
         "{e}"
     );
-    let glb = |chunks: &[(&[u8; 4], &[u8])]| {
-        let mut body = Vec::new();
-        for (kind, data) in chunks {
-            let mut data = data.to_vec();
-            let pad = if **kind == *b"JSON" { b' ' } else { 0 };
-            while data.len() % 4 != 0 {
-                data.push(pad);
-            }
-            body.extend_from_slice(&(data.len() as u32).to_le_bytes());
-            body.extend_from_slice(*kind);
-            body.extend_from_slice(&data);
-        }
-        let mut out = b"glTF".to_vec();
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&(12 + body.len() as u32).to_le_bytes());
-        out.extend_from_slice(&body);
-        out
-    };
     assert!(load_bytes(&glb(&[(b"JSON", &json)]), "one.glb").is_ok());
     let e = load_bytes(&glb(&[(b"JSON", &json), (b"JSON", &json)]), "two.glb").unwrap_err();
     assert!(

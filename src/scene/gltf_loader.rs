@@ -136,6 +136,15 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
     load_slice(&bytes, path, base_dir)
 }
 
+/// The index and text of the first element of `values` that is not finite.
+fn first_non_finite<T: std::fmt::Display>(
+    values: &[T],
+    finite: impl Fn(&T) -> bool,
+) -> Option<(usize, String)> {
+    let i = values.iter().position(|v| !finite(v))?;
+    Some((i, values[i].to_string()))
+}
+
 /// The file an external (not `data:`) URI of the glTF names, checked to be a regular file of at
 /// most [`MAX_FILE_BYTES`] before the `gltf` crate reads it whole; None for a data URI.
 ///
@@ -1625,31 +1634,23 @@ impl<'a> Builder<'a> {
                 }
             }
             // Non-finite shading frames would turn every path that meets them into NaN.
-            let not_finite =
-                |semantic: gltf::Semantic, what: &str, bad: Option<(usize, String)>| {
-                    bad.map(|(i, v)| {
-                        let acc = prim.get(&semantic).map_or(0, |a| a.index());
-                        self.err(
-                            &format!("/accessors/{acc}"),
-                            format!("{what} {i} is not finite ({v})"),
-                        )
-                    })
-                };
-            let bad_normal = normals.as_ref().and_then(|v| {
-                v.iter()
-                    .position(|n| !n.is_finite())
-                    .map(|i| (i, v[i].to_string()))
-            });
-            if let Some(e) = not_finite(gltf::Semantic::Normals, "NORMAL", bad_normal) {
-                return Err(e);
-            }
-            let bad_tangent = tangents.as_ref().and_then(|v| {
-                v.iter()
-                    .position(|t| !t.is_finite())
-                    .map(|i| (i, v[i].to_string()))
-            });
-            if let Some(e) = not_finite(gltf::Semantic::Tangents, "TANGENT", bad_tangent) {
-                return Err(e);
+            let bad_normal = normals
+                .as_deref()
+                .and_then(|v| first_non_finite(v, |n| n.is_finite()));
+            let bad_tangent = tangents
+                .as_deref()
+                .and_then(|v| first_non_finite(v, |t| t.is_finite()));
+            for (semantic, what, bad) in [
+                (gltf::Semantic::Normals, "NORMAL", bad_normal),
+                (gltf::Semantic::Tangents, "TANGENT", bad_tangent),
+            ] {
+                if let Some((i, v)) = bad {
+                    let acc = prim.get(&semantic).map_or(0, |a| a.index());
+                    return Err(self.err(
+                        &format!("/accessors/{acc}"),
+                        format!("{what} {i} is not finite ({v})"),
+                    ));
+                }
             }
             for (what, len) in [
                 ("NORMAL", normals.as_ref().map(Vec::len)),

@@ -79,16 +79,21 @@ pub fn parse_spectral_csv(text: &str, source: &str) -> Result<SpectralTable, Spe
         }
         let mut parsed = Vec::with_capacity(fields.len());
         for (field, name) in fields.iter().zip(names) {
+            // Quoted in errors at most 40 characters long.
+            let shown = match field.char_indices().nth(40) {
+                Some((cut, _)) => format!("{}…", &field[..cut]),
+                None => (*field).to_string(),
+            };
             let value: f64 = field.parse().map_err(|_| {
                 err(
                     line_no,
-                    format!("column `{name}`: `{field}` is not a number"),
+                    format!("column `{name}`: `{shown}` is not a number"),
                 )
             })?;
             if !value.is_finite() || !(value as f32).is_finite() {
                 return Err(err(
                     line_no,
-                    format!("column `{name}`: `{field}` is not a finite number in the f32 range"),
+                    format!("column `{name}`: `{shown}` is not a finite number in the f32 range"),
                 ));
             }
             parsed.push(value as f32);
@@ -161,5 +166,13 @@ mod tests {
             "bad.csv: no data rows after the header"
         );
         assert!(message("").starts_with("bad.csv: empty file"));
+        // A 100 000-digit value is quoted by its first 40 characters, not echoed whole.
+        let long = message(&format!("wavelength_nm,v\n400,{}\n", "5".repeat(100_000)));
+        assert!(
+            long.contains(&format!("`{}…` is not a finite number", "5".repeat(40))),
+            "{}",
+            &long[..200]
+        );
+        assert!(long.len() < 200, "{} bytes", long.len());
     }
 }
