@@ -2080,6 +2080,12 @@ fn document_structure_follows_the_specification() {
             "needs a `spot` object",
         ],
     );
+    assert_refused(
+        |d| {
+            d["buffers"][0].as_object_mut().unwrap().remove("uri");
+        },
+        &["/buffers/0/uri", "a .gltf buffer needs a `uri`"],
+    );
     // A hard-edged spot (inner = outer, as Blender writes a spot with blend 0) loads.
     let mut doc = triangle_doc();
     doc["extensions"]["KHR_lights_punctual"]["lights"][0] = json!({"type": "spot", "intensity": 10.0, "spot": {"innerConeAngle": 0.5, "outerConeAngle": 0.5}});

@@ -565,7 +565,10 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
                         gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => {
                             format!("cannot read buffer `{}`: {e}", base_dir.join(uri).display())
                         }
-                        gltf::buffer::Source::Bin => format!("the GLB has no BIN chunk: {e}"),
+                        gltf::buffer::Source::Bin if bytes.starts_with(b"glTF") => {
+                            format!("the GLB has no BIN chunk: {e}")
+                        }
+                        gltf::buffer::Source::Bin => "a buffer without `uri` is the BIN chunk of a .glb; a .gltf buffer needs a `uri` (glTF 2.0 §5.10)".to_string(),
                         _ => format!("cannot decode the buffer: {e}"),
                     };
                     err(&format!("{pointer}/uri"), what)
