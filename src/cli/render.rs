@@ -232,8 +232,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let t_load = Instant::now();
     let (mut scene, scene_bytes) = match &args.scene {
         Some(path) => {
+            // Read once: the bytes are both parsed and hashed into the checkpoint's identity.
             let bytes = unweave::scene::read_scene_bytes(path)?;
-            (Scene::load(path)?, bytes)
+            let base_dir = path.parent().unwrap_or(Path::new("."));
+            (Scene::load_from_slice(&bytes, path, base_dir)?, bytes)
         }
         None => (
             Scene::load_from_slice(
