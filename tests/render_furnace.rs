@@ -269,6 +269,29 @@ fn lambertian_white() -> Value {
     })
 }
 
+/// A dark grey base colour, uplifted to a spectrum, reflects its own fraction of the light: with
+/// the uplift table interpolated linearly in brightness, 0.0027 reflected 6 % too little, 0.01
+/// 2.2 % and 0.18 0.28 % (spectral mode only; RGB mode multiplies the value itself).
+#[test]
+fn dark_grey_base_colours_reflect_their_value_spectral() {
+    let o = Options {
+        res: 8,
+        spp: 64,
+        max_depth: 2,
+        ..Options::default()
+    };
+    for g in [0.0027f32, 0.01, 0.05, 0.18] {
+        let m = json!({
+            "pbrMetallicRoughness": {"baseColorFactor": [g, g, g, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0},
+            "extensions": {"UNWEAVE_spectral": {"model": "lambertian"}}
+        });
+        let out = render_scene::<Spectral>(&tilted_view_scene(m, 0.3), &o);
+        let expected = f64::from(g * L_ENV);
+        // Measured −0.018 % at each value (the same samples; σ 0.076 %).
+        check_mean(&stats(&out, expected), expected, 1e-3, &format!("grey {g}"));
+    }
+}
+
 #[test]
 fn lambertian_albedo_one_sphere_vanishes_rgb() {
     invisible::<Rgb>(

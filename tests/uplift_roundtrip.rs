@@ -339,3 +339,109 @@ fn illuminant_rgb_has_the_colour_of_the_rgb() {
         }
     }
 }
+
+/// Largest relative luminance error of the round trip, for neutral colours and for colours of
+/// six chromaticities (channel ratios), at brightnesses from 5e-4 to 0.95: (brightness, error of
+/// the greys, error of the colours) per brightness. The absolute bound above cannot see dark
+/// colours (a 6 % error at a grey of 0.0027 is 1.6e-4 absolute); a render can, since in an
+/// enclosure every bounce multiplies by it.
+fn relative_luminance_errors(
+    name: &str,
+    illuminant: &[f64],
+    space_key: &str,
+    ratios: &[(f64, f64)],
+) -> Vec<(f64, f64, f64)> {
+    let table = UpliftTable::for_space(name).expect("table");
+    let m = xyz_to_rgb(space_key);
+    let w = rgb_weights(illuminant, &m);
+    // Luminance of RGB: the middle row of RGB → XYZ (the inverse of the matrix), Y = 1 for white.
+    let y_row = invert(&m)[1];
+    let y = |c: [f64; 3]| (0..3).map(|k| y_row[k] * c[k]).sum::<f64>();
+    let mut brightness = vec![
+        0.0005, 0.001, 0.0027, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.18,
+    ];
+    brightness.extend((5..=19).map(|k| f64::from(k) * 0.05));
+    let error = |rgb: [f64; 3]| {
+        let poly = table.lookup(rgb.map(|v| v as f32));
+        let out = rgb_of(
+            lambdas().iter().map(|&l| f64::from(poly.eval(l as f32))),
+            &w,
+        );
+        (y(out) / y(rgb) - 1.0).abs()
+    };
+    brightness
+        .iter()
+        .map(|&z| {
+            let grey = error([z; 3]);
+            let mut colour = 0.0f64;
+            for &(a, b) in ratios {
+                for rgb in [[z, a * z, b * z], [b * z, z, a * z], [a * z, b * z, z]] {
+                    colour = colour.max(error(rgb));
+                }
+            }
+            (z, grey, colour)
+        })
+        .collect()
+}
+
+fn invert(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let cofactor = |i: usize, j: usize| {
+        let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+        let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+        m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+    };
+    [0, 1, 2].map(|i| [0, 1, 2].map(|j| cofactor(j, i) / det))
+}
+
+#[test]
+fn dark_colours_keep_their_luminance() {
+    // Measured with interpolation in S⁻¹(z) along the brightness axis: greys within 1e-6 in
+    // every space; sRGB colours within 4.6e-3 below a brightness of 0.02 and 9e-4 above it, the
+    // wide spaces' within 1.2e-2 at 5e-4, 5e-3 below 0.02 and 1.8e-3 up to 0.8. Interpolated
+    // linearly in z, as before, sRGB greys were off by up to 6.6 % (0.0027) and 0.36 % (0.18),
+    // its colours by up to 9 %.
+    // The primaries and secondaries of the wide spaces lie on or near the spectrum locus, out of
+    // reach of any reflectance (see the module docs): their colours keep a channel ≥ 0.1 × z.
+    let srgb_ratios = [
+        (0.5, 0.25),
+        (0.1, 0.6),
+        (0.9, 0.95),
+        (0.3, 0.0),
+        (0.7, 0.7),
+        (0.0, 0.0),
+    ];
+    let wide_ratios = [(0.5, 0.25), (0.1, 0.6), (0.9, 0.95), (0.3, 0.1), (0.7, 0.7)];
+    for (name, illuminant, key, ratios) in [
+        ("srgb", d65(), "sRGB", &srgb_ratios[..]),
+        ("rec2020", d65(), "ITU-R BT.2020", &wide_ratios[..]),
+        ("display_p3", d65(), "Display P3", &wide_ratios[..]),
+        (
+            "acescg",
+            daylight(0.32168, 0.33767),
+            "ACEScg",
+            &wide_ratios[..],
+        ),
+    ] {
+        for (z, grey, colour) in relative_luminance_errors(name, &illuminant, key, ratios) {
+            println!("{name} brightness {z}: grey {grey:.2e}, colours {colour:.2e}");
+            assert!(grey < 1e-5, "{name}: grey {z} off by {grey:.3e}");
+            if name != "srgb" && z > 0.8 {
+                continue; // bright and saturated: outside the wide spaces' object-colour solids
+            }
+            let bound = if z < 0.001 {
+                1.5e-2
+            } else if z < 0.02 {
+                6e-3
+            } else {
+                2e-3
+            };
+            assert!(
+                colour < bound,
+                "{name}: colours of brightness {z} off by {colour:.3e}"
+            );
+        }
+    }
+}

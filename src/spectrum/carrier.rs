@@ -215,11 +215,21 @@ impl ColorContext {
     /// `s` scaled so that ∫ ȳ s dλ = `luminance` (luminance-normalised carrier units).
     #[must_use]
     pub fn normalise_emission(&self, s: &Spectrum, luminance: f32) -> Spectrum {
-        let y = self.integrate_xyz(|l| s.eval(l), &s.knots_nm()).y;
-        if y <= 0.0 {
-            return Spectrum::Constant(0.0);
+        match self.luminance_scale(|l| s.eval(l), &s.knots_nm(), luminance) {
+            Some(k) => s.clone().scaled(k),
+            None => Spectrum::Constant(0.0),
         }
-        s.clone().scaled(luminance / y)
+    }
+
+    /// The factor k with ∫ ȳ k f dλ = `luminance`; `None` when f has no luminance.
+    fn luminance_scale(
+        &self,
+        f: impl Fn(f32) -> f32,
+        knots_nm: &[f32],
+        luminance: f32,
+    ) -> Option<f32> {
+        let y = self.integrate_xyz(f, knots_nm).y;
+        (y > 0.0).then(|| luminance / y)
     }
 }
 
@@ -304,10 +314,19 @@ impl Carrier for Spectral {
             Some(s) => SpectralColor::Curve(
                 ctx.normalise_emission(s, ColorContext::rec709_luminance(c.rgb)),
             ),
-            None => SpectralColor::Uplifted(
-                ctx.uplift.illuminant_rgb(c.rgb.to_array()),
-                1.0 / ctx.y_integral,
-            ),
+            None => {
+                // Scaled by the uplifted spectrum's own luminance integral rather than the
+                // table's nominal ∫ ȳ: the coefficients' interpolation leaves saturated colours
+                // up to 0.13 % dark otherwise. Once per emitter; texels keep the nominal scale.
+                let rgb = c.rgb.max(Vec3::ZERO);
+                let uplifted = ctx.uplift.illuminant_rgb(rgb.to_array());
+                let target = ColorContext::rec709_luminance(rgb);
+                let k = ctx
+                    .luminance_scale(|l| uplifted.eval(l), &[], target)
+                    .filter(|_| target > 0.0)
+                    .unwrap_or(1.0 / ctx.y_integral);
+                SpectralColor::Uplifted(uplifted, k)
+            }
         }
     }
 

@@ -10,7 +10,10 @@
 //! Table layout (the paper's, and pbrt-v4's): for the channel m holding the maximum z =
 //! max(r, g, b), the other two channels divided by z give x, y ∈ [0, 1]; z is sampled at
 //! smoothstep(smoothstep(k / (res − 1))) and x, y uniformly, giving `3 × res³` nodes. A lookup is
-//! a trilinear interpolation of the coefficients, then one sigmoid per wavelength.
+//! a trilinear interpolation of the coefficients, then one sigmoid per wavelength. Unlike the
+//! paper's and pbrt-v4's lookups, the weight along z is taken in S⁻¹(z), the coordinate in which
+//! the coefficients grow (`sigmoid_weight`): neutral colours are then exact between the nodes
+//! and dark colours keep their luminance (linear in z, a grey of 0.01 reflected 2 % too little).
 //!
 //! Shipped tables (`data/uplift/*.bin`), each with the illuminant it was fitted under:
 //!
@@ -107,6 +110,36 @@ impl SigmoidPolynomial {
     }
 }
 
+/// The inverse of [`sigmoid`]: S⁻¹(v) = (v − ½) / √(v (1 − v)), for v in (0, 1).
+fn sigmoid_inverse(v: f64) -> f64 {
+    (v - 0.5) / (v * (1.0 - v)).sqrt()
+}
+
+/// [`sigmoid_inverse`] of a brightness, held just inside (0, 1): the end nodes 0 and 1 have
+/// S⁻¹ = ∓∞, and held there they keep the weights finite and monotonic (a brightness this close
+/// to 0 or 1 takes the end node's coefficients).
+fn held_sigmoid_inverse(z: f32) -> f64 {
+    const EPS: f64 = 1e-9;
+    sigmoid_inverse(f64::from(z).clamp(EPS, 1.0 - EPS))
+}
+
+/// The interpolation weight of brightness `z` between the table nodes whose
+/// [`held_sigmoid_inverse`] are `s_lo` ≤ `s_hi`, taken in the sigmoid's own coordinate S⁻¹(z)
+/// rather than in z.
+///
+/// Along the brightness axis the coefficients grow like S⁻¹(z) — for a neutral colour c2 is
+/// exactly S⁻¹(z) and c0 = c1 = 0 — which is far from linear in z near 0 and 1: interpolating
+/// linearly in z made a grey of 0.0027 reflect 6 % too little, 0.01 2 % and 0.18 0.3 %, and dark
+/// colours up to 9 %. Weighted by S⁻¹ the neutral axis is exact between its nodes, and the dark
+/// colours follow the same law closely (`tests/uplift_roundtrip.rs`, relative errors).
+#[inline]
+fn sigmoid_weight(z: f32, s_lo: f64, s_hi: f64) -> f32 {
+    if s_hi <= s_lo {
+        return 0.0;
+    }
+    (((held_sigmoid_inverse(z) - s_lo) / (s_hi - s_lo)) as f32).clamp(0.0, 1.0)
+}
+
 /// Lane-wise square root (one instruction on x86-64; glam's `Vec4` has none).
 #[inline]
 fn sqrt4(v: Vec4) -> Vec4 {
@@ -131,6 +164,9 @@ pub struct UpliftTable {
     illuminant_1nm: Vec<f32>,
     /// Brightness nodes.
     scale: Vec<f32>,
+    /// S⁻¹ of each brightness node (held inside (0, 1)), the coordinate of the interpolation
+    /// along brightness ([`sigmoid_weight`]).
+    scale_sigmoid_inverse: Vec<f64>,
     /// `[max channel][z][y][x][c0, c1, c2]`, λ in nm.
     coeffs: Vec<f32>,
 }
@@ -259,6 +295,7 @@ impl UpliftTable {
             name,
             res,
             illuminant_1nm: illuminant.to_vec(),
+            scale_sigmoid_inverse: scale.iter().map(|&z| held_sigmoid_inverse(z)).collect(),
             scale: scale.to_vec(),
             coeffs: coeffs.to_vec(),
         })
@@ -315,7 +352,11 @@ impl UpliftTable {
             .saturating_sub(1)
             .min(n - 1);
         let (dx, dy) = (x - xi as f32, y - yi as f32);
-        let dz = (z - self.scale[zi]) / (self.scale[zi + 1] - self.scale[zi]);
+        let dz = sigmoid_weight(
+            z,
+            self.scale_sigmoid_inverse[zi],
+            self.scale_sigmoid_inverse[zi + 1],
+        );
         let res = self.res;
         let node = |zk: usize, yk: usize, xk: usize| -> [f32; 3] {
             let o = 3 * (((m * res + zk) * res + yk) * res + xk);
@@ -483,12 +524,14 @@ mod tests {
         // difference between the illuminant's chromaticity and the space's nominal white.
         for name in UpliftTable::names() {
             let t = UpliftTable::for_space(name).expect("embedded");
-            for g in [0.05f32, 0.18, 0.5, 0.8, 0.95] {
+            // Between the table's nodes too (interpolated in S⁻¹ of the brightness), and
+            // relative to g: dark greys were 2–6 % too dark with linear interpolation.
+            for g in [0.0027f32, 0.01, 0.05, 0.18, 0.5, 0.8, 0.95] {
                 let p = t.lookup([g; 3]);
                 for l in (360..=830).step_by(10) {
                     let v = p.eval(l as f32);
                     let tol = if (400..=700).contains(&l) { 3e-3 } else { 2e-2 };
-                    assert!((v - g).abs() < tol, "{name} grey {g}: {v} at {l} nm");
+                    assert!((v / g - 1.0).abs() < tol, "{name} grey {g}: {v} at {l} nm");
                 }
             }
         }
