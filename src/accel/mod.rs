@@ -229,6 +229,57 @@ fn depth(nodes: &[CwBvhNode]) -> usize {
     deepest
 }
 
+/// The triangles the BVH is built over: every triangle except later copies of one with the same
+/// three vertex positions in the same winding (any starting vertex).
+///
+/// A copy is met at the same distance as the first, so dropping it leaves the geometry as it was
+/// (where copies differ in material, the first now always wins the tie instead of whichever the
+/// traversal met first); and it keeps the build fast. obvhs 0.4's PLOC build finds no mutual nearest
+/// neighbours among equal boxes and merges a few per pass: 20 000 copies of one triangle took
+/// 22–29 s to build, 400 000 instanced at one spot more than 200 s.
+fn distinct_triangles(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<u32> {
+    use rayon::prelude::*;
+    type Key = [[u32; 3]; 3];
+    let key = |i: u32| -> Key {
+        let [a, b, c] =
+            triangles[i as usize].map(|v| positions[v as usize].to_array().map(f32::to_bits));
+        // The rotation that starts at the smallest vertex: equal for a, b, c and b, c, a.
+        [[a, b, c], [b, c, a], [c, a, b]]
+            .into_iter()
+            .min()
+            .expect("three rotations")
+    };
+    // Sorted by a 64-bit mix of the key, copies are neighbours; equal mixes are compared in
+    // full, so a collision only keeps a triangle.
+    let mix = |k: &Key| {
+        k.as_flattened()
+            .iter()
+            .fold(0x243f_6a88_85a3_08d3u64, |h, &x| {
+                (h ^ u64::from(x))
+                    .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                    .rotate_left(29)
+            })
+    };
+    let mut order: Vec<(u64, u32)> = (0..triangles.len() as u32)
+        .into_par_iter()
+        .map(|i| (mix(&key(i)), i))
+        .collect();
+    order.par_sort_unstable();
+    let mut copy = vec![false; triangles.len()];
+    for run in order.chunk_by(|a, b| a.0 == b.0).filter(|r| r.len() > 1) {
+        // Within a run of equal mixes (in index order), a triangle is a copy of an earlier one.
+        for (k, &(_, i)) in run.iter().enumerate() {
+            let ki = key(i);
+            copy[i as usize] = run[..k]
+                .iter()
+                .any(|&(_, j)| !copy[j as usize] && key(j) == ki);
+        }
+    }
+    (0..triangles.len() as u32)
+        .filter(|&i| !copy[i as usize])
+        .collect()
+}
+
 /// Starts loading the cache lines of node `i` (a node is 80 bytes, so it spans two).
 #[inline(always)]
 fn prefetch_node(nodes: &[CwBvhNode], i: usize) {
@@ -255,8 +306,10 @@ impl Accel {
         };
         let scale = 1.0 / extent;
         let to_local = |p: Vec3| (Vec3A::from(p) - offset) * scale;
-        let tris: Vec<Triangle> = triangles
+        let unique = distinct_triangles(positions, triangles);
+        let tris: Vec<Triangle> = unique
             .iter()
+            .map(|&i| &triangles[i as usize])
             .map(|t| Triangle {
                 v0: to_local(positions[t[0] as usize]),
                 v1: to_local(positions[t[1] as usize]),
@@ -278,7 +331,11 @@ impl Accel {
             [t.v0, t.v1, t.v2]
         }));
         Self {
-            original: bvh.primitive_indices.clone(),
+            original: bvh
+                .primitive_indices
+                .iter()
+                .map(|&p| unique[p as usize])
+                .collect(),
             deep: 7 * depth(&bvh.nodes) + 1 > INLINE_STACK_ENTRIES,
             bvh,
             triangles: stored,
@@ -642,6 +699,43 @@ mod tests {
             assert!(accel.unoccluded(origin, Vec3::NEG_Z, 0.5 * scale));
             assert!(accel.closest_hit(origin, Vec3::Z, f32::INFINITY).is_none());
         }
+    }
+
+    #[test]
+    fn copies_of_a_triangle_are_built_once() {
+        // 20 000 copies of one triangle (some rotated, which is the same triangle), one mirror
+        // image (reverse winding: another face, kept) and one other triangle. The copies made
+        // obvhs's PLOC build take 22–29 s.
+        let p = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.0, 2.0),
+            Vec3::new(1.0, 0.0, 2.0),
+            Vec3::new(0.0, 1.0, 2.0),
+        ];
+        let mut t: Vec<[u32; 3]> = (0..20_000)
+            .map(|k| match k % 3 {
+                0 => [0, 1, 2],
+                1 => [1, 2, 0],
+                _ => [2, 0, 1],
+            })
+            .collect();
+        t.push([0, 2, 1]);
+        t.push([3, 4, 5]);
+        let accel = Accel::build(&p, &t);
+        let mut kept = accel.original.clone();
+        kept.sort_unstable();
+        assert_eq!(kept, vec![0, 20_000, 20_001]);
+        let near = accel
+            .closest_hit(Vec3::new(0.2, 0.2, 1.0), Vec3::NEG_Z, f32::INFINITY)
+            .expect("the copies' triangle");
+        assert!(near.triangle == 0 || near.triangle == 20_000, "{near:?}");
+        assert!((near.t - 1.0).abs() < 1e-6);
+        let far = accel
+            .closest_hit(Vec3::new(0.2, 0.2, 1.0), Vec3::Z, f32::INFINITY)
+            .expect("the other triangle");
+        assert_eq!(far.triangle, 20_001);
     }
 
     /// A direction with components of −0.0 (as negating a vector with a zero component gives)
