@@ -63,6 +63,35 @@ fn point_light_on_lambertian_plane_rgb() {
     point_light::<Rgb>();
 }
 
+/// `KHR_lights_punctual` `range`: the light is zero beyond it ("MUST be considered zero") and
+/// the inverse square holds up to it, for both carriers.
+#[test]
+fn point_light_range_is_a_cutoff() {
+    let (i_cd, d, rho) = (250.0f32, 2.0f32, 0.5f32);
+    let seen = |range: f32| {
+        let mut g = plane_scene(rho, 5.0);
+        g.light(
+            json!({"type": "point", "intensity": i_cd, "range": range}),
+            [0.0, d, 0.0],
+            IDENTITY,
+        );
+        let o = Options {
+            max_depth: 2,
+            spp: 4,
+            ..Options::default()
+        };
+        (
+            mean_luminance(&render_scene::<Spectral>(&g.scene(), &o)),
+            mean_luminance(&render_scene::<Rgb>(&g.scene(), &o)),
+        )
+    };
+    let expected = f64::from(rho * i_cd / (PI * d * d));
+    let (spectral, rgb) = seen(d * 1.01);
+    within(spectral, expected, 0.01, "inside the range, spectral");
+    within(rgb, expected, 0.01, "inside the range, rgb");
+    assert_eq!(seen(d * 0.99), (0.0, 0.0), "beyond the range");
+}
+
 fn directional<C: Carrier>() {
     let (e_lux, rho) = (1000.0f32, 0.3f32);
     let mut g = plane_scene(rho, 5.0);
@@ -168,22 +197,29 @@ fn spot_light_cone_and_falloff_rgb() {
     spot::<Rgb>();
 }
 
-fn emissive_quad<C: Carrier>() {
-    let l = 1234.0f32;
+/// Mean luminance of a 10 × 10 quad emitting `rgb` × `strength` cd/m², facing +Y, seen from above
+/// so that it fills the view.
+fn emissive_quad_seen<C: Carrier>(rgb: [f32; 3], strength: f32, o: &Options) -> f64 {
     let mut g = GltfBuilder::default();
-    let m = g.lambertian([0.0; 3], Some(([1.0, 1.0, 1.0], l)), None);
-    // Faces +Y, seen from above.
+    let m = g.lambertian([0.0; 3], Some((rgb, strength)), None);
     g.square([0.0, 0.0, 0.0], 10.0, 1, false, m);
     g.camera([0.0, 3.0, 0.0], LOOK_DOWN, 0.3);
-    let out = render_scene::<C>(
-        &g.scene(),
-        &Options {
-            spp: 256,
-            ..Options::default()
-        },
-    );
+    mean_luminance(&render_scene::<C>(&g.scene(), o))
+}
+
+fn emissive_quad<C: Carrier>() {
+    let l = 1234.0f32;
+    let o = Options {
+        spp: 256,
+        ..Options::default()
+    };
     // Exact in RGB; in spectral mode only the wavelength sampling noise remains (~0.1 %).
-    within(mean_luminance(&out), l as f64, 0.005, "emissive quad");
+    within(
+        emissive_quad_seen::<C>([1.0; 3], l, &o),
+        l as f64,
+        0.005,
+        "emissive quad",
+    );
 }
 
 #[test]
@@ -194,6 +230,33 @@ fn emissive_quad_reads_its_luminance_spectral() {
 #[test]
 fn emissive_quad_reads_its_luminance_rgb() {
     emissive_quad::<Rgb>();
+}
+
+/// A coloured RGB emitter in spectral mode has the luminance of its RGB: the uplifted spectrum is
+/// scaled by its own integral, not by the table's nominal one, whose interpolation left saturated
+/// colours 0.05–0.13 % dark.
+#[test]
+fn coloured_emission_keeps_its_luminance_spectral() {
+    let strength = 100.0f32;
+    for rgb in [
+        [0.2f32, 0.5, 0.9],
+        [0.8, 0.3, 0.1],
+        [0.05, 0.1, 0.8],
+        [0.0, 0.0, 1.0],
+    ] {
+        let o = Options {
+            res: 16,
+            spp: 256,
+            ..Options::default()
+        };
+        let expected = f64::from(strength)
+            * (0.212_639 * f64::from(rgb[0])
+                + 0.715_169 * f64::from(rgb[1])
+                + 0.072_192 * f64::from(rgb[2]));
+        let measured = emissive_quad_seen::<Spectral>(rgb, strength, &o);
+        // Measured within 1e-5 (−0.057 % for the first colour before).
+        within(measured, expected, 1e-4, &format!("emission {rgb:?}"));
+    }
 }
 
 /// Radiance is invariant with distance: a lit plane looks equally bright from 2 and 20 units.

@@ -182,6 +182,18 @@ fn sparse_target_displaces_only_its_indices() {
 }
 
 #[test]
+fn target_without_buffer_view_or_sparse_is_zeros() {
+    // §3.6.2: an accessor with neither bufferView nor sparse is initialised with zeros; a target
+    // of zero displacements leaves the base mesh, at any weight.
+    let doc = morph_doc(false, Some(&[3.0]), json!({}), |g| {
+        let a = g.raw_accessor(json!({"componentType": 5126, "count": 3, "type": "VEC3",
+            "min": [0, 0, 0], "max": [0, 0, 0]}));
+        vec![json!({"POSITION": a})]
+    });
+    close3(&load(&doc.to_string()).positions, &v3(P), 0.0, "position");
+}
+
+#[test]
 fn morphed_normals_and_tangents_are_renormalised() {
     let doc = morph_doc(false, Some(&[1.0]), json!({}), |g| {
         let n = g.float_accessor(&[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.0, 0.0], "VEC3");

@@ -623,7 +623,7 @@ impl<C: Carrier> Context<'_, C> {
                         (wi, dist2.sqrt(), f / dist2)
                     }
                 };
-                if falloff <= 0.0 {
+                if falloff <= 0.0 || dist > l.range {
                     return None;
                 }
                 let f = shading.bsdf.eval(wo_local, shading.frame.to_local(wi));

@@ -6,8 +6,11 @@
 //! so the illuminance at distance d facing the light is I/d² lux; a directional light's
 //! intensity is the illuminance E in lux on a surface facing it; spot lights fall off between
 //! the inner and outer cone with the extension's smooth factor
-//! `clamp((cos θ − cos θ_outer)/(cos θ_inner − cos θ_outer), 0, 1)²`. The `range` property is
-//! ignored: falloff is the physical inverse square. Emissive surfaces emit their luminance in
+//! `clamp((cos θ − cos θ_outer)/(cos θ_inner − cos θ_outer), 0, 1)²`. A point or spot light's
+//! `range` is a hard cutoff: the extension says the light "MUST be considered zero" beyond it and
+//! asks for the inverse square "as closely as possible" within it, so nothing is blended in
+//! between (the extension's sample window `1 − (d/range)⁴` is a real-time renderer's compromise
+//! that dims the light well inside its range). Emissive surfaces emit their luminance in
 //! cd/m² from the front face (both faces when the material is double-sided).
 //!
 //! An area light's triangle is sampled uniformly by area (pdf converted to solid angle at the
@@ -50,6 +53,8 @@ pub struct Punctual<C: Carrier> {
     pub intensity: C::Color,
     /// Scalar luminous intensity (cd) or illuminance (lux), for power estimates.
     pub photometric: f32,
+    /// Distance beyond which the light is zero (glTF `range`), scene units; ∞ without one.
+    pub range: f32,
 }
 
 /// A prepared emissive triangle.
@@ -181,6 +186,7 @@ impl<C: Carrier> Lights<C> {
                 direction,
                 intensity: C::emission(ctx, &color),
                 photometric,
+                range: l.range.unwrap_or(f32::INFINITY),
             });
         }
         let mut area = Vec::new();

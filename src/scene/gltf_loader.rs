@@ -427,9 +427,11 @@ fn pointer_from_gltf_path(path: &str) -> String {
     out.replace("//", "/")
 }
 
-/// `gltf::Gltf::from_slice` without its refusal of every required extension the crate itself
-/// does not know (it lists only a few): `extensionsRequired` is checked against
-/// [`SUPPORTED_EXTENSIONS`] by the loader instead.
+/// `gltf::Gltf::from_slice` without two refusals of the crate that glTF 2.0 does not make:
+/// - of every required extension the crate itself does not know (it lists only a few):
+///   `extensionsRequired` is checked against [`SUPPORTED_EXTENSIONS`] by the loader instead;
+/// - of an accessor with neither `bufferView` nor `sparse`, which §3.6.2 defines as zeros
+///   ("When undefined, the accessor MUST be initialized with zeros") and `accessor` reads so.
 fn parse_and_validate(bytes: &[u8]) -> Result<gltf::Gltf, gltf::Error> {
     use gltf::json::validation::{Error, Validate};
     let gltf = gltf::Gltf::from_slice_without_validation(bytes)?;
@@ -437,8 +439,15 @@ fn parse_and_validate(bytes: &[u8]) -> Result<gltf::Gltf, gltf::Error> {
     let mut errors = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path, error| {
         let path = path();
-        let required = path.as_str().starts_with("extensionsRequired");
-        if !(required && error == Error::Unsupported) {
+        let p = path.as_str();
+        let required = p.starts_with("extensionsRequired");
+        let zero_accessor = p.starts_with("accessors[") && p.ends_with("].bufferView");
+        let allowed = match error {
+            Error::Unsupported => required,
+            Error::Missing => zero_accessor,
+            _ => false,
+        };
+        if !allowed {
             errors.push((path, error));
         }
     });
@@ -694,6 +703,8 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
                     rgb: Vec3::from_array(l.color()),
                     spectrum: spd,
                 },
+                // The extension defines `range` for point and spot lights only.
+                range: l.range().filter(|_| kind != PunctualKind::Directional),
             });
         }
     }
@@ -837,6 +848,13 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
             "{}: skipped {} degenerate (zero-area) triangles",
             file.display(),
             builder.stats.degenerate_triangles
+        ));
+    }
+    if builder.stats.overflowing_triangles > 0 {
+        warnings.push(format!(
+            "{}: skipped {} triangles whose area overflows 32-bit floats (world coordinates or node scales beyond about 1e19); scale the scene down",
+            file.display(),
+            builder.stats.overflowing_triangles
         ));
     }
     let mut cameras = builder.cameras;
@@ -1186,6 +1204,19 @@ fn load_material(
             }
             mat.ior = ior;
         }
+        let rough_model = match mat.model {
+            super::MaterialModel::Dielectric => Some("dielectric (frosted glass)"),
+            super::MaterialModel::Conductor { .. } => Some("conductor (a matte metal)"),
+            _ => None,
+        };
+        if let Some(what) = rough_model {
+            if mat.roughness == 1.0 && mat.metallic_roughness_texture.is_none() {
+                ctx.warnings.push(format!(
+                    "{}: {p}: the UNWEAVE_spectral {what} has roughness 1, glTF's default when pbrMetallicRoughness.roughnessFactor is absent; set roughnessFactor 0 for a polished surface",
+                    ctx.file.display()
+                ));
+            }
+        }
         if mat.model != super::MaterialModel::MetalRough {
             let layers = [
                 (mat.clearcoat.take().is_some(), super::clearcoat_ext::NAME),
@@ -1362,7 +1393,7 @@ impl<'a> Builder<'a> {
         if depth > MAX_NODE_DEPTH {
             return Err(self.err(
                 &pointer,
-                format!("node hierarchy deeper than {MAX_NODE_DEPTH} (a cycle?)"),
+                format!("node hierarchy deeper than {MAX_NODE_DEPTH} levels, unweave's limit (cycles are refused before this)"),
             ));
         }
         let local = Mat4::from_cols_array_2d(&node.transform().matrix());
@@ -1855,7 +1886,11 @@ impl<'a> Builder<'a> {
                     let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
                     let (pa, pb, pc) = (world_pos[a], world_pos[b], world_pos[c]);
                     let area2 = (pb - pa).cross(pc - pa).length();
-                    if area2.is_nan() || area2 <= 0.0 || !area2.is_finite() {
+                    if area2.is_infinite() {
+                        self.stats.overflowing_triangles += 1;
+                        continue;
+                    }
+                    if area2.is_nan() || area2 <= 0.0 {
                         self.stats.degenerate_triangles += 1;
                         continue;
                     }

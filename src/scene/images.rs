@@ -117,8 +117,15 @@ pub fn load_textures(
         let data = if is_webp(&image) {
             decode_webp(&image, buffers, base_dir)
         } else {
-            gltf::image::Data::from_source(image.source(), Some(base_dir), buffers)
-                .map_err(|e| e.to_string())
+            gltf::image::Data::from_source(image.source(), Some(base_dir), buffers).map_err(
+                |e| match e {
+                    gltf::Error::Base64(b) => format!("its data: URI is not valid base64 ({b})"),
+                    gltf::Error::Image(image::ImageError::Limits(l)) => format!(
+                        "decoding it would exceed the image decoder's memory limit ({l}); textures are limited to {MAX_TEXELS} texels"
+                    ),
+                    e => e.to_string(),
+                },
+            )
         }
         .map_err(|e| SceneError::new(file, &pointer, format!("cannot load the image: {e}")))?;
         if data.width as u64 * data.height as u64 > MAX_TEXELS {

@@ -96,6 +96,9 @@ pub struct PunctualLight {
     pub intensity: f32,
     /// Colour (linear Rec.709) and optional SPD replacing its chromaticity.
     pub color: ColorSpec,
+    /// `KHR_lights_punctual` `range` of a point or spot light, in world units (the node's scale
+    /// does not change it): beyond it the light is zero, within it the inverse square holds.
+    pub range: Option<f32>,
 }
 
 /// Counters and facts gathered while loading.
@@ -105,6 +108,8 @@ pub struct LoadStats {
     pub triangles: usize,
     /// Degenerate (zero-area) triangles skipped.
     pub degenerate_triangles: usize,
+    /// Triangles skipped because their area overflows f32 (world coordinates beyond ≈ 10¹⁹).
+    pub overflowing_triangles: usize,
 }
 
 /// A loaded scene, triangles flattened to world space.

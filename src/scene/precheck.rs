@@ -742,6 +742,27 @@ impl Check<'_> {
         }
     }
 
+    /// glTF 2.0 §3.6.2.4 and the Khronos validator's link errors
+    /// (`MESH_PRIMITIVE_INDICES_ACCESSOR_WITH_BYTESTRIDE`, `SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE`):
+    /// only vertex attributes are interleaved, so the view of an index or inverse-bind-matrix
+    /// accessor (`what`, referenced at `pointer`) defines no `byteStride`.
+    fn tightly_packed(&self, accessor: usize, pointer: &str, what: &str) -> Result<(), SceneError> {
+        let view = self
+            .accessor(accessor)
+            .get("bufferView")
+            .and_then(Value::as_u64);
+        let Some(v) = view else { return Ok(()) };
+        match self.root["bufferViews"][v as usize].get("byteStride") {
+            Some(stride) => Err(self.err(
+                pointer,
+                format!(
+                    "`/accessors/{accessor}` lies in `/bufferViews/{v}`, which defines byteStride {stride}; {what} are tightly packed and their view must not define byteStride (glTF 2.0 §3.6.2.4)"
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// Skin `i`: at least one joint, each a node; `inverseBindMatrices`, when present, a FLOAT
     /// MAT4 accessor with an element per joint (glTF 2.0 §3.7.3.1).
     fn skin(&self, s: &Value, i: usize) -> Result<(), SceneError> {
@@ -775,6 +796,7 @@ impl Check<'_> {
                     ),
                 ));
             }
+            self.tightly_packed(a, &ibm, "inverse bind matrices")?;
             let count = self.count(a);
             if count < n as u64 {
                 return Err(self.err(
@@ -923,6 +945,7 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
                         format!("accessor {i} must be SCALAR unsigned byte/short/int"),
                     ));
                 }
+                c.tightly_packed(i, &format!("{p}/indices"), "indices")?;
             }
             for (name, v) in prim
                 .get("attributes")

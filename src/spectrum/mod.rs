@@ -301,7 +301,8 @@ impl Spectrum {
         } else {
             base_dir.join(reference)
         };
-        if looks_like_path || path.is_file() {
+        // A directory is read as a file, so the error says it is one.
+        if looks_like_path || path.is_file() || path.is_dir() {
             return Self::from_csv_file(&path);
         }
         Err(SpectrumError::UnknownName {
