@@ -408,6 +408,33 @@ fn bsdf_mapping_uses_ggx_alpha_as_roughness_squared() {
     assert!(d.comparable, "{:?}", d.warnings);
 }
 
+/// Mitsuba's rough conductors and dielectrics shadow with the separable Smith G1·G1, unweave's
+/// with the height-correlated G2 (glTF's V_GGX): comparable up to roughness 0.5, reported beyond.
+#[test]
+fn very_rough_pinned_microfacets_are_not_comparable() {
+    let mut doc = gltf_json("tests/scenes/dielectric.gltf");
+    let glass = material_index(&doc, "rough-glass");
+    for (roughness, comparable) in [(0.5, true), (0.55, false), (0.8, false)] {
+        doc["materials"][glass]["pbrMetallicRoughness"]["roughnessFactor"] =
+            serde_json::json!(roughness);
+        let scene = load_json(&doc, "dielectric.gltf");
+        let e = build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit));
+        assert_eq!(
+            e.comparable, comparable,
+            "roughness {roughness}: {:?}",
+            e.warnings
+        );
+        assert_eq!(
+            e.warnings
+                .iter()
+                .any(|w| w.contains("rough-glass") && w.contains("G1·G1")),
+            !comparable,
+            "{:?}",
+            e.warnings
+        );
+    }
+}
+
 #[test]
 fn approximations_and_unsupported_features_are_reported() {
     // MetalRoughSpheresNoTextures: glTF metallic-roughness materials → principled, not comparable.
@@ -816,4 +843,30 @@ fn volume_absorption_exports_as_an_absorbing_interior_medium() {
     let (_, plain) = export("tests/scenes/dielectric.gltf", SpectraMode::Rgb);
     assert!(plain.xml.contains("<integrator type=\"path\">"));
     assert!(!plain.xml.contains("<medium"));
+}
+
+/// XML 1.0 §2.5: "--" must not occur within a comment. Mitsuba's parser tolerates it, standard
+/// ones (expat, libxml2) refuse the file; the header comment had `(--spectra explicit)`.
+#[test]
+fn comments_are_well_formed_xml() {
+    for path in [
+        "scenes/cornell-box.gltf",
+        "tests/scenes/many-lights.gltf",
+        "scenes/laser-screen.gltf",
+    ] {
+        for spectra in [SpectraMode::Explicit, SpectraMode::Rgb] {
+            let (_, e) = export(path, spectra);
+            let mut rest = e.xml.as_str();
+            while let Some(start) = rest.find("<!--") {
+                let body = &rest[start + 4..];
+                let end = body.find("-->").expect("every comment is closed");
+                let text = &body[..end];
+                assert!(
+                    !text.contains("--") && !text.ends_with('-'),
+                    "{path}: comment `{text}`"
+                );
+                rest = &body[end + 3..];
+            }
+        }
+    }
 }

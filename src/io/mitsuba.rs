@@ -468,6 +468,16 @@ impl Writer<'_> {
     fn bsdf(&mut self, m: &Material) -> String {
         let alpha = m.roughness * m.roughness;
         let rough = alpha > 0.0;
+        let pinned_microfacet = matches!(
+            m.model,
+            MaterialModel::Conductor { .. } | MaterialModel::Dielectric
+        );
+        if pinned_microfacet && m.roughness > MAX_COMPARABLE_ROUGHNESS {
+            self.not_comparable(format!(
+                "material `{}`: roughness {} — Mitsuba's rough conductors and dielectrics shadow with the separable Smith G1·G1, unweave (as glTF's V_GGX) with the height-correlated G2; above roughness {MAX_COMPARABLE_ROUGHNESS} they differ by tens of per cent at grazing angles",
+                m.name, m.roughness
+            ));
+        }
         let inner = match &m.model {
             MaterialModel::Lambertian => format!(
                 "<bsdf type=\"diffuse\">\n        {}\n      </bsdf>",
@@ -698,7 +708,7 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
     let mut xml = String::new();
     let _ = writeln!(
         xml,
-        "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<!-- Written by unweave {} export-mitsuba from {} (--spectra {}).\n     Film Y is in cd/m2 (see docs/crosscheck.md): explicit emission spectra are unweave's\n     luminance-normalised radiance x {MITSUBA_EMISSION_SCALE} (= 1/MI_CIE_Y_NORMALIZATION). -->\n<scene version=\"3.0.0\">",
+        "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<!-- Written by unweave {} export-mitsuba from {} (spectra: {}).\n     Film Y is in cd/m2 (see docs/crosscheck.md): explicit emission spectra are unweave's\n     luminance-normalised radiance x {MITSUBA_EMISSION_SCALE} (= 1/MI_CIE_Y_NORMALIZATION). -->\n<scene version=\"3.0.0\">",
         env!("CARGO_PKG_VERSION"),
         comment(&scene.source.display().to_string()),
         opts.spectra.name()
@@ -845,6 +855,18 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
     for l in &scene.lights {
         let mut color = l.color.clone();
         color.rgb *= l.intensity;
+        if let Some(range) = l.range {
+            if scene
+                .positions
+                .iter()
+                .any(|p| p.distance(l.position) > range)
+            {
+                w.not_comparable(format!(
+                    "light `{}`: its range ({range} m) cuts off geometry; Mitsuba's lights have none, so the renders differ beyond it",
+                    l.name
+                ));
+            }
+        }
         match l.kind {
             PunctualKind::Point => {
                 let _ = writeln!(
@@ -981,6 +1003,12 @@ const SPOT_FALLOFF_TEXELS: usize = 1024;
 
 /// The widest cone a falloff texture is projected over, degrees.
 const SPOT_TEXTURE_MAX_CUTOFF_DEG: f32 = 89.9;
+
+/// Largest roughness of a pinned conductor or dielectric exported as comparable: Mitsuba's
+/// separable Smith shadowing G1(ωo)·G1(ωi) and the height-correlated G2 = 1/(1 + Λo + Λi) of
+/// unweave and glTF differ by the factor 1 + ΛoΛi/(1 + Λo + Λi) — under 0.3 % up to 70° at
+/// α = 0.16 (roughness 0.4), but +24 % at 80°/70° for α = 0.64 (roughness 0.8).
+const MAX_COMPARABLE_ROUGHNESS: f32 = 0.5;
 
 /// Above this outer cone, degrees, a falloff texture's texels near the axis span more than
 /// about 2 tan(80°)/1024 ≈ 0.011 rad: the export is marked not comparable.
