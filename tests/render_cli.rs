@@ -159,6 +159,38 @@ fn resumed_render_equals_uninterrupted_bitwise() {
         "{err}"
     );
     assert!(!d.join("x.exr").exists());
+
+    // A checkpoint damaged anywhere (one bit of the film, or of the header's sample count) is
+    // refused by its checksum, not resumed into a wrong image.
+    let good = std::fs::read(&ckpt).unwrap();
+    let nl = good.iter().position(|&b| b == b'\n').unwrap();
+    let header = std::str::from_utf8(&good[..nl]).unwrap();
+    let spp_at = header.find("\"spp\":3").expect("the header records spp 3") + 6;
+    for (what, at, bit) in [("film", nl + 1 + 100, 0x10), ("header", spp_at, 0x01)] {
+        let mut bad = good.clone();
+        bad[at] ^= bit;
+        let damaged = p(&d, "damaged.ckpt");
+        std::fs::write(&damaged, &bad).unwrap();
+        let out = bin()
+            .args([
+                "render",
+                "-o",
+                &p(&d, "y.exr"),
+                "--spp",
+                "6",
+                "--resume",
+                &damaged,
+            ])
+            .args(common)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains("damaged checkpoint"),
+            "{what}: {err}"
+        );
+        assert!(!d.join("y.exr").exists(), "{what}");
+    }
 }
 
 #[cfg(unix)]

@@ -354,6 +354,15 @@ fn radiance_hdr_maps_read_like_exr() {
             "{a} vs {b}"
         );
     }
+    // The same file under the `#?RGBE` signature (Mitsuba's, pbrt's, stb_image_write's).
+    let rgbe = dir.join("rgbe.hdr");
+    let radiance = std::fs::read(&hdr).unwrap();
+    let body = radiance
+        .strip_prefix(b"#?RADIANCE".as_slice())
+        .expect("the encoder writes #?RADIANCE");
+    std::fs::write(&rgbe, [b"#?RGBE".as_slice(), body].concat()).unwrap();
+    let from_rgbe = EnvironmentMap::from_file(&rgbe, 3.0, 0.0).unwrap();
+    assert_eq!(from_rgbe.texels_rec709, from_hdr.texels_rec709);
     let (i, j) = (5, 2);
     let expected = Vec3::from(value(i, j)) * 3.0;
     assert!(

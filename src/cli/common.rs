@@ -18,7 +18,9 @@ pub struct EnvironmentArgs {
     #[arg(long, value_name = "CD_M2", allow_negative_numbers = true)]
     pub environment: Option<f32>,
     /// Spectral shape of --environment: a built-in name (D65, daylight:6500, blackbody:5000, …)
-    /// or a CSV `wavelength_nm,value` (default: the working space's white, D65 for sRGB).
+    /// or a CSV `wavelength_nm,value` (default: the working space's white — D65 for srgb,
+    /// rec2020 and p3, the ACES white for acescg; D65 for export-mitsuba, which has no working
+    /// space).
     #[arg(long, value_name = "SPECTRUM", requires = "environment")]
     pub environment_spectrum: Option<String>,
     /// Surround the scene with a latitude-longitude (equirectangular) environment map, OpenEXR
@@ -321,6 +323,14 @@ pub fn check_writable(path: &Path) -> Result<()> {
             path.display()
         );
     }
+    // A device or pipe (`/dev/null`, `/dev/stdout`, a FIFO) is written through, not replaced
+    // (opening a FIFO here would wait for its reader).
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return Ok(());
+    }
+    // A link's file is replaced in the link's target directory.
+    let resolved = path.canonicalize().ok();
+    let path = resolved.as_deref().unwrap_or(path);
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())

@@ -100,7 +100,8 @@ pub struct RenderArgs {
     /// exact for neutrals and within a few per cent for saturated colours.
     #[arg(long, default_value = "srgb")]
     pub working_space: String,
-    /// Observer for the spectral → XYZ projection: cie1931-2, cie1964-10, cie2015-2, cie2015-10.
+    /// Observer for the spectral → XYZ projection: cie1931-2, cie1964-10, cie2015-2, cie2015-10,
+    /// judd-vos-1978.
     #[arg(long, default_value = "cie1931-2")]
     pub observer: String,
     /// Store the EXR as 16-bit half floats (default: 32-bit float).
@@ -117,7 +118,8 @@ pub struct RenderArgs {
     /// W·sr⁻¹·m⁻²·nm⁻¹, as spectral OpenEXR channels `S0.<λ>nm` (Fichet, Pacanowski & Wilkie 2021).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub spectral_bands: usize,
-    /// Write a resumable checkpoint (beside the output, `<output>.ckpt`) every SECONDS.
+    /// Write a resumable checkpoint every SECONDS, beside the output with the extension `.ckpt`
+    /// (`-o out.exr` → `out.ckpt`).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub checkpoint: Option<f64>,
     /// Continue a checkpointed render of the same scene and settings up to --spp.
@@ -178,6 +180,9 @@ fn install_interrupt_handler() {
 /// Largest sample count, and largest END of --sample-range.
 const MAX_SPP: u64 = 1 << 24;
 
+/// The 64-bit FNV-1a offset basis, the hash of no bytes.
+const FNV_OFFSET_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
+
 /// FNV-1a, 64 bit: a stable hash of the scene bytes and every setting that changes pixels.
 fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
     for b in bytes {
@@ -188,7 +193,14 @@ fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
 }
 
 /// Runs `unweave render`.
-pub fn run(args: RenderArgs) -> Result<()> {
+pub fn run(mut args: RenderArgs) -> Result<()> {
+    // `--aov albedo,albedo` asks for one layer.
+    let mut seen = Vec::new();
+    args.aov.retain(|a| {
+        let first = !seen.contains(a);
+        seen.push(*a);
+        first
+    });
     check_writable(&args.output)?;
     check_extension(&args.output, "exr", "render")?;
     for p in [&args.png, &args.stats].into_iter().flatten() {
@@ -198,11 +210,32 @@ pub fn run(args: RenderArgs) -> Result<()> {
     files.extend(args.scene.as_deref().map(|p| ("the scene", p)));
     files.extend(args.png.as_deref().map(|p| ("--png", p)));
     files.extend(args.stats.as_deref().map(|p| ("--stats", p)));
+    // Inputs that an output could overwrite, and the checkpoint the render writes.
+    let environment = &args.environment;
+    files.extend(
+        environment
+            .environment_map
+            .as_deref()
+            .map(|p| ("--environment-map", p)),
+    );
+    let spectrum_file = environment
+        .environment_spectrum
+        .as_deref()
+        .map(Path::new)
+        .filter(|p| p.is_file());
+    files.extend(spectrum_file.map(|p| ("--environment-spectrum", p)));
+    let checkpoint_path = args.output.with_extension("ckpt");
+    if args.checkpoint.is_some() {
+        files.push(("the checkpoint", checkpoint_path.as_path()));
+    }
     crate::cli::common::check_distinct(&files)?;
     if let Some(png) = &args.png {
         // The preview's options are checked before the render, not after it.
         let transform = args.display.to_transform()?;
         crate::cli::display::check_output(png, &transform.display)?;
+        if transform.exposure.needs_albedo() && !args.aov.contains(&AovArg::Albedo) {
+            bail!("--png with --exposure auto:lighting: it meters on the albedo layer; add --aov albedo");
+        }
     }
     args.sampling.check()?;
     if args.spp == 0 || args.spp > MAX_SPP {
@@ -276,7 +309,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         "{:016x}",
         fnv1a(
             settings_text.as_bytes(),
-            fnv1a(&scene_bytes, 0xcbf2_9ce4_8422_2325)
+            fnv1a(&scene_bytes, FNV_OFFSET_BASIS)
         )
     );
 
@@ -308,7 +341,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
     };
     let mut film = match &args.resume {
         Some(state) => {
-            let (film, next) = checkpoint::read(state, &settings_hash)?;
+            let limit = checkpoint::size_limit(width, height, args.spectral_bands);
+            let (film, next) = checkpoint::read(state, &settings_hash, limit)?;
             if next != sample_start + film.spp || film.width != width || film.height != height {
                 bail!(
                     "{}: the checkpoint does not continue this render's sample range",
@@ -338,7 +372,6 @@ pub fn run(args: RenderArgs) -> Result<()> {
         "{spinner} [{elapsed_precise}] {wide_bar} {percent}% {human_pos}/{human_len} samples, {rate}, ETA {eta}",
     ));
     install_interrupt_handler();
-    let checkpoint_path = args.output.with_extension("ckpt");
     let t_render = Instant::now();
     let job = Progressive {
         scene: &scene,
@@ -385,14 +418,16 @@ pub fn run(args: RenderArgs) -> Result<()> {
     write_exr(&args.output, &exr)?;
     if let Some(png) = &args.png {
         // The render is kept: a preview that fails (an exposure the image makes unusable) says so.
-        crate::cli::display::display_file(&args.output, png, &args.display, args.quiet)
-            .with_context(|| {
+        // The exposure line is part of the summary, which `-q` keeps.
+        crate::cli::display::display_file(&args.output, png, &args.display, false).with_context(
+            || {
                 format!(
                     "{}: no preview written ({} is written and complete)",
                     png.display(),
                     args.output.display()
                 )
-            })?;
+            },
+        )?;
     }
     note!(
         "{}: {width}x{height}, {} spp, {} mode, render {render_seconds:.2} s (load {load_seconds:.2} s, BVH {build_seconds:.2} s, lights {lights_seconds:.2} s), {:.2} M paths/s{}",
@@ -538,15 +573,18 @@ fn add_spectral_layers(exr: &mut ExrImage, film: &Film) {
 }
 
 mod checkpoint {
-    //! Resumable render state: a JSON header line, then the film's f64 sums, little-endian.
+    //! Resumable render state: a JSON header line, then the film's f64 sums, little-endian, then
+    //! the 64-bit FNV-1a of everything before it (little-endian), so that a damaged or
+    //! hand-edited checkpoint is refused instead of resumed into a wrong image.
 
+    use super::{fnv1a, FNV_OFFSET_BASIS};
     use anyhow::{bail, Context as _, Result};
     use std::io::{Read, Write};
     use std::path::Path;
     use unweave::film::PixelSum;
     use unweave::integrator::{Film, FilmPixel};
 
-    const MAGIC: &str = "unweave-checkpoint-1";
+    const MAGIC: &str = "unweave-checkpoint-2";
 
     /// Writes `film` (next sample index `next_sample`) atomically.
     pub fn write(path: &Path, film: &Film, next_sample: u64, settings_hash: &str) -> Result<()> {
@@ -560,43 +598,75 @@ mod checkpoint {
             "spectral_bands": film.spectral_bands,
             "invalid_samples": film.invalid_samples,
         });
+        let mut bytes = Vec::with_capacity(film.pixels.len() * PIXEL_BYTES + film.bands.len() * 8);
+        writeln!(bytes, "{header}")?;
+        for p in &film.pixels {
+            for v in p
+                .sum
+                .value
+                .iter()
+                .chain(&p.albedo.to_array())
+                .chain(&p.normal.to_array())
+            {
+                bytes.extend(v.to_le_bytes());
+            }
+            bytes.extend(p.sum.count.to_le_bytes());
+            bytes.extend(p.depth.to_le_bytes());
+            bytes.extend(p.material.to_le_bytes());
+        }
+        for v in &film.bands {
+            bytes.extend(v.to_le_bytes());
+        }
+        let checksum = fnv1a(&bytes, FNV_OFFSET_BASIS);
         unweave::io::atomic::write_atomically(path, |w| {
-            writeln!(w, "{header}")?;
-            for p in &film.pixels {
-                for v in p
-                    .sum
-                    .value
-                    .iter()
-                    .chain(&p.albedo.to_array())
-                    .chain(&p.normal.to_array())
-                {
-                    w.write_all(&v.to_le_bytes())?;
-                }
-                w.write_all(&p.sum.count.to_le_bytes())?;
-                w.write_all(&p.depth.to_le_bytes())?;
-                w.write_all(&p.material.to_le_bytes())?;
-            }
-            for v in &film.bands {
-                w.write_all(&v.to_le_bytes())?;
-            }
-            Ok(())
+            w.write_all(&bytes)?;
+            w.write_all(&checksum.to_le_bytes())
         })?;
         Ok(())
     }
 
-    /// Reads a checkpoint; refuses one from another scene, version or settings.
-    pub fn read(path: &Path, settings_hash: &str) -> Result<(Film, u64)> {
-        let bytes = std::fs::read(path)
+    /// The most bytes a checkpoint of a `width` × `height` film with `spectral_bands` can hold: its
+    /// film, its checksum and a header well under 1 MiB. Anything longer (or a device that never
+    /// ends) is not one, and is not read whole.
+    pub fn size_limit(width: usize, height: usize, spectral_bands: usize) -> u64 {
+        let pixels = (width * height) as u64;
+        // `Film::bands` holds `spectral_bands` f64 per pixel, or one per row without bands.
+        let bands = if spectral_bands == 0 {
+            height as u64
+        } else {
+            pixels * spectral_bands as u64
+        };
+        pixels * PIXEL_BYTES as u64 + bands * 8 + 8 + (1 << 20)
+    }
+
+    /// Bytes per pixel: nine f64 (sum, albedo, normal), the u64 count, the f32 depth and material.
+    const PIXEL_BYTES: usize = 9 * 8 + 8 + 4 + 4;
+
+    /// Reads a checkpoint of at most `max_bytes`; refuses one from another scene, version or
+    /// settings.
+    pub fn read(path: &Path, settings_hash: &str, max_bytes: u64) -> Result<(Film, u64)> {
+        let file = unweave::io::bounded::read_bounded(path, max_bytes)
             .with_context(|| format!("{}: cannot read the checkpoint", path.display()))?;
-        let nl = bytes
+        let nl = file
             .iter()
             .position(|&b| b == b'\n')
             .with_context(|| format!("{}: not an unweave checkpoint", path.display()))?;
-        let header: serde_json::Value = serde_json::from_slice(&bytes[..nl])
+        let header: serde_json::Value = serde_json::from_slice(&file[..nl])
             .with_context(|| format!("{}: not an unweave checkpoint", path.display()))?;
         if header["magic"] != MAGIC {
             bail!(
                 "{}: not an unweave checkpoint (or from another version)",
+                path.display()
+            );
+        }
+        let Some((bytes, stored)) = file.split_last_chunk::<8>().filter(|(b, _)| b.len() > nl)
+        else {
+            bail!("{}: truncated checkpoint (no checksum)", path.display());
+        };
+        let computed = fnv1a(bytes, FNV_OFFSET_BASIS);
+        if u64::from_le_bytes(*stored) != computed {
+            bail!(
+                "{}: damaged checkpoint (its FNV-1a checksum does not match its contents); render again without --resume",
                 path.display()
             );
         }
@@ -621,7 +691,7 @@ mod checkpoint {
         film.spp = get("spp")?;
         film.invalid_samples = get("invalid_samples")?;
         let mut r = &bytes[nl + 1..];
-        let expect = w * h * (9 * 8 + 8 + 4 + 4) + film.bands.len() * 8;
+        let expect = w * h * PIXEL_BYTES + film.bands.len() * 8;
         if r.len() != expect {
             bail!(
                 "{}: truncated checkpoint ({} of {expect} bytes)",

@@ -294,6 +294,8 @@ impl CubeFile {
                 })
                 .collect()
         };
+        // A UTF-8 byte-order mark (some Windows editors write one) is not part of the first line.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         for (i, raw) in text.lines().enumerate() {
             let line_no = i + 1;
             let line = raw.split('#').next().unwrap_or("").trim();
@@ -802,6 +804,9 @@ mod tests {
             CubeFile::parse(&both.to_text(p()).unwrap(), p()).unwrap(),
             both
         );
+        // The same file after an editor added a UTF-8 byte-order mark.
+        let with_bom = format!("\u{feff}{}", both.to_text(p()).unwrap());
+        assert_eq!(CubeFile::parse(&with_bom, p()).unwrap(), both);
     }
 
     #[test]

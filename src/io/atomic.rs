@@ -1,6 +1,10 @@
 //! Atomic file output: write to `<path>.tmp-<pid>` in the same directory, flush, fsync, then
 //! rename over `path` (rename is atomic on POSIX within one file system). On any error the
 //! temporary file is removed, so a failed or interrupted write never leaves a partial output.
+//!
+//! A symbolic link is followed: the file it names is replaced and the link kept. A path that
+//! names something other than a regular file — `/dev/null`, `/dev/stdout`, a FIFO — is written
+//! through directly (a rename would replace the device node or the pipe with a file).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -29,6 +33,21 @@ pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 ) -> Result<(), IoError> {
+    let io_error = |source| IoError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    // The file a link names (the link itself stays); `path` when nothing exists there yet.
+    let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    if std::fs::metadata(&target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        let result = (|| -> std::io::Result<()> {
+            let mut writer = BufWriter::new(std::fs::OpenOptions::new().write(true).open(&target)?);
+            write(&mut writer)?;
+            writer.flush()
+        })();
+        return result.map_err(io_error);
+    }
+    let path = target.as_path();
     let temporary = temporary_path(path);
     let result = (|| -> std::io::Result<()> {
         let file = File::create(&temporary)?;
@@ -65,6 +84,34 @@ mod tests {
             std::env::temp_dir().join(format!("unweave-atomic-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         dir
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn links_are_followed_and_pipes_written_through() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = scratch_dir("special");
+        let file = dir.join("data.txt");
+        std::fs::write(&file, b"old").unwrap();
+        let link = dir.join("link.txt");
+        std::os::unix::fs::symlink(&file, &link).unwrap();
+        write_atomically(&link, |w| w.write_all(b"new")).unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().is_symlink());
+        assert_eq!(std::fs::read(&file).unwrap(), b"new");
+
+        let fifo = dir.join("pipe");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let reader = {
+                let fifo = fifo.clone();
+                std::thread::spawn(move || std::fs::read(fifo).unwrap())
+            };
+            write_atomically(&fifo, |w| w.write_all(b"through")).unwrap();
+            assert_eq!(reader.join().unwrap(), b"through");
+            let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+            assert!(kind.is_fifo(), "the FIFO was replaced: {kind:?}");
+        }
+        std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]

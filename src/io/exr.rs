@@ -269,6 +269,23 @@ fn exr_text(s: &str, what: &str) -> Result<Text, String> {
         .ok_or_else(|| format!("{what} {s:?} has characters OpenEXR text cannot hold"))
 }
 
+/// An attribute value as OpenEXR text, which the `exr` crate holds in Latin-1: characters beyond
+/// it (a scene called `日本.gltf`) are written as `\u{65e5}` escapes rather than refused after
+/// the render.
+fn exr_value_text(s: &str) -> Result<Text, String> {
+    let latin1: String = s
+        .chars()
+        .map(|c| {
+            if u32::from(c) <= 0xff {
+                c.to_string()
+            } else {
+                format!("\\u{{{:x}}}", u32::from(c))
+            }
+        })
+        .collect();
+    exr_text(&latin1, "attribute value")
+}
+
 fn validate_and_build(image: &ExrImage) -> Result<Image<Layer<AnyChannels<FlatSamples>>>, String> {
     let (w, h) = (image.width, image.height);
     if w == 0 || h == 0 {
@@ -351,7 +368,7 @@ fn validate_and_build(image: &ExrImage) -> Result<Image<Layer<AnyChannels<FlatSa
             let AttributeValue::Text(text) = value else {
                 return Err(format!("attribute {name:?} must be text"));
             };
-            *field = Some(exr_text(text, "attribute value")?);
+            *field = Some(exr_value_text(text)?);
             continue;
         }
         if let Some(field) = float_field(&mut layer_attributes, name) {
@@ -362,7 +379,7 @@ fn validate_and_build(image: &ExrImage) -> Result<Image<Layer<AnyChannels<FlatSa
             continue;
         }
         let value = match value {
-            AttributeValue::Text(t) => ExrValue::Text(exr_text(t, "attribute value")?),
+            AttributeValue::Text(t) => ExrValue::Text(exr_value_text(t)?),
             AttributeValue::F32(v) => ExrValue::F32(*v),
             AttributeValue::I32(v) => ExrValue::I32(*v),
             AttributeValue::F64(v) => ExrValue::F64(*v),
@@ -433,6 +450,15 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
             path: path.to_path_buf(),
             source,
         });
+    }
+    // A few kilobytes of compressed zeros can declare gigapixels: the size is checked on the
+    // headers before any pixel is allocated. Headers that do not parse are left to the reader,
+    // whose message says why.
+    if let Ok(meta) = exr::meta::MetaData::read_from_file(path, false) {
+        for header in meta.headers.iter() {
+            let size = header.layer_size;
+            super::check_image_size(path, "OpenEXR", size.0, size.1)?;
+        }
     }
     let read = || {
         exr::prelude::read()

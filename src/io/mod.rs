@@ -48,3 +48,28 @@ pub enum IoError {
         message: String,
     },
 }
+
+/// Largest image read, pixels (16384 × 16384): a PNG or EXR declares its size in a header that
+/// a few kilobytes of compressed zeros can follow, so the size is checked before decoding.
+pub const MAX_IMAGE_PIXELS: usize = 1 << 28;
+
+/// That a `format` image of `width` × `height` pixels is within [`MAX_IMAGE_PIXELS`].
+///
+/// # Errors
+/// [`IoError::Format`] naming the file and its size.
+pub fn check_image_size(
+    path: &std::path::Path,
+    format: &str,
+    width: usize,
+    height: usize,
+) -> Result<(), IoError> {
+    if width.saturating_mul(height) > MAX_IMAGE_PIXELS {
+        return Err(IoError::Format {
+            path: path.to_path_buf(),
+            message: format!(
+                "the {format} image is {width}×{height} pixels; unweave reads at most {MAX_IMAGE_PIXELS} pixels (16384×16384)"
+            ),
+        });
+    }
+    Ok(())
+}

@@ -203,6 +203,8 @@ pub fn read_png(path: &Path) -> Result<PngImage, IoError> {
                 .map(|g| f64::from(g.into_scaled()) / 100_000.0),
         )
     };
+    let (width, height) = reader.info().size();
+    super::check_image_size(path, "PNG", width as usize, height as usize)?;
     let size = reader.output_buffer_size().ok_or_else(|| IoError::Format {
         path: path.to_path_buf(),
         message: "PNG image is too large".into(),

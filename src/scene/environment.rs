@@ -264,13 +264,24 @@ impl EnvironmentMap {
     }
 }
 
+/// Largest Radiance .hdr file read, bytes (a 16384 × 8192 map is 512 MiB uncompressed).
+const MAX_HDR_BYTES: u64 = 2 << 30;
+
 /// Decodes a Radiance RGBE file (the `image` crate's decoder) to linear RGB texels.
+///
+/// Both signatures in use are accepted: `#?RADIANCE` (Greg Ward's, which the decoder requires)
+/// and `#?RGBE` (written by Mitsuba, pbrt and stb_image_write among others).
 fn read_radiance_hdr(path: &Path) -> Result<(usize, usize, Vec<Vec3>), IoError> {
-    let mut reader = image::ImageReader::open(path).map_err(|source| IoError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    reader.set_format(image::ImageFormat::Hdr);
+    let mut bytes =
+        crate::io::bounded::read_bounded(path, MAX_HDR_BYTES).map_err(|source| IoError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    if let Some(rest) = bytes.strip_prefix(b"#?RGBE") {
+        bytes = [b"#?RADIANCE".as_slice(), rest].concat();
+    }
+    let reader =
+        image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Hdr);
     let format = |message: String| IoError::Format {
         path: path.to_path_buf(),
         message,

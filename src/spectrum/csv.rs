@@ -41,7 +41,12 @@ pub fn parse_spectral_csv(text: &str, source: &str) -> Result<SpectralTable, Spe
     let mut header: Option<Vec<String>> = None;
     let mut wavelengths_nm = Vec::new();
     let mut columns: Vec<Vec<f32>> = Vec::new();
-    for (index, raw) in text.lines().enumerate() {
+    // Lines end in LF, CR LF or (classic Mac OS, some instrument software) a lone CR.
+    for (index, raw) in text
+        .split('\n')
+        .flat_map(|l| l.strip_suffix('\r').unwrap_or(l).split('\r'))
+        .enumerate()
+    {
         let line_no = index + 1;
         let line = raw.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
@@ -148,6 +153,19 @@ mod tests {
         .unwrap();
         assert_eq!(t.wavelengths_nm, vec![400.0, 500.0, 600.0]);
         assert_eq!(t.column("b").unwrap(), &[1.0, 2.0, 3.0]);
+    }
+
+    #[test]
+    fn lf_crlf_and_lone_cr_line_endings_read_alike() {
+        let lf = "wavelength_nm,v\n400,0.1\n500,0.2\n";
+        let want = parse_spectral_csv(lf, "t.csv").unwrap();
+        for text in [lf.replace('\n', "\r\n"), lf.replace('\n', "\r")] {
+            let t = parse_spectral_csv(&text, "t.csv").unwrap();
+            assert_eq!(t.wavelengths_nm, want.wavelengths_nm);
+            assert_eq!(t.column("v"), want.column("v"));
+        }
+        // Line numbers count lone CRs as line ends too.
+        assert!(message("wavelength_nm,v\r400,0.1\r500\r").contains("bad.csv:3"));
     }
 
     fn message(text: &str) -> String {
