@@ -298,7 +298,7 @@ fn tone_curves_follow_their_closed_forms() {
 fn laser_screen_fractions_match_the_spectra_headers() {
     // scenes/spectra/laser-screen.csv header (scenes/generate.py, 1 nm sums): 0.8255 under the
     // laser projector, 0.1465 under D65.
-    let d = spds::laser_screen_data(&spectra_dir()).unwrap();
+    let d = spds::laser_screen_data(Some(&spectra_dir())).unwrap();
     assert!(
         (d.reflected_laser - 0.8255).abs() < 2e-3,
         "{}",
@@ -316,7 +316,7 @@ fn laser_screen_fractions_match_the_spectra_headers() {
 
 #[test]
 fn spds_show_the_green_line_the_projector_and_d65() {
-    let d = spds::data(&spectra_dir()).unwrap();
+    let d = spds::data(Some(&spectra_dir())).unwrap();
     let argmax = |s: &spds::Samples| {
         s.iter()
             .fold((0.0, f64::MIN), |b, &p| if p.1 > b.1 { p } else { b })
@@ -341,7 +341,7 @@ fn spds_show_the_green_line_the_projector_and_d65() {
 
 #[test]
 fn banana_chromaticity_is_its_csv_under_d65() {
-    let d = spds::banana_data(&spectra_dir()).unwrap();
+    let d = spds::banana_data(Some(&spectra_dir())).unwrap();
     // Integrate the CSVs here: 1 nm, linear interpolation, end values held, CIE 1931 2°.
     let banana = csv(&spectra_dir().join("banana.csv"));
     let d65 = csv(&shared("illuminants/cie_d65.csv"));
@@ -376,10 +376,32 @@ fn banana_chromaticity_is_its_csv_under_d65() {
 
 #[test]
 fn missing_spectra_name_the_file_and_folder() {
-    let e = spds::banana_data(Path::new("/nonexistent/spectra")).unwrap_err();
+    let e = spds::banana_data(Some(Path::new("/nonexistent/spectra"))).unwrap_err();
     let msg = e.to_string();
     assert!(
         msg.contains("banana.csv") && msg.contains("/nonexistent/spectra"),
         "{msg}"
     );
+}
+
+/// Without `--spectra` the figures draw the built-in copies of `scenes/spectra/`, so
+/// `unweave figure all` works from any directory; they are the repository's files.
+#[test]
+fn built_in_spectra_are_the_repository_files() {
+    let dir = spectra_dir();
+    let (a, b) = (spds::data(None).unwrap(), spds::data(Some(&dir)).unwrap());
+    assert_eq!(a.laser_projector, b.laser_projector);
+    assert_eq!(a.green_laser, b.green_laser);
+    let (a, b) = (
+        spds::laser_screen_data(None).unwrap(),
+        spds::laser_screen_data(Some(&dir)).unwrap(),
+    );
+    assert_eq!(a.reflected_laser, b.reflected_laser);
+    assert_eq!(a.reflected_d65, b.reflected_d65);
+    let (a, b) = (
+        spds::banana_data(None).unwrap(),
+        spds::banana_data(Some(&dir)).unwrap(),
+    );
+    assert_eq!(a.reflectance, b.reflectance);
+    assert_eq!(a.xy_d65, b.xy_d65);
 }

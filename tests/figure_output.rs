@@ -8,7 +8,7 @@ use unweave::figure::{build, tone, write_figure, Figure, FigureError, FigureOpti
 
 fn options() -> FigureOptions {
     FigureOptions {
-        spectra_dir: Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spectra")).into(),
+        spectra_dir: Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spectra")).into()),
         render_size: 24,
         spp: 2,
         ..FigureOptions::default()

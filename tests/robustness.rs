@@ -243,6 +243,25 @@ fn byte_stride_smaller_than_the_element() {
     );
 }
 
+/// Index data is tightly packed (glTF 2.0 §3.6.2.4; the Khronos validator's
+/// `MESH_PRIMITIVE_INDICES_ACCESSOR_WITH_BYTESTRIDE`): a stride on its view is named as such,
+/// not reported as data past the end of the view.
+#[test]
+fn byte_stride_on_an_index_view() {
+    assert_refused(
+        |d| {
+            let a = d["meshes"][0]["primitives"][0]["indices"].as_u64().unwrap() as usize;
+            let v = d["accessors"][a]["bufferView"].as_u64().unwrap() as usize;
+            d["bufferViews"][v]["byteStride"] = json!(4);
+        },
+        &[
+            "/meshes/0/primitives/0/indices",
+            "defines byteStride 4",
+            "indices are tightly packed",
+        ],
+    );
+}
+
 /// KHR_lights_punctual schema: color in [0, 1] (the intensity is the scale), range > 0.
 #[test]
 fn light_color_and_range_follow_the_schema() {
@@ -2439,4 +2458,271 @@ fn non_finite_normals_and_tangents() {
             ],
         );
     }
+}
+
+/// What the README and `--help` promise of `compare` and `render --png`:
+/// - `compare --environment` lights a scene that has no light of its own (most glTF samples);
+/// - `compare --exposure auto:lighting` meters on the first-hit albedo, which compare keeps;
+/// - `render --png --exposure auto:lighting` needs `--aov albedo`, and says so before rendering;
+/// - `render -q` keeps the one-line summary and the preview's exposure line.
+#[test]
+fn compare_environment_and_lighting_exposure_and_quiet_render_previews() {
+    let d = scratch("compare-env");
+    let unlit = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/gltf/Box/Box.glb"
+    );
+    let cmp = d.join("cmp");
+    let cmp_s = cmp.to_str().unwrap();
+    let small = ["--res", "8x8", "--spp", "2", "-q"];
+    let mut a = vec!["compare", unlit, "-o", cmp_s, "--environment", "1000"];
+    a.extend(small);
+    run_ok(&a);
+    let report: Value =
+        serde_json::from_str(&std::fs::read_to_string(cmp.join("report.json")).unwrap()).unwrap();
+    assert!(report.is_object(), "{report}");
+    assert!(cmp.join("spectral.exr").is_file());
+    std::fs::remove_dir_all(&cmp).unwrap();
+    // Without the environment it is refused, and the message names the way out.
+    let mut a = vec!["compare", unlit, "-o", cmp_s];
+    a.extend(small);
+    assert_cli_refused(&d, &a, "--environment CD_M2");
+
+    let lit = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/punctual.gltf");
+    let mut a = vec!["compare", lit, "-o", cmp_s, "--exposure", "auto:lighting"];
+    a.extend(small);
+    run_ok(&a);
+    std::fs::remove_dir_all(&cmp).unwrap();
+
+    let exr = d.join("r.exr");
+    let png = d.join("r.png");
+    let (exr_s, png_s) = (exr.to_str().unwrap(), png.to_str().unwrap());
+    let mut a = vec!["render", lit, "-o", exr_s, "--png", png_s];
+    a.extend(small);
+    let mut lighting = a.clone();
+    lighting.extend(["--exposure", "auto:lighting"]);
+    assert_cli_refused(&d, &lighting, "add --aov albedo");
+    lighting.extend(["--aov", "albedo"]);
+    run_ok(&lighting);
+    let stderr = run_ok(&a);
+    assert!(
+        stderr.contains("exposure: EV100") && stderr.contains("spp, spectral mode"),
+        "{stderr}"
+    );
+}
+
+/// A pinned dielectric or conductor without `roughnessFactor` takes glTF's default roughness 1,
+/// which few mean for glass: the load says so, and is silent once a roughness is given.
+#[test]
+fn pinned_glass_and_metal_at_the_default_roughness_are_pointed_out() {
+    let flat = |v: f64| json!({"wavelengths": [360, 830], "values": [v, v]});
+    for (model, ext) in [
+        ("dielectric", json!({"model": "dielectric", "ior": 1.5})),
+        (
+            "conductor",
+            json!({"model": "conductor", "conductor": {"eta": flat(1.5), "k": flat(3.0)}}),
+        ),
+    ] {
+        let mut doc = triangle_doc();
+        doc["materials"][0] = json!({"extensions": {"UNWEAVE_spectral": ext}});
+        doc["extensionsUsed"] = json!(["UNWEAVE_spectral"]);
+        let (_, found) = warnings_with(&doc, "roughness 1");
+        assert_eq!(found.len(), 1, "{model}: {found:?}");
+        assert!(
+            found[0].contains("/materials/0") && found[0].contains("roughnessFactor 0"),
+            "{}",
+            found[0]
+        );
+        doc["materials"][0]["pbrMetallicRoughness"] = json!({"roughnessFactor": 0.0});
+        let (_, found) = warnings_with(&doc, "roughness 1");
+        assert!(found.is_empty(), "{model}: {found:?}");
+    }
+}
+
+/// CRC-32 of PNG chunks (ISO 3309 / ITU-T V.42, as PNG §5.5 specifies it).
+fn png_crc(bytes: &[u8]) -> u32 {
+    let mut c = 0xffff_ffffu32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                0xedb8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// A PNG whose header declares 30000 × 30000 pixels (a decompression bomb's size) is refused by
+/// its header, with its size, before anything is allocated (`lut from-image` aborted on it).
+#[test]
+fn images_declaring_gigapixels_are_refused_by_their_header() {
+    let d = scratch("bomb");
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend(30000u32.to_be_bytes());
+    ihdr.extend(30000u32.to_be_bytes());
+    ihdr.extend([8, 2, 0, 0, 0]); // 8-bit RGB
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend(13u32.to_be_bytes());
+    png.extend(&ihdr);
+    png.extend(png_crc(&ihdr).to_be_bytes());
+    // One IDAT holding an empty zlib stream: the header is read, the pixels never would be.
+    let idat = b"IDAT\x78\x9c\x03\x00\x00\x00\x00\x01";
+    png.extend(8u32.to_be_bytes());
+    png.extend(idat);
+    png.extend(png_crc(idat).to_be_bytes());
+    let iend = b"IEND";
+    png.extend(0u32.to_be_bytes());
+    png.extend(iend);
+    png.extend(png_crc(iend).to_be_bytes());
+    let file = d.join("bomb.png");
+    std::fs::write(&file, &png).unwrap();
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    assert_cli_refused(
+        &out,
+        &[
+            "lut",
+            "from-image",
+            file.to_str().unwrap(),
+            "-o",
+            out.join("x.cube").to_str().unwrap(),
+        ],
+        "the PNG image is 30000×30000 pixels; unweave reads at most",
+    );
+}
+
+/// A scene whose file name is not Latin-1 renders (its name is escaped in the EXR header, which
+/// the `exr` crate holds in Latin-1; it used to be refused after the render), and a repeated AOV
+/// is one layer (it used to fail after the render with a duplicated channel).
+#[test]
+fn unicode_scene_names_and_repeated_aovs_do_not_waste_the_render() {
+    let d = scratch("unicode");
+    let scene = d.join("日本.gltf");
+    std::fs::write(&scene, serde_json::to_vec(&triangle_doc()).unwrap()).unwrap();
+    let exr = d.join("out.exr");
+    run_ok(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        exr.to_str().unwrap(),
+        "--res",
+        "4x4",
+        "--spp",
+        "1",
+        "-q",
+        "--aov",
+        "albedo,albedo",
+    ]);
+    let image = unweave::io::read_exr(&exr).unwrap();
+    assert!(image.layer("albedo").is_some());
+    let scene_attr = image
+        .attributes
+        .iter()
+        .find_map(|(k, v)| match v {
+            unweave::io::AttributeValue::Text(t) if k == "unweave:scene" => Some(t.clone()),
+            _ => None,
+        })
+        .expect("the scene is named in the header");
+    assert!(
+        scene_attr.contains("\\u{65e5}\\u{672c}.gltf"),
+        "{scene_attr}"
+    );
+}
+
+/// Outputs never overwrite the other inputs either: the environment map, an environment
+/// spectrum CSV, the checkpoint the render writes, and `lut bake`'s grade.
+#[test]
+fn outputs_never_overwrite_the_environment_the_checkpoint_or_the_grade() {
+    let d = scratch("overwrite-inputs");
+    let s = |p: &Path| p.to_str().unwrap().to_owned();
+    let env = d.join("env.exr");
+    let small = ["--res", "4x4", "--spp", "1", "-q"];
+    let mut a = vec!["render".to_owned(), "-o".into(), s(&env)];
+    a.extend(small.iter().map(|x| x.to_string()));
+    let args: Vec<&str> = a.iter().map(String::as_str).collect();
+    run_ok(&args);
+    let before = std::fs::read(&env).unwrap();
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let exr = s(&out.join("r.exr"));
+    let csv = d.join("env.csv");
+    std::fs::write(&csv, "wavelength_nm,value\n360,1\n830,1\n").unwrap();
+    let ckpt = s(&out.join("r.ckpt"));
+    for (extra, expected) in [
+        (
+            vec!["--environment-map", env.to_str().unwrap(), "--png"],
+            "--png and --environment-map are the same file",
+        ),
+        (
+            vec![
+                "--environment",
+                "10",
+                "--environment-spectrum",
+                csv.to_str().unwrap(),
+                "--stats",
+            ],
+            "--stats and --environment-spectrum are the same file",
+        ),
+        (
+            vec!["--checkpoint", "100", "--stats"],
+            "--stats and the checkpoint are the same file",
+        ),
+    ] {
+        let target = match expected {
+            e if e.contains("--environment-map") => s(&env),
+            e if e.contains("--environment-spectrum") => s(&csv),
+            _ => ckpt.clone(),
+        };
+        let mut args = vec!["render", "-o", &exr];
+        args.extend(small);
+        args.extend(extra);
+        args.push(&target);
+        assert_cli_refused(&out, &args, expected);
+    }
+    assert_eq!(std::fs::read(&env).unwrap(), before);
+    let grade = d.join("grade.cube");
+    let g = s(&grade);
+    run_ok(&["lut", "bake", "-o", &g, "--size", "2", "-q"]);
+    let grade_before = std::fs::read(&grade).unwrap();
+    assert_cli_refused(
+        &out,
+        &["lut", "bake", "-o", &g, "--lut", &g, "-q"],
+        "--lut and -o are the same file",
+    );
+    assert_eq!(std::fs::read(&grade).unwrap(), grade_before);
+}
+
+/// A finite triangle whose area overflows f32 (node scale 1e20) is skipped with a warning that
+/// says so; it used to be counted among the "degenerate (zero-area)" ones.
+#[test]
+fn triangles_whose_area_overflows_are_named_as_such() {
+    let mut doc = triangle_doc();
+    let mesh_node = doc["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|n| n.get("mesh").is_some())
+        .unwrap();
+    doc["nodes"][mesh_node]["scale"] = json!([1e20, 1e20, 1e20]);
+    let (scene, found) = warnings_with(&doc, "area overflows 32-bit floats");
+    assert_eq!(found.len(), 1, "{:?}", scene.warnings);
+    assert!(scene.warnings.iter().all(|w| !w.contains("degenerate")));
+}
+
+/// Messages that used to leave the user guessing: bad base64 in an image's data: URI ("Invalid
+/// byte 33, offset 0."), and a spectrum reference naming a directory ("unknown spectrum").
+#[test]
+fn bad_base64_and_directory_spectra_say_what_they_are() {
+    assert_refused(
+        |d| d["images"] = json!([{"uri": "data:image/png;base64,!!!!"}]),
+        &["/images/0", "data: URI is not valid base64"],
+    );
+    // `tests` is a directory of the crate, the working directory of the tests.
+    assert_refused(
+        |d| spectral(d, "reflectance", json!("tests")),
+        &["tests", "a directory, not a file"],
+    );
 }

@@ -500,6 +500,16 @@ fn convert(a: &ConvertArgs, o: &mut String) -> anyhow::Result<()> {
             v.z
         );
     }
+    if matches!(to, Space::Jzazbz) {
+        let xyz_cd_m2 = to_xyz(from, v, a.white_cd_m2, a.adapt) * a.white_cd_m2;
+        if !jzazbz::in_domain(xyz_cd_m2) {
+            bail!(
+                "{} {} {} in {}: XYZ ({:.6e}, {:.6e}, {:.6e}) cd/m² is beyond Jzazbz's domain (cone responses up to 10 000 cd/m², Safdar et al. 2017); lower the value or --white-cd-m2",
+                a.values[0], a.values[1], a.values[2], a.from,
+                xyz_cd_m2.x, xyz_cd_m2.y, xyz_cd_m2.z
+            );
+        }
+    }
     let out = match (from, to) {
         // RGB → RGB through the combined matrix (identical result, one rounding).
         (Space::Rgb(f), Space::Rgb(t)) if a.adapt.is_none() => conversion_matrix(f, t, None) * v,

@@ -110,7 +110,9 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let mut scene = Scene::load(&args.scene)?;
     scene.environment = args.environment.environment()?;
     args.variant.apply(&mut scene)?;
-    let has_light = !scene.lights.is_empty() || scene.materials.iter().any(|m| m.is_emissive());
+    let has_light = !scene.lights.is_empty()
+        || scene.materials.iter().any(|m| m.is_emissive())
+        || scene.environment.is_some();
     if !has_light {
         return Err(CompareError::NoLights {
             scene: args.scene.display().to_string(),
@@ -389,10 +391,17 @@ fn compare_one(
 
     // -- one shared exposure, from the spectral render --
     let luminance: Vec<f64> = spectral_xyz.iter().map(|c| c.y).collect();
+    // `auto:lighting` divides by the first-hit albedo, which every render keeps.
+    let k = first_space.luminance_coefficients();
+    let albedo_luminance: Vec<f64> = spectral
+        .albedo
+        .iter()
+        .map(|a| k.dot(a.as_dvec3()))
+        .collect();
     let choice = exposure
         .resolve(&ExposureInput {
             luminance_cd_m2: &luminance,
-            albedo_luminance: None,
+            albedo_luminance: Some(&albedo_luminance),
         })
         .map_err(anyhow::Error::new)?;
     let white = ReferenceWhite::from_exposure_scale(choice.scale)?;

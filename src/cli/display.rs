@@ -493,6 +493,9 @@ pub fn run_lut(args: LutArgs) -> anyhow::Result<()> {
             if options.baked {
                 bail!("--baked: the input of a bake must be an ordinary grade");
             }
+            if let Some(grade) = options.lut.as_deref() {
+                crate::cli::common::check_distinct(&[("--lut", grade), ("-o", &output)])?;
+            }
             let transform = options.to_transform(None)?;
             check_writable(&output)?;
             check_extension(&output, "cube", "lut bake")?;

@@ -45,9 +45,10 @@ pub struct FigureArgs {
     #[arg(long, default_value = "cie1931-2")]
     pub observer: String,
     /// Folder (a directory path) to read laser-projector.csv, laser-screen.csv and banana.csv
-    /// from. Not the colour mode of `unweave export-mitsuba --spectra`.
-    #[arg(long, value_name = "DIR", default_value = "scenes/spectra")]
-    pub spectra: PathBuf,
+    /// from [default: the built-in copies of the repository's scenes/spectra/]. Not the colour
+    /// mode of `unweave export-mitsuba --spectra`.
+    #[arg(long, value_name = "DIR")]
+    pub spectra: Option<PathBuf>,
     /// For `all`: file format of every figure (svg or png); tone-transforms is always png.
     #[arg(long, default_value = "svg")]
     pub format: String,

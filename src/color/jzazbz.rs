@@ -65,13 +65,26 @@ fn perceptual_inverse(v: f64) -> f64 {
     L_P_CD_M2 * ((C1 - vp) / (C3 * vp - C2)).max(0.0).powf(1.0 / N)
 }
 
+/// Whether absolute XYZ (cd/m²) lies in the model's domain: every cone response of eq. 9 at
+/// most the curve's 10 000 cd/m². Beyond it the perceptual curve grows past 1 and Iz towards
+/// 1/0.56, where eq. 13's denominator 1 − 0.56 Iz changes sign (Jz of a 10⁴ cd/m² white: −62).
+#[must_use]
+pub fn in_domain(xyz_cd_m2: DVec3) -> bool {
+    cone_responses(xyz_cd_m2).max_element() <= L_P_CD_M2
+}
+
+/// The cone responses L, M, S of eq. 8–9 (cd/m²), before the perceptual curve.
+fn cone_responses(xyz_cd_m2: DVec3) -> DVec3 {
+    let (x, y, z) = (xyz_cd_m2.x, xyz_cd_m2.y, xyz_cd_m2.z);
+    let xyz_p = DVec3::new(B * x - (B - 1.0) * z, G * y - (G - 1.0) * x, z);
+    matrices().xyz_to_lms * xyz_p
+}
+
 /// Absolute XYZ in cd/m² → (Jz, az, bz).
 #[must_use]
 pub fn xyz_to_jzazbz(xyz_cd_m2: DVec3) -> DVec3 {
     let m = matrices();
-    let (x, y, z) = (xyz_cd_m2.x, xyz_cd_m2.y, xyz_cd_m2.z);
-    let xyz_p = DVec3::new(B * x - (B - 1.0) * z, G * y - (G - 1.0) * x, z);
-    let lms = m.xyz_to_lms * xyz_p;
+    let lms = cone_responses(xyz_cd_m2);
     let lms_p = DVec3::new(perceptual(lms.x), perceptual(lms.y), perceptual(lms.z));
     let iab = m.lms_to_izazbz * lms_p;
     let jz = (1.0 + D) * iab.x / (1.0 + D * iab.x) - D0;
@@ -99,6 +112,16 @@ pub fn jzazbz_to_xyz(jab: DVec3) -> DVec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn domain_ends_at_the_curves_ten_thousand_cd_m2() {
+        let d65 = |y: f64| DVec3::new(0.950_47 * y, y, 1.088_83 * y);
+        assert!(in_domain(d65(0.0)));
+        assert!(in_domain(d65(1.0e4)));
+        assert!(!in_domain(d65(1.2e4)));
+        // Inside, Jz grows with luminance; at 10⁶ cd/m² it came out negative.
+        assert!(xyz_to_jzazbz(d65(5000.0)).x > xyz_to_jzazbz(d65(1000.0)).x);
+    }
 
     #[test]
     fn black_is_zero_and_round_trip() {

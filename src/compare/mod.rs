@@ -39,7 +39,7 @@ pub const D65_XY: DVec2 = DVec2::new(0.3127, 0.3290);
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
     /// The scene emits no light: both renders would be black.
-    #[error("{scene}: the scene has no lights (no KHR_lights_punctual light and no emissive material), so both renders would be black; add a light or pass --lights only to recolour existing ones")]
+    #[error("{scene}: the scene has no lights (no KHR_lights_punctual light, no emissive material and no environment), so both renders would be black; add a light, or light it with --environment CD_M2 or --environment-map FILE (--lights only recolours existing lights)")]
     NoLights {
         /// The scene file.
         scene: String,

@@ -159,8 +159,9 @@ pub struct FigureOptions {
     /// The second observer of `xyz-cmfs` (drawn dashed beside CIE 1931 2°) and the observer of
     /// the diagrams.
     pub observer: &'static Observer,
-    /// Folder with the chapter's spectra (`laser-*.csv`, `*screen*.csv`, `banana*.csv`).
-    pub spectra_dir: PathBuf,
+    /// Folder with the chapter's spectra (`laser-projector.csv`, `laser-screen.csv`,
+    /// `banana.csv`); `None` = the built-in copies of `scenes/spectra/`.
+    pub spectra_dir: Option<PathBuf>,
     /// `tone-transforms`: a scene-referred EXR to tone-map; `None` = render the built-in scene.
     pub hdr_image: Option<PathBuf>,
     /// `tone-transforms`: glTF scene to render when there is no `hdr_image` (`None` = the built-in
@@ -177,7 +178,7 @@ impl Default for FigureOptions {
         FigureOptions {
             size: None,
             observer: Observer::cie1931_2(),
-            spectra_dir: PathBuf::from("scenes/spectra"),
+            spectra_dir: None,
             hdr_image: None,
             scene: None,
             render_size: 320,
@@ -241,16 +242,16 @@ pub enum FigureError {
 /// loaded.
 pub fn build(figure: Figure, options: &FigureOptions) -> Result<Drawing, FigureError> {
     Ok(match figure {
-        Figure::Spds => spds::drawing(&spds::data(&options.spectra_dir)?),
+        Figure::Spds => spds::drawing(&spds::data(options.spectra_dir.as_deref())?),
         Figure::Photometric => photometric::drawing(&photometric::data()),
         Figure::RgbCmfs => cmfs::rgb_drawing(&cmfs::rgb_data()),
         Figure::XyzCmfs => cmfs::xyz_drawing(&cmfs::xyz_data(options.observer)),
         Figure::Chromaticity => chromaticity::drawing(&chromaticity::data(options.observer)),
         Figure::UcsGamuts => ucs::drawing(&ucs::data(options.observer)),
         Figure::LaserScreen => {
-            spds::laser_screen_drawing(&spds::laser_screen_data(&options.spectra_dir)?)
+            spds::laser_screen_drawing(&spds::laser_screen_data(options.spectra_dir.as_deref())?)
         }
-        Figure::Banana => spds::banana_drawing(&spds::banana_data(&options.spectra_dir)?),
+        Figure::Banana => spds::banana_drawing(&spds::banana_data(options.spectra_dir.as_deref())?),
         Figure::ToneCurves => tone::curves_drawing(&tone::curves_data()),
         Figure::ToneTransforms => tone::transforms_drawing(&tone::transforms_data(options)?),
         Figure::DominantWavelength => {

@@ -32,7 +32,33 @@ pub const GREEN_LINE_HALF_WIDTH_NM: f64 = 15.0;
 /// A sampled curve: (λ nm, value).
 pub type Samples = Vec<(f64, f64)>;
 
-fn load(dir: &Path, file: &str, what: &str) -> Result<Spectrum, FigureError> {
+/// The project's copies of the chapter's spectra (`scenes/spectra/`), built in so that the
+/// figures draw from any directory.
+const EMBEDDED: [(&str, &str); 3] = [
+    (
+        LASER_PROJECTOR_CSV,
+        include_str!("../../scenes/spectra/laser-projector.csv"),
+    ),
+    (
+        LASER_SCREEN_CSV,
+        include_str!("../../scenes/spectra/laser-screen.csv"),
+    ),
+    (BANANA_CSV, include_str!("../../scenes/spectra/banana.csv")),
+];
+
+/// `file` from `dir`, or the built-in copy when `dir` is `None`.
+fn load(dir: Option<&Path>, file: &str, what: &str) -> Result<Spectrum, FigureError> {
+    let spectrum_error = |source| FigureError::Spectrum {
+        what: what.to_owned(),
+        source,
+    };
+    let Some(dir) = dir else {
+        let (_, text) = EMBEDDED
+            .iter()
+            .find(|(name, _)| *name == file)
+            .expect("every figure spectrum is built in");
+        return Spectrum::from_csv_text(text, &format!("built-in {file}")).map_err(spectrum_error);
+    };
     let path = dir.join(file);
     if !path.is_file() {
         return Err(FigureError::MissingSpectrum {
@@ -41,10 +67,7 @@ fn load(dir: &Path, file: &str, what: &str) -> Result<Spectrum, FigureError> {
             dir: dir.to_path_buf(),
         });
     }
-    Spectrum::from_csv_file(&path).map_err(|source| FigureError::Spectrum {
-        what: what.to_owned(),
-        source,
-    })
+    Spectrum::from_csv_file(&path).map_err(spectrum_error)
 }
 
 fn builtin(name: &str) -> Result<Spectrum, FigureError> {
@@ -97,7 +120,7 @@ pub struct SpdsData {
 ///
 /// # Errors
 /// [`FigureError::MissingSpectrum`] / [`FigureError::Spectrum`] for the projector CSV.
-pub fn data(dir: &Path) -> Result<SpdsData, FigureError> {
+pub fn data(dir: Option<&Path>) -> Result<SpdsData, FigureError> {
     let laser = samples(&load(dir, LASER_PROJECTOR_CSV, "laser projector SPD")?);
     let green = laser
         .iter()
@@ -165,7 +188,7 @@ pub fn reflected_fraction(reflectance: &Spectrum, light: &Spectrum) -> f64 {
 ///
 /// # Errors
 /// [`FigureError::MissingSpectrum`] / [`FigureError::Spectrum`] for either CSV.
-pub fn laser_screen_data(dir: &Path) -> Result<LaserScreenData, FigureError> {
+pub fn laser_screen_data(dir: Option<&Path>) -> Result<LaserScreenData, FigureError> {
     let screen = load(dir, LASER_SCREEN_CSV, "laser-screen reflectance")?;
     let laser = load(dir, LASER_PROJECTOR_CSV, "laser projector SPD")?;
     let d65 = builtin("D65")?;
@@ -236,7 +259,7 @@ pub struct BananaData {
 ///
 /// # Errors
 /// [`FigureError::MissingSpectrum`] / [`FigureError::Spectrum`] for the CSV.
-pub fn banana_data(dir: &Path) -> Result<BananaData, FigureError> {
+pub fn banana_data(dir: Option<&Path>) -> Result<BananaData, FigureError> {
     let banana = load(dir, BANANA_CSV, "banana reflectance")?;
     let d65 = builtin("D65")?;
     let xyz = Observer::cie1931_2().reflectance_to_xyz(

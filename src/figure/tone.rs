@@ -282,8 +282,8 @@ pub fn transforms_from_image(
         });
     }
     let lum = luminance_cd_m2(&hdr);
-    let log_mean =
-        (lum.iter().map(|&y| y.max(1e-6).ln()).sum::<f64>() / lum.len().max(1) as f64).exp();
+    // The log-average that the panels' exposure metered (black pixels left out): key / scale.
+    let log_mean = crate::display::exposure::MIDDLE_GREY / exposure_scale;
     let brightest = lum.iter().copied().fold(0.0, f64::max);
     Ok(ToneTransformsData {
         source,
