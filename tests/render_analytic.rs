@@ -608,3 +608,88 @@ fn uniform_environment_and_point_light_add_up() {
     environment::<Spectral>(true);
     environment::<Rgb>(true);
 }
+
+/// glTF 2.0 §3.9.4: BLEND alpha is coverage, so a quad of alpha α between a directional light
+/// and the plane passes 1 − α of the light — to shadow rays as to bounce rays (which pass it
+/// with probability 1 − α). Shadow rays once treated BLEND as a cutoff at 0.5 (α = 0.3 gave the
+/// full light, 0.6 none).
+#[test]
+fn blended_occluder_passes_one_minus_alpha() {
+    let (e_lux, rho) = (10.0f32, 0.5f32);
+    for alpha in [0.3f32, 0.6] {
+        let mut g = plane_scene(rho, 0.5);
+        let black = g.lambertian([0.0; 3], None, None);
+        g.materials[black]["alphaMode"] = json!("BLEND");
+        g.materials[black]["pbrMetallicRoughness"]["baseColorFactor"][3] = json!(alpha);
+        g.materials[black]["doubleSided"] = json!(true);
+        g.square([0.0, 1.0, 0.0], 20.0, 1, false, black);
+        g.light(
+            json!({"type": "directional", "intensity": e_lux}),
+            [0.0, 3.0, 0.0],
+            LOOK_DOWN,
+        );
+        let o = Options {
+            max_depth: 2,
+            spp: 16,
+            ..Options::default()
+        };
+        let expected = f64::from(rho * e_lux / PI * (1.0 - alpha));
+        within(
+            mean_luminance(&render_scene::<Rgb>(&g.scene(), &o)),
+            expected,
+            0.01,
+            &format!("under a BLEND quad of alpha {alpha}, rgb"),
+        );
+        within(
+            mean_luminance(&render_scene::<Spectral>(&g.scene(), &o)),
+            expected,
+            0.01,
+            &format!("under a BLEND quad of alpha {alpha}, spectral"),
+        );
+    }
+}
+
+/// An emitter's alpha applies to the light it sends as to how it is seen: a MASK emitter cut
+/// out entirely (alpha 0 below the cutoff) lights nothing, and a BLEND one of alpha 0.5 half
+/// as much as an opaque one. Light sampling once counted the full emission of cut-out parts
+/// (11.3 cd/m² on the plane instead of 0).
+#[test]
+fn emitter_alpha_scales_the_light_it_sends() {
+    let rho = 0.5f32;
+    let lit = |alpha_mode: &str, alpha: f32| {
+        let mut g = plane_scene(rho, 0.5);
+        let lamp = g.lambertian([0.0; 3], Some(([1.0; 3], 100.0)), None);
+        g.materials[lamp]["alphaMode"] = json!(alpha_mode);
+        g.materials[lamp]["pbrMetallicRoughness"]["baseColorFactor"][3] = json!(alpha);
+        // A 2 × 2 lamp 1 unit above the plane, facing down.
+        g.square([0.0, 1.0, 0.0], 1.0, 1, true, lamp);
+        let o = Options {
+            max_depth: 2,
+            spp: 256,
+            ..Options::default()
+        };
+        mean_luminance(&render_scene::<Rgb>(&g.scene(), &o))
+    };
+    let opaque = lit("OPAQUE", 1.0);
+    // Illuminance under the centre of a square of radiance L, half-size a at height 1 (four
+    // corner rectangles' form factors): E = 4 L A/√(1 + A²) atan(A/√(1 + A²)), A = a.
+    let l = 100.0f64;
+    let k = 1.0 / 2f64.sqrt();
+    let e = 4.0 * l * k * k.atan();
+    within(
+        opaque,
+        f64::from(rho) * e / std::f64::consts::PI,
+        0.02,
+        "under the opaque lamp",
+    );
+    assert!(
+        lit("MASK", 0.0) < 1e-3 * opaque,
+        "a cut-out lamp lights the plane"
+    );
+    within(
+        lit("BLEND", 0.5),
+        0.5 * opaque,
+        0.02,
+        "under a BLEND lamp of alpha 0.5",
+    );
+}

@@ -36,7 +36,7 @@ use crate::spectrum::{SampledSpectrum, SampledWavelengths, WavelengthPdf};
 use glam::{Vec2, Vec3, Vec4Swizzles};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use surface::{emitted, is_transparent, shade, SurfacePoint};
+use surface::{emitted, is_transparent, opacity, shade, SurfacePoint};
 
 /// Most alpha-transparent layers a ray passes through: the last is treated as opaque, so a
 /// ray stopped there neither escapes to the environment nor reaches what lies behind.
@@ -276,17 +276,18 @@ impl<C: Carrier> Context<'_, C> {
         }
     }
 
-    /// True when the shadow ray's segment is free of opaque surfaces.
+    /// The share of light that passes the shadow ray's segment: 1 when nothing is on it, 0 when
+    /// an opaque surface is, the product of 1 − alpha of the BLEND surfaces it crosses otherwise.
     #[inline(always)]
-    fn visible(&self, ray: &ShadowRay) -> bool {
+    fn transmittance(&self, ray: &ShadowRay) -> f32 {
         let t_max = self.shadow_t_max(ray);
         if t_max <= 0.0 {
-            return true;
+            return 1.0;
         }
         if !self.has_alpha {
-            return self.accel.unoccluded(ray.origin, ray.dir, t_max);
+            return f32::from(u8::from(self.accel.unoccluded(ray.origin, ray.dir, t_max)));
         }
-        self.visible_through_alpha(ray.origin, ray.dir, t_max)
+        self.transmittance_through_alpha(ray.origin, ray.dir, t_max)
     }
 
     /// How far a shadow ray looks for blockers: short of its end by a little, so that the
@@ -303,8 +304,9 @@ impl<C: Carrier> Context<'_, C> {
             for &i in shadowed {
                 let path = &mut paths[i];
                 if let Some((ray, contribution)) = path.shadowed.take() {
-                    if self.visible(&ray) {
-                        path.radiance += contribution;
+                    let passed = self.transmittance(&ray);
+                    if passed > 0.0 {
+                        path.radiance += contribution * passed;
                     }
                 }
             }
@@ -316,7 +318,7 @@ impl<C: Carrier> Context<'_, C> {
             if let Some((ray, contribution)) = path.shadowed {
                 let t_max = self.shadow_t_max(&ray);
                 if t_max <= 0.0 {
-                    // Too short to be blocked, as in `visible`.
+                    // Too short to be blocked, as in `transmittance`.
                     path.radiance += contribution;
                     path.shadowed = None;
                 } else {
@@ -337,22 +339,21 @@ impl<C: Carrier> Context<'_, C> {
         }
     }
 
-    /// [`Self::visible`] in a scene with alpha-masked or blended materials.
+    /// [`Self::transmittance`] in a scene with alpha-masked or blended materials: every
+    /// surface on the segment passes 1 − its [`opacity`] (the expected value of the camera and
+    /// bounce rays' random pass through BLEND surfaces, so the two estimate the same light).
     #[inline(never)]
-    fn visible_through_alpha(&self, p: Vec3, dir: Vec3, t_max: f32) -> bool {
-        let mut blocked = false;
+    fn transmittance_through_alpha(&self, p: Vec3, dir: Vec3, t_max: f32) -> f32 {
+        let mut passed = 1.0f32;
         self.accel.for_each_hit(p, dir, t_max, |hit| {
-            if blocked {
+            if passed == 0.0 {
                 return;
             }
             let sp = SurfacePoint::new(self.scene, &hit, p, dir, false);
             let m = &self.scene.materials[sp.material as usize];
-            // Shadow rays treat BLEND as a 0.5 cutoff (deterministic, no extra dimension).
-            if !is_transparent(self.scene, m, &sp, 0.5) {
-                blocked = true;
-            }
+            passed *= 1.0 - opacity(self.scene, m, &sp);
         });
-        !blocked
+        passed
     }
 
     /// pdf (solid angle) of sampling the area light at `sp` by emitter sampling from `from`,
@@ -391,8 +392,9 @@ impl<C: Carrier> Context<'_, C> {
             let hit = self.accel.closest_hit(path.origin, path.dir, f32::INFINITY);
             let goes_on = self.bounce(path, hit, u);
             if let Some((ray, contribution)) = path.shadowed.take() {
-                if self.visible(&ray) {
-                    path.radiance += contribution;
+                let passed = self.transmittance(&ray);
+                if passed > 0.0 {
+                    path.radiance += contribution * passed;
                 }
             }
             if !goes_on {
@@ -711,6 +713,13 @@ impl<C: Carrier> Context<'_, C> {
                     -wi,
                     wl,
                 );
+                // An emitter's cut-out or blended parts emit as little as they cover, as when a
+                // bounce ray meets them (and passes with probability 1 − opacity).
+                let le = if self.has_alpha {
+                    le * opacity(scene, m, &lsp)
+                } else {
+                    le
+                };
                 if le.is_black() {
                     return None;
                 }

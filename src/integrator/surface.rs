@@ -212,14 +212,23 @@ pub fn alpha(scene: &Scene, m: &Material, sp: &SurfacePoint) -> f32 {
     a
 }
 
-/// True when the point is cut out by alpha (MASK below cutoff, or BLEND by the random `u`).
+/// The share of light the surface stops at the point: 1 for OPAQUE, 0 or 1 for MASK (below or
+/// at least its cutoff), the alpha in [0, 1] for BLEND — which glTF 2.0 §3.9.4 defines as
+/// coverage, so that 1 − alpha of the light passes.
+#[inline]
+pub fn opacity(scene: &Scene, m: &Material, sp: &SurfacePoint) -> f32 {
+    match m.alpha {
+        AlphaMode::Opaque => 1.0,
+        AlphaMode::Mask(cutoff) => f32::from(alpha(scene, m, sp) >= cutoff),
+        AlphaMode::Blend => alpha(scene, m, sp).clamp(0.0, 1.0),
+    }
+}
+
+/// True when a ray passes the point: with probability 1 − [`opacity`], decided by the random
+/// `u` in [0, 1) (so always through a MASK cut-out, never through an opaque surface).
 #[inline]
 pub fn is_transparent(scene: &Scene, m: &Material, sp: &SurfacePoint, u: f32) -> bool {
-    match m.alpha {
-        AlphaMode::Opaque => false,
-        AlphaMode::Mask(cutoff) => alpha(scene, m, sp) < cutoff,
-        AlphaMode::Blend => u >= alpha(scene, m, sp),
-    }
+    m.alpha != AlphaMode::Opaque && u >= opacity(scene, m, sp)
 }
 
 /// The BSDF at a point, its shading frame and whether it is a transmissive interface.
