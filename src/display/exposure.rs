@@ -128,7 +128,14 @@ impl Default for Exposure {
 pub struct ExposureChoice {
     /// scene value = scale × luminance in cd/m².
     pub scale: f64,
+    /// An automatic method met an image with no pixel of positive luminance: it had nothing to
+    /// meter, and `scale` is [`BLACK_IMAGE_SCALE`] (any scale shows such an image black).
+    pub nothing_to_meter: bool,
 }
+
+/// The scale an automatic exposure falls back to on a black image: EV100 0, the exposure of a
+/// dimly lit interior at night (1 / 1.2 per cd/m²).
+pub const BLACK_IMAGE_SCALE: f64 = 1.0 / SATURATION_K_CD_M2;
 
 impl ExposureChoice {
     /// The equivalent EV100 under the saturation-based relation: `log2(1 / (1.2 · scale))`.
@@ -343,20 +350,33 @@ impl Exposure {
     ///
     /// # Errors
     /// [`DisplayError::MissingLayer`] for `auto:lighting` without albedo;
-    /// [`DisplayError::Exposure`] if an automatic method finds no usable pixel.
+    /// [`DisplayError::Exposure`] if an automatic method finds no usable pixel in an image that
+    /// is not black (a black image gives [`ExposureChoice::nothing_to_meter`]).
     pub fn resolve(&self, input: &ExposureInput<'_>) -> Result<ExposureChoice, DisplayError> {
+        let black = !input
+            .luminance_cd_m2
+            .iter()
+            .any(|v| v.is_finite() && *v > 0.0);
+        if black && self.fixed_scale().is_none() {
+            if self.needs_albedo() && input.albedo_luminance.is_none() {
+                return Err(DisplayError::MissingLayer {
+                    layer: "albedo".into(),
+                    needed_by: "--exposure auto:lighting (render with the albedo AOV)".into(),
+                });
+            }
+            return Ok(ExposureChoice {
+                scale: BLACK_IMAGE_SCALE,
+                nothing_to_meter: true,
+            });
+        }
         let scale = match *self {
             Exposure::Ev { .. }
             | Exposure::Ev100(_)
             | Exposure::Camera { .. }
             | Exposure::Nits(_) => self.fixed_scale().expect("a fixed method"),
             Exposure::LogAverage { key } => {
+                // Not empty: the image is not black.
                 let v = positive_values(input.luminance_cd_m2.iter().copied());
-                if v.is_empty() {
-                    return Err(DisplayError::Exposure(
-                        "auto:log-average: the image has no pixel with positive luminance".into(),
-                    ));
-                }
                 let mean_ln = v.iter().map(|l| l.ln()).sum::<f64>() / v.len() as f64;
                 key / mean_ln.exp()
             }
@@ -366,11 +386,6 @@ impl Exposure {
                 key,
             } => {
                 let mut v = positive_values(input.luminance_cd_m2.iter().copied());
-                if v.is_empty() {
-                    return Err(DisplayError::Exposure(
-                        "auto:histogram: the image has no pixel with positive luminance".into(),
-                    ));
-                }
                 v.sort_by(f64::total_cmp);
                 let l = match band {
                     None => quantile(&v, percentile / 100.0),
@@ -411,7 +426,10 @@ impl Exposure {
         };
         check_scale(scale)
             .map_err(|e| DisplayError::Exposure(format!("--exposure {self}: {e}")))?;
-        Ok(ExposureChoice { scale })
+        Ok(ExposureChoice {
+            scale,
+            nothing_to_meter: false,
+        })
     }
 }
 
@@ -467,6 +485,42 @@ mod tests {
     }
 
     #[test]
+    fn black_image_has_nothing_to_meter() {
+        let black = vec![0.0, -1.0, f64::NAN, 0.0];
+        for e in ["auto:log-average", "auto:histogram,p=90", "auto:lighting"] {
+            let e: Exposure = e.parse().unwrap();
+            let choice = e
+                .resolve(&ExposureInput {
+                    luminance_cd_m2: &black,
+                    albedo_luminance: Some(&[0.5; 4]),
+                })
+                .unwrap();
+            assert!(choice.nothing_to_meter, "{e}");
+            assert!((choice.ev100()).abs() < 1e-12, "{e}: {choice}");
+        }
+        // auto:lighting without its layer is still a wrong command, black or not.
+        let lighting: Exposure = "auto:lighting".parse().unwrap();
+        assert!(lighting
+            .resolve(&ExposureInput {
+                luminance_cd_m2: &black,
+                albedo_luminance: None,
+            })
+            .is_err());
+        // One lit pixel is metered.
+        let s = resolve("auto:log-average", &[0.0, 0.0, 2.0, 0.0], None);
+        assert!((s - 0.09).abs() < 1e-12, "{s}");
+        // A fixed exposure is never a fallback.
+        let fixed: Exposure = "ev100:3".parse().unwrap();
+        let choice = fixed
+            .resolve(&ExposureInput {
+                luminance_cd_m2: &black,
+                albedo_luminance: None,
+            })
+            .unwrap();
+        assert!(!choice.nothing_to_meter && (choice.ev100() - 3.0).abs() < 1e-9);
+    }
+
+    #[test]
     fn lighting_puts_grey_card_at_018() {
         // Every surface lit by E = 250 cd/m² per unit albedo; albedos vary widely.
         let e = 250.0;
@@ -501,7 +555,11 @@ mod tests {
     fn photographic_exposure() {
         // Sunny-16 (ISO 12232 / common practice): ISO 100, 1/100 s, f/16 → EV100 = log2(256·100) = 14.64.
         let camera = resolve("camera:iso=100,shutter=0.01,aperture=16", &[], None);
-        let ev = ExposureChoice { scale: camera }.ev100();
+        let ev = ExposureChoice {
+            scale: camera,
+            nothing_to_meter: false,
+        }
+        .ev100();
         assert!((ev - (25_600f64).log2()).abs() < 1e-9, "{ev}");
         // ev100 and camera agree; L_sat = 1.2 · 2^EV100 → 30 720 cd/m² at EV100 = log2 25 600.
         let ev100 = resolve(&format!("ev100:{}", (25_600f64).log2()), &[], None);

@@ -440,6 +440,12 @@ pub fn render_to_display(
     };
 
     let mut warnings = Vec::new();
+    if exposure.nothing_to_meter {
+        warnings.push(format!(
+            "the image is black (no pixel has positive luminance): --exposure {} has nothing to meter, so the display image is black; {} is used",
+            t.exposure, exposure
+        ));
+    }
     if non_finite > 0 {
         warnings.push(format!(
             "{non_finite} of {n} pixels have a NaN or infinite R, G or B; they are shown black"
@@ -482,8 +488,16 @@ pub fn render_to_display(
             .enumerate()
             .flat_map_iter(|(i, v)| {
                 (0..3).map(move |c| {
-                    let noise = if dither { tpdf(i, c) } else { 0.0 };
-                    (v[c].clamp(0.0, 1.0) * max + noise).round().clamp(0.0, max) as u16
+                    let code = v[c].clamp(0.0, 1.0) * max;
+                    // Not within a code of either end, where the clamp would keep only part of
+                    // the noise: black would be lifted (and peak white lowered) by up to a
+                    // quarter code on average. There the value is rounded.
+                    let noise = if dither && code >= 1.0 && code <= max - 1.0 {
+                        tpdf(i, c)
+                    } else {
+                        0.0
+                    };
+                    (code + noise).round().clamp(0.0, max) as u16
                 })
             })
             .collect();
@@ -614,5 +628,29 @@ mod tests {
             rgb.iter().any(|&v| v != rgb[0]),
             "dither produces varying codes"
         );
+    }
+
+    #[test]
+    fn dither_leaves_black_and_clipped_white_alone() {
+        // Black and a signal clipped at peak are exact codes: noise there could only be clamped
+        // on one side, lifting black to a mean of about a quarter code.
+        for (nits, code) in [(0.0f32, 0u16), (500.0, 255)] {
+            let image = grey_image(&vec![nits; 32 * 32], 32);
+            let t = DisplayTransform {
+                exposure: "nits:100".parse().unwrap(),
+                tone: ToneCurve::Clip,
+                gamut: GamutMap::Clip,
+                ..Default::default()
+            };
+            let DisplayPixels::Png { rgb, .. } = render_to_display(&image, &t).unwrap().pixels
+            else {
+                panic!()
+            };
+            assert!(
+                rgb.iter().all(|&v| v == code),
+                "{nits} cd/m²: {:?}",
+                &rgb[..6]
+            );
+        }
     }
 }
