@@ -21,6 +21,7 @@ use unweave::display::{
 };
 use unweave::film::PixelFilter;
 use unweave::integrator::{render, RenderOutput, RenderSettings};
+use unweave::io::atomic::FileSet;
 use unweave::io::exr::{write_exr, AttributeValue, ExrImage, ExrLayer};
 use unweave::io::png::{write_png, PngColour};
 use unweave::scene::{Camera, Environment, Scene};
@@ -198,21 +199,35 @@ fn compare_all(
     view: &View<'_>,
     created: &mut Vec<PathBuf>,
 ) -> Result<()> {
+    if overrides.len() > 1 {
+        // Each light's comparison goes to a directory named after it: two must not share one.
+        for (k, (name, _)) in overrides.iter().enumerate() {
+            if let Some((other, _)) = overrides[..k].iter().find(|(o, _)| slug(o) == slug(name)) {
+                anyhow::bail!(
+                    "--lights: `{other}` and `{name}` would both be compared into {}; give the spectra distinct file names",
+                    args.output.join(slug(name)).display()
+                );
+            }
+        }
+    }
     create_dir(&args.output, created)?;
+    // Every render and report of the run, put in place together once all are written.
+    let mut files = FileSet::new();
     if overrides.is_empty() {
-        compare_one(args, scene, view, None, &args.output)?;
+        compare_one(args, scene, view, None, &args.output, &mut files)?;
     } else if overrides.len() == 1 {
         let (name, spd) = &overrides[0];
         let s = recoloured(scene, spd);
-        compare_one(args, &s, view, Some(name), &args.output)?;
+        compare_one(args, &s, view, Some(name), &args.output, &mut files)?;
     } else {
         for (name, spd) in overrides {
             let dir = args.output.join(slug(name));
             create_dir(&dir, created)?;
             let s = recoloured(scene, spd);
-            compare_one(args, &s, view, Some(name), &dir)?;
+            compare_one(args, &s, view, Some(name), &dir, &mut files)?;
         }
     }
+    files.commit()?;
     Ok(())
 }
 
@@ -341,6 +356,7 @@ fn compare_one(
     view: &View<'_>,
     lights_override: Option<&String>,
     dir: &Path,
+    files: &mut FileSet,
 ) -> Result<()> {
     let (camera, spaces, exposure) = (view.camera, view.spaces, view.exposure);
     let (width, height) = view.size;
@@ -404,10 +420,15 @@ fn compare_one(
             albedo_luminance: Some(&albedo_luminance),
         })
         .map_err(anyhow::Error::new)?;
+    if choice.nothing_to_meter {
+        note!(
+            "warning: the spectral render is black (its lights reach nothing the camera sees): --exposure {exposure} has nothing to meter; {choice} is used"
+        );
+    }
     let white = ReferenceWhite::from_exposure_scale(choice.scale)?;
 
     let spectral_exr = to_exr(&spectral, first_space, "spectral", args, None);
-    write_exr(&dir.join("spectral.exr"), &spectral_exr)?;
+    files.write_with(&dir.join("spectral.exr"), |f| write_exr(f, &spectral_exr))?;
     let mut tiles_rgb = vec![(
         format!("spectral ({first_name})"),
         display_tile(&spectral_exr, choice.scale)?,
@@ -440,7 +461,7 @@ fn compare_one(
         );
         let file = format!("rgb-{}.exr", slug(name));
         let exr = to_exr(&out, space, "rgb", args, Some(&de));
-        write_exr(&dir.join(&file), &exr)?;
+        files.write_with(&dir.join(&file), |f| write_exr(f, &exr))?;
         tiles_rgb.push((format!("rgb {name}"), display_tile(&exr, choice.scale)?));
         maps.push((format!("ΔE00 {name}"), de));
         comparisons.push(RgbComparison {
@@ -470,14 +491,9 @@ fn compare_one(
         .collect();
     let fig = compose(width, height, &tiles, &heat);
     let rgb16: Vec<u16> = fig.rgb8.iter().map(|v| u16::from(*v)).collect();
-    write_png(
-        &dir.join("compare.png"),
-        fig.width,
-        fig.height,
-        &rgb16,
-        8,
-        PngColour::Srgb,
-    )?;
+    files.write_with(&dir.join("compare.png"), |f| {
+        write_png(f, fig.width, fig.height, &rgb16, 8, PngColour::Srgb)
+    })?;
 
     // -- report --
     let report = Report {
@@ -517,12 +533,12 @@ fn compare_one(
         rgb: comparisons,
     };
     let json = serde_json::to_string_pretty(&report).context("report serialisation")?;
-    unweave::io::atomic::write_atomically(&dir.join("report.json"), |w| {
+    files.write(&dir.join("report.json"), |w| {
         use std::io::Write;
         writeln!(w, "{json}")
     })?;
     let md = report.to_markdown();
-    unweave::io::atomic::write_atomically(&dir.join("report.md"), |w| {
+    files.write(&dir.join("report.md"), |w| {
         use std::io::Write;
         write!(w, "{md}")
     })?;

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use unweave::color::delta_e::delta_e_2000;
 use unweave::color::xyz::xyz_to_xy;
 use unweave::color::{Observer, RgbSpace};
-use unweave::io::atomic::write_atomically;
+use unweave::io::atomic::FileSet;
 use unweave::metamer::{
     construct, curves_svg, fit_target, resolve_illuminant, sample_on_grid, spectrum_csv,
     two_patch_scene, Colorimeter, IlluminantRow, MetamerSettings, LASER_PROJECTOR_CSV,
@@ -50,8 +50,8 @@ pub struct MetamerArgs {
     pub observer: String,
 }
 
-fn write_text(path: &Path, text: &str) -> Result<()> {
-    write_atomically(path, |w| {
+fn write_text(files: &mut FileSet, path: &Path, text: &str) -> Result<()> {
+    files.write(path, |w| {
         use std::io::Write;
         w.write_all(text.as_bytes())
     })?;
@@ -59,10 +59,16 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
 }
 
 /// The scene reference of an illuminant (built-in name kept, files copied into `spectra/`).
-fn scene_spd(reference: &str, base: &Path, spectra_dir: &Path) -> Result<String> {
+fn scene_spd(
+    reference: &str,
+    base: &Path,
+    spectra_dir: &Path,
+    files: &mut FileSet,
+) -> Result<String> {
     let lower = reference.to_ascii_lowercase();
     if lower == "laser" || lower == "laser-projector" {
         write_text(
+            files,
             &spectra_dir.join("laser-projector.csv"),
             LASER_PROJECTOR_CSV,
         )?;
@@ -79,7 +85,7 @@ fn scene_spd(reference: &str, base: &Path, spectra_dir: &Path) -> Result<String>
         .to_string();
     let text = unweave::io::bounded::read_text_bounded(&src, unweave::io::bounded::MAX_TEXT_BYTES)
         .with_context(|| format!("{}: cannot read", src.display()))?;
-    write_text(&spectra_dir.join(&name), &text)?;
+    write_text(files, &spectra_dir.join(&name), &text)?;
     Ok(format!("spectra/{name}"))
 }
 
@@ -182,7 +188,8 @@ pub fn run(args: MetamerArgs) -> Result<()> {
         ));
     }
 
-    // -- files --
+    // -- files -- (put in place together, once all are written)
+    let mut files = FileSet::new();
     if args.output.exists() && !args.output.is_dir() {
         bail!(
             "{}: is a file; -o names the directory to write the spectra and the report into",
@@ -221,6 +228,7 @@ pub fn run(args: MetamerArgs) -> Result<()> {
         ]
     };
     write_text(
+        &mut files,
         &spectra.join("metamer-1.csv"),
         &spectrum_csv(
             &note(&format!("Curve 1: {first_name}, resampled.")),
@@ -229,6 +237,7 @@ pub fn run(args: MetamerArgs) -> Result<()> {
         ),
     )?;
     write_text(
+        &mut files,
         &spectra.join("metamer-2.csv"),
         &spectrum_csv(
             &note("Curve 2: curve 1 plus a smooth metameric black, optimised for the largest summed ΔE00 under the test illuminants."),
@@ -238,6 +247,7 @@ pub fn run(args: MetamerArgs) -> Result<()> {
     )?;
     let first_label = format!("1: {first_name}");
     write_text(
+        &mut files,
         &args.output.join("curves.svg"),
         &curves_svg(
             &format!(
@@ -258,8 +268,8 @@ pub fn run(args: MetamerArgs) -> Result<()> {
             (c.z * 1e4).round() / 1e4,
         ]
     };
-    let ref_spd = scene_spd(args.under.trim(), &cwd, &spectra)?;
-    let test_spd = scene_spd(args.against[0].trim(), &cwd, &spectra)?;
+    let ref_spd = scene_spd(args.under.trim(), &cwd, &spectra, &mut files)?;
+    let test_spd = scene_spd(args.against[0].trim(), &cwd, &spectra, &mut files)?;
     let gltf = two_patch_scene(
         "spectra/metamer-1.csv",
         "spectra/metamer-2.csv",
@@ -269,7 +279,7 @@ pub fn run(args: MetamerArgs) -> Result<()> {
         ],
         [fallback(&pair.first), fallback(&pair.second)],
     );
-    write_text(&args.output.join("metamers.gltf"), &gltf)?;
+    write_text(&mut files, &args.output.join("metamers.gltf"), &gltf)?;
     let json = serde_json::json!({
         "command": command,
         "first": first_name,
@@ -282,9 +292,11 @@ pub fn run(args: MetamerArgs) -> Result<()> {
         "illuminants": rows,
     });
     write_text(
+        &mut files,
         &args.output.join("metamer.json"),
         &(serde_json::to_string_pretty(&json)? + "\n"),
     )?;
-    write_text(&args.output.join("metamer.md"), &md)?;
+    write_text(&mut files, &args.output.join("metamer.md"), &md)?;
+    files.commit()?;
     crate::cli::output::stdout(&md)
 }

@@ -40,7 +40,7 @@
 //! textures, `COLOR_0` vertex colours, dispersion, other volumes, alpha, double-sided emitters) is a
 //! warning naming the object and makes the export not comparable.
 
-use super::atomic::write_atomically;
+use super::atomic::FileSet;
 use super::{ExrImage, IoError};
 use crate::color::{Observer, RgbSpace};
 use crate::scene::{
@@ -1060,13 +1060,17 @@ pub fn write(export: &MitsubaExport, opts: &ExportOptions, dir: &Path) -> Result
         path: meshes_dir.clone(),
         source,
     })?;
+    // All files or none: a failure part way must not leave new meshes beside an old scene.xml.
+    let mut files = FileSet::new();
     for m in &export.meshes {
-        write_atomically(&dir.join(&m.relative_path), |f| {
+        files.write(&dir.join(&m.relative_path), |f| {
             std::io::Write::write_all(f, &m.bytes)
         })?;
     }
     if let Some(image) = &export.environment_map {
-        super::write_exr(&dir.join(ENVIRONMENT_MAP_FILE), image)?;
+        files.write_with(&dir.join(ENVIRONMENT_MAP_FILE), |f| {
+            super::write_exr(f, image)
+        })?;
     }
     if !export.textures.is_empty() {
         let textures_dir = dir.join("textures");
@@ -1076,7 +1080,9 @@ pub fn write(export: &MitsubaExport, opts: &ExportOptions, dir: &Path) -> Result
         })?;
     }
     for t in &export.textures {
-        super::write_exr(&dir.join(&t.relative_path), &t.image)?;
+        files.write_with(&dir.join(&t.relative_path), |f| {
+            super::write_exr(f, &t.image)
+        })?;
     }
     let summary = serde_json::json!({
         "comparable": export.comparable,
@@ -1092,7 +1098,7 @@ pub fn write(export: &MitsubaExport, opts: &ExportOptions, dir: &Path) -> Result
         "meshes": export.meshes.iter().map(|m| m.relative_path.clone()).collect::<Vec<_>>(),
         "textures": export.textures.iter().map(|t| t.relative_path.clone()).collect::<Vec<_>>(),
     });
-    write_atomically(&dir.join("export.json"), |f| {
+    files.write(&dir.join("export.json"), |f| {
         std::io::Write::write_all(
             f,
             serde_json::to_string_pretty(&summary)
@@ -1101,8 +1107,9 @@ pub fn write(export: &MitsubaExport, opts: &ExportOptions, dir: &Path) -> Result
         )
     })?;
     let xml_path = dir.join("scene.xml");
-    write_atomically(&xml_path, |f| {
+    files.write(&xml_path, |f| {
         std::io::Write::write_all(f, export.xml.as_bytes())
     })?;
+    files.commit()?;
     Ok(xml_path)
 }

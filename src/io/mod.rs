@@ -73,3 +73,16 @@ pub fn check_image_size(
     }
     Ok(())
 }
+
+impl IoError {
+    /// The same error about `path` (a file written under another name, then renamed to `path`).
+    #[must_use]
+    pub fn about(self, path: &std::path::Path) -> Self {
+        let path = path.to_path_buf();
+        match self {
+            IoError::Io { source, .. } => IoError::Io { path, source },
+            IoError::Format { message, .. } => IoError::Format { path, message },
+            IoError::InvalidImage { message, .. } => IoError::InvalidImage { path, message },
+        }
+    }
+}
