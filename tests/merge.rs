@@ -226,3 +226,57 @@ fn refuses_parts_of_other_renders_naming_files_and_attribute() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("the output is also a part"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A part with a NaN sample is damaged (a render never writes one): the merge names that part,
+/// where it once blamed its own output ("out.exr: refusing to write: … NaN").
+#[test]
+fn a_part_with_a_nan_sample_is_named() {
+    let dir = scratch("nan-part");
+    let a = render(&dir, "a.exr", "rgb", "1", "0..2", "8x8");
+    let b = render(&dir, "b.exr", "rgb", "1", "2..4", "8x8");
+    let mut image = unweave::io::read_exr(&b).unwrap();
+    image.layers[0].channels[0].1[8 * 3 + 5] = f32::NAN;
+    // Written by hand: the library's writer refuses NaN, a damaged file need not.
+    let damaged = dir.join("damaged.exr");
+    {
+        use exr::prelude::*;
+        let channels: Vec<AnyChannel<FlatSamples>> = image.layers[0]
+            .channels
+            .iter()
+            .map(|(n, d)| AnyChannel::new(n.as_str(), FlatSamples::F32(d.clone())))
+            .collect();
+        let mut layer_attributes = LayerAttributes::default();
+        for (k, v) in &image.attributes {
+            if let unweave::io::AttributeValue::Text(t) = v {
+                layer_attributes.other.insert(
+                    Text::from(k.as_str()),
+                    AttributeValue::Text(Text::from(t.as_str())),
+                );
+            }
+            if let unweave::io::AttributeValue::I32(i) = v {
+                layer_attributes
+                    .other
+                    .insert(Text::from(k.as_str()), AttributeValue::I32(*i));
+            }
+        }
+        Image::from_layer(Layer::new(
+            (8, 8),
+            layer_attributes,
+            Encoding::FAST_LOSSLESS,
+            AnyChannels::sort(channels.into()),
+        ))
+        .write()
+        .to_file(&damaged)
+        .unwrap();
+    }
+    let out_path = dir.join("out.exr");
+    let out = merge(&[&a, &damaged], &out_path);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains(&format!("{}: channel", damaged.display()))
+            && stderr.contains("non-finite sample (NaN) at pixel (5, 3)"),
+        "{stderr}"
+    );
+    assert!(!out_path.exists());
+}

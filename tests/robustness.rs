@@ -1443,6 +1443,62 @@ fn glb_chunks_of_unknown_type_are_ignored() {
     }
 }
 
+/// glTF 2.0 §4.4.3: "The start and the end of each chunk MUST be aligned to a 4-byte
+/// boundary." A JSON chunk whose length is not a multiple of 4 hides the BIN chunk after it
+/// (read at the padded offset, its header is garbage): said so, not "a chunk declares 1313423872
+/// bytes past the end of the file". Alone in the file, it does no harm and is read.
+#[test]
+fn glb_json_chunk_without_padding() {
+    let d = scratch("unpadded");
+    let boxed = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/gltf/Box/Box.glb"
+    ))
+    .unwrap();
+    let c = glb_chunks(&boxed);
+    let mut json = String::from_utf8(c[0].1.clone())
+        .unwrap()
+        .trim_end()
+        .to_owned();
+    while json.len() % 4 != 3 {
+        json.push(' ');
+    }
+    let raw_chunk = |ty: &[u8; 4], data: &[u8]| {
+        let mut v = (data.len() as u32).to_le_bytes().to_vec();
+        v.extend_from_slice(ty);
+        v.extend_from_slice(data);
+        v
+    };
+    let mut body = raw_chunk(b"JSON", json.as_bytes());
+    body.extend(raw_chunk(b"BIN\0", &c[1].1));
+    let mut bytes = b"glTF".to_vec();
+    bytes.extend_from_slice(&2u32.to_le_bytes());
+    bytes.extend_from_slice(&(12 + body.len() as u32).to_le_bytes());
+    bytes.extend(body);
+    let path = d.join("unpadded.glb");
+    std::fs::write(&path, &bytes).unwrap();
+    let e = Scene::load(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("unpadded.glb: not a valid GLB file: the JSON chunk is ")
+            && e.contains("not a multiple of 4"),
+        "{e}"
+    );
+    // Alone, unpadded JSON is read (the triangle document, its buffer a data: URI).
+    let json = serde_json::to_string(&triangle_doc()).unwrap();
+    let json = if json.len() % 4 == 0 {
+        json + " "
+    } else {
+        json
+    };
+    let body = raw_chunk(b"JSON", json.as_bytes());
+    let mut bytes = b"glTF".to_vec();
+    bytes.extend_from_slice(&2u32.to_le_bytes());
+    bytes.extend_from_slice(&(12 + body.len() as u32).to_le_bytes());
+    bytes.extend(body);
+    std::fs::write(&path, &bytes).unwrap();
+    assert_eq!(Scene::load(&path).unwrap().triangles.len(), 1);
+}
+
 // -- values of the wrong JSON type --
 
 /// JSON that parses but does not fit the glTF 2.0 schema (glTF 2.0 §5: `accessor.count` is an
@@ -2725,4 +2781,279 @@ fn bad_base64_and_directory_spectra_say_what_they_are() {
         |d| spectral(d, "reflectance", json!("tests")),
         &["tests", "a directory, not a file"],
     );
+}
+
+/// An unlit scene renders black; its preview with the default automatic exposure is black too,
+/// written with a warning instead of failing after the EXR (there is nothing to meter).
+#[test]
+fn black_render_gets_a_black_preview() {
+    let d = scratch("black-preview");
+    let mut g = GltfBuilder::default();
+    let m = g.lambertian([0.5; 3], None, None);
+    g.mesh(
+        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        &[[0, 1, 2]],
+        m,
+    );
+    let doc: Value = serde_json::from_str(&g.to_json()).unwrap();
+    let scene = d.join("unlit.gltf");
+    std::fs::write(&scene, serde_json::to_vec(&doc).unwrap()).unwrap();
+    let (exr, png) = (d.join("unlit.exr"), d.join("unlit.png"));
+    let out = bin()
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--res",
+            "8x8",
+            "--spp",
+            "1",
+        ])
+        .args(["-o", exr.to_str().unwrap(), "--png", png.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("nothing to meter"), "{stderr}");
+    let image = unweave::io::png::read_png(&png).unwrap();
+    assert!(
+        image.rgb.iter().all(|&v| v == 0),
+        "the preview of a black render is black"
+    );
+    // A fixed exposure has always worked, and stays quiet.
+    let out = bin()
+        .args([
+            "display",
+            exr.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+        ])
+        .args(["--exposure", "ev100:5"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("nothing to meter"));
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+/// Values a spectrum cannot hold: wavelengths outside 1–100000 nm in an inline table (as a CSV
+/// already refused), values whose interpolation would overflow f32, and reflectances far above
+/// 1 (per cent data: 50 for 0.5), which made paths' throughput overflow to NaN.
+#[test]
+fn spectra_out_of_range_are_refused() {
+    assert_refused(
+        |d| {
+            spectral(
+                d,
+                "reflectance",
+                json!({"wavelengths": [-100.0, 830.0], "values": [0.5, 0.5]}),
+            )
+        },
+        &[
+            "/materials/0/extensions/UNWEAVE_spectral/reflectance",
+            "wavelength -100 nm is outside 1–100000 nm",
+        ],
+    );
+    assert_refused(
+        |d| {
+            spectral(
+                d,
+                "reflectance",
+                json!({"wavelengths": [400.0, 700.0], "values": [1e37, 1e37]}),
+            )
+        },
+        &["/reflectance", "beyond ±1e30"],
+    );
+    assert_refused(
+        |d| {
+            spectral(
+                d,
+                "reflectance",
+                json!({"wavelengths": [400.0, 700.0], "values": [40.0, 60.0]}),
+            )
+        },
+        &["/reflectance", "reflectance reaches 60", "per cent"],
+    );
+    // Slightly above 1 (fluorescent whiteners) is still read, with a warning.
+    let mut doc = triangle_doc();
+    spectral(
+        &mut doc,
+        "reflectance",
+        json!({"wavelengths": [400.0, 700.0], "values": [1.05, 1.05]}),
+    );
+    assert!(load(&doc).is_ok());
+    // `constant:` is range-checked like a table.
+    let out = bin()
+        .args(["color", "spectrum", "constant:1e300", "--emissive"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("within ±1e30"),
+        "{stderr}"
+    );
+}
+
+/// URIs that name no file beside the glTF: another scheme (glTF 2.0 §2.8 allows data: URIs and
+/// relative paths) is said to be one, not reported as the missing file `dir/http://…`.
+#[test]
+fn uri_schemes_other_than_data_are_named() {
+    for uri in ["http://example.com/b.bin", "file:///tmp/b.bin"] {
+        let scheme = uri.split(':').next().unwrap();
+        assert_refused(
+            |d| d["buffers"][0]["uri"] = json!(uri),
+            &[
+                "/buffers/0/uri",
+                &format!("the URI scheme `{scheme}:` is not read"),
+            ],
+        );
+    }
+}
+
+/// Images whose data is not what they declare: both `uri` and `bufferView` (§5.18), PNG data
+/// labelled `image/jpeg`, and a JPEG cut short (the decoder fills a truncated JPEG in silently).
+#[test]
+fn image_data_that_contradicts_its_declaration() {
+    let load_textured = |edit: &dyn Fn(&mut Value)| {
+        let mut d = textured_doc(json!({"index": 0}), true);
+        edit(&mut d);
+        load(&d)
+    };
+    let e = load_textured(&|d| {
+        d["images"][0]["bufferView"] = json!(0);
+        d["images"][0]["mimeType"] = json!("image/png");
+    })
+    .unwrap_err();
+    assert!(
+        e.contains("/images/0: has both a `uri` and a `bufferView`"),
+        "{e}"
+    );
+    let e = load_textured(&|d| {
+        d["images"][0]["mimeType"] = json!("image/jpeg");
+    })
+    .unwrap_err();
+    assert!(
+        e.contains("/images/0: cannot load the image: its mimeType is image/jpeg but its data is image/png"),
+        "{e}"
+    );
+    // The start of a JPEG (SOI, a JFIF APP0 segment) and nothing after it.
+    let jpeg_start: &[u8] = &[
+        0xff, 0xd8, 0xff, 0xe0, 0x00, 0x10, b'J', b'F', b'I', b'F', 0, 1, 1, 0, 0, 1, 0, 1, 0, 0,
+    ];
+    let uri = format!(
+        "data:image/jpeg;base64,{}",
+        unweave::io::base64::encode(jpeg_start)
+    );
+    let e = load_textured(&|d| d["images"][0]["uri"] = json!(uri)).unwrap_err();
+    assert!(e.contains("/images/0: cannot load the image: the JPEG data (20 bytes) ends without its end-of-image marker"), "{e}");
+}
+
+/// glTF 2.0 §4.4.3.2: the BIN chunk holds the buffer, padded to 4 bytes; a chunk 1–3 bytes
+/// shorter than `byteLength` was padded with zeros by the reader and the geometry changed.
+#[test]
+fn glb_bin_chunk_shorter_than_its_buffer() {
+    let d = scratch("bin-short");
+    let boxed = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/gltf/Box/Box.glb"
+    ))
+    .unwrap();
+    let c = glb_chunks(&boxed);
+    let json: Value = serde_json::from_slice(&c[0].1).unwrap();
+    let length = json["buffers"][0]["byteLength"].as_u64().unwrap() as usize;
+    for short in 1..=4 {
+        // The BIN chunk as such a file has it: its length unpadded, nothing after it.
+        let bin = &c[1].1[..length - short];
+        let mut bytes = glb(&[(b"JSON", &c[0].1)]);
+        bytes.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+        bytes.extend_from_slice(b"BIN\0");
+        bytes.extend_from_slice(bin);
+        let total = bytes.len() as u32;
+        bytes[8..12].copy_from_slice(&total.to_le_bytes());
+        let path = d.join(format!("short{short}.glb"));
+        std::fs::write(&path, &bytes).unwrap();
+        let e = Scene::load(&path).unwrap_err().to_string();
+        assert!(
+            e.contains(&format!(
+                "/buffers/0/byteLength: declares {length} bytes but the data has {}",
+                length - short
+            )),
+            "{short}: {e}"
+        );
+    }
+}
+
+/// An OpenEXR header can declare more samples than memory holds in a few kilobytes: the size is
+/// checked on pixels × channels before the decoder allocates (16384 × 16384 × 10 half channels
+/// made it abort for lack of memory).
+#[test]
+fn exr_declaring_too_many_samples() {
+    let d = scratch("exr-samples");
+    let path = d.join("many.exr");
+    let channels: Vec<(String, Vec<f32>)> =
+        (0..10).map(|k| (format!("C{k}"), vec![0.5; 64])).collect();
+    let image = unweave::io::ExrImage {
+        width: 8,
+        height: 8,
+        layers: vec![unweave::io::ExrLayer::new(String::new(), channels)],
+        chromaticities: None,
+        white_luminance: None,
+        attributes: Vec::new(),
+        half: true,
+    };
+    unweave::io::write_exr(&path, &image).unwrap();
+    let mut bytes = std::fs::read(&path).unwrap();
+    let key = b"dataWindow\0box2i\0";
+    let at = bytes.windows(key.len()).position(|w| w == key).unwrap() + key.len() + 4;
+    for (k, v) in [0i32, 0, 16383, 16383].iter().enumerate() {
+        bytes[at + 4 * k..at + 4 * k + 4].copy_from_slice(&v.to_le_bytes());
+    }
+    std::fs::write(&path, &bytes).unwrap();
+    let e = unweave::io::read_exr(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("many.exr: ") && e.contains("samples (pixels × channels)"),
+        "{e}"
+    );
+}
+
+/// `compare --lights` writes each light's comparison into a directory named after it: two
+/// spectra of one file name in different folders are refused up front, not compared into one
+/// directory, the second overwriting the first.
+#[test]
+fn compare_lights_whose_directories_would_clash() {
+    let d = scratch("lights-clash");
+    for sub in ["a", "b"] {
+        std::fs::create_dir_all(d.join(sub)).unwrap();
+        std::fs::write(
+            d.join(sub).join("lamp.csv"),
+            "wavelength_nm,v\n380,1\n780,0.5\n",
+        )
+        .unwrap();
+    }
+    let lights = format!(
+        "{},{}",
+        d.join("a/lamp.csv").display(),
+        d.join("b/lamp.csv").display()
+    );
+    let out_dir = d.join("out");
+    let out = bin()
+        .args([
+            "compare",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cornell-box.gltf"),
+        ])
+        .args([
+            "-o",
+            out_dir.to_str().unwrap(),
+            "--res",
+            "8x8",
+            "--spp",
+            "1",
+            "-q",
+        ])
+        .args(["--lights", &lights])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(stderr.contains("would both be compared into"), "{stderr}");
+    assert!(!out_dir.exists(), "nothing is written");
 }

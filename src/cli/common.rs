@@ -426,7 +426,8 @@ pub fn bytes_per_pixel(spectral_bands: usize) -> u64 {
     film + image
 }
 
-/// Refuses an image whose film cannot fit in the memory available (`MemAvailable`), before
+/// Refuses an image whose film cannot fit in the memory available (`MemAvailable`, or what an
+/// address-space limit leaves), before
 /// allocating it: the allocation would abort the process instead of failing. `what` names the
 /// size's origin (`--res 16384x16384`, the default image), `hint` what to lower. Nothing is
 /// checked where the available memory is unknown.

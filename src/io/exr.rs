@@ -438,6 +438,10 @@ fn format_error(path: &Path, message: impl Into<String>) -> IoError {
     }
 }
 
+/// Most samples (pixels × channels, over all parts) an OpenEXR file read may hold: 16384 × 16384
+/// RGBA, 4 GiB as f32.
+pub const MAX_EXR_SAMPLES: usize = 1 << 30;
+
 /// Reads any flat (non-deep) OpenEXR file: every part, every channel (half, float or uint),
 /// the largest mip/rip level, and the header attributes (see the module docs).
 ///
@@ -455,9 +459,33 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
     // headers before any pixel is allocated. Headers that do not parse are left to the reader,
     // whose message says why.
     if let Ok(meta) = exr::meta::MetaData::read_from_file(path, false) {
+        let mut samples = 0usize;
         for header in meta.headers.iter() {
             let size = header.layer_size;
             super::check_image_size(path, "OpenEXR", size.0, size.1)?;
+            samples = samples
+                .saturating_add((size.0 * size.1).saturating_mul(header.channels.list.len()));
+        }
+        // Every sample is decoded to an f32 (and its file type first): the channels count too.
+        if samples > MAX_EXR_SAMPLES {
+            return Err(format_error(
+                path,
+                format!(
+                    "its parts hold {samples} samples (pixels × channels); unweave reads at most {MAX_EXR_SAMPLES} (16384×16384 RGBA)"
+                ),
+            ));
+        }
+        // Decoded (up to 4 bytes a sample) and converted to f32: about 8 bytes a sample.
+        let need = samples as u64 * 8;
+        if let Some(available) = crate::scene::available_memory_bytes().filter(|&a| need > a) {
+            return Err(format_error(
+                path,
+                format!(
+                    "reading its {samples} samples needs about {:.1} GB, more than the {:.1} GB of memory available",
+                    need as f64 / 1e9,
+                    available as f64 / 1e9
+                ),
+            ));
         }
     }
     let read = || {

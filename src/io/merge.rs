@@ -248,6 +248,27 @@ pub fn merge_parts(parts: &[(PathBuf, ExrImage)]) -> Result<Merged, MergeError> 
     let mut indexed: Vec<(usize, (u64, u64))> = Vec::with_capacity(parts.len());
     for (i, (path, image)) in parts.iter().enumerate() {
         indexed.push((i, range_of(path, image)?));
+        // A render never writes one: the part is damaged, and the merge would carry it on.
+        for layer in &image.layers {
+            for (name, data) in &layer.channels {
+                if let Some(k) = data.iter().position(|v| !v.is_finite()) {
+                    let full = if layer.name.is_empty() {
+                        name.clone()
+                    } else {
+                        format!("{}.{name}", layer.name)
+                    };
+                    return Err(MergeError::BadPart {
+                        path: path.clone(),
+                        message: format!(
+                            "channel {full:?} has a non-finite sample ({}) at pixel ({}, {}); a render writes none, so the part is damaged",
+                            data[k],
+                            k % image.width.max(1),
+                            k / image.width.max(1)
+                        ),
+                    });
+                }
+            }
+        }
     }
     let (p0, i0) = (&parts[0].0, &parts[0].1);
     for (path, image) in &parts[1..] {

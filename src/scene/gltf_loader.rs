@@ -121,13 +121,40 @@ fn count_triangles(node: &gltf::Node<'_>, depth: usize, document: &gltf::Documen
     })
 }
 
-/// `MemAvailable` of /proc/meminfo, bytes (None where there is no such file).
+/// The memory the process can still allocate, bytes: `MemAvailable` of /proc/meminfo, or less
+/// where an address-space limit leaves less (None where there is no such file).
 #[must_use]
 pub fn available_memory_bytes() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
+    let mem_available = kib * 1024;
+    Some(address_space_left_bytes().map_or(mem_available, |left| left.min(mem_available)))
+}
+
+/// What the process's address-space limit (`ulimit -v`, RLIMIT_AS) leaves for allocations: the
+/// soft limit of `/proc/self/limits` less the `VmSize` of `/proc/self/status`. None without a
+/// limit (or where these files are not to be read).
+fn address_space_left_bytes() -> Option<u64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = limits
+        .lines()
+        .find(|l| l.starts_with("Max address space"))?;
+    let soft: u64 = line
+        .trim_start_matches("Max address space")
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()?;
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let vm_kib: u64 = status
+        .lines()
+        .find(|l| l.starts_with("VmSize:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(soft.saturating_sub(vm_kib * 1024))
 }
 
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
@@ -153,6 +180,20 @@ fn first_non_finite<T: std::fmt::Display>(
 pub(super) fn check_external_uri(uri: &str, base_dir: &Path) -> Result<(), String> {
     if uri.starts_with("data:") {
         return Ok(());
+    }
+    // RFC 3986 §3.1: scheme = ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ) ":". One letter is a
+    // Windows drive (`C:/…`), which glTF does not allow either but is left to the file system.
+    if let Some((scheme, _)) = uri.split_once(':') {
+        let is_scheme = scheme.len() > 1
+            && scheme.starts_with(|c: char| c.is_ascii_alphabetic())
+            && scheme
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c));
+        if is_scheme {
+            return Err(format!(
+                "`{uri}`: the URI scheme `{scheme}:` is not read; unweave reads data: URIs and paths relative to the glTF file (glTF 2.0 §2.8)"
+            ));
+        }
     }
     let decoded = urlencoding::decode(uri).map_or(std::borrow::Cow::Borrowed(uri), |d| d);
     let path = base_dir.join(decoded.as_ref());
@@ -582,13 +623,21 @@ fn load_checked(bytes: &[u8], file: &Path, base_dir: &Path) -> Result<Scene, Sce
                     };
                     err(&format!("{pointer}/uri"), what)
                 })?;
-        if data.len() < buffer.length() {
+        // The crate pads the BIN chunk's data to 4 bytes: a chunk 1–3 bytes short of the
+        // buffer would read as zeros. Its declared length is what the file holds.
+        let held = match buffer.source() {
+            gltf::buffer::Source::Bin => {
+                super::precheck::glb_bin_length(bytes).map_or(data.len(), |n| n.min(data.len()))
+            }
+            gltf::buffer::Source::Uri(_) => data.len(),
+        };
+        if held < buffer.length() {
             return Err(err(
                 &format!("{pointer}/byteLength"),
                 format!(
                     "declares {} bytes but the data has {}",
                     buffer.length(),
-                    data.len()
+                    held
                 ),
             ));
         }

@@ -28,30 +28,91 @@ fn is_webp(image: &gltf::Image<'_>) -> bool {
     }
 }
 
-/// Decodes a WebP image: its encoded bytes from the buffer view or URI (a file beside the glTF
-/// or a data URI), then the `image` crate's decoder.
+/// The encoded bytes of `image`: from its buffer view, or its URI (a file beside the glTF or a
+/// data URI).
+fn encoded_bytes<'a>(
+    image: &gltf::Image<'_>,
+    buffers: &'a [gltf::buffer::Data],
+    base_dir: &Path,
+) -> Result<std::borrow::Cow<'a, [u8]>, String> {
+    Ok(match image.source() {
+        gltf::image::Source::View { view, .. } => {
+            let buffer = buffers
+                .get(view.buffer().index())
+                .ok_or("its buffer view's buffer is missing")?;
+            std::borrow::Cow::Borrowed(
+                buffer
+                    .get(view.offset()..view.offset() + view.length())
+                    .ok_or("its buffer view lies outside the buffer")?,
+            )
+        }
+        gltf::image::Source::Uri { uri, .. } => std::borrow::Cow::Owned(
+            gltf::buffer::Data::from_source(gltf::buffer::Source::Uri(uri), Some(base_dir))
+                .map_err(|e| match e {
+                    gltf::Error::Base64(b) => format!("its data: URI is not valid base64 ({b})"),
+                    e => e.to_string(),
+                })?
+                .0,
+        ),
+    })
+}
+
+/// The format the first bytes of an encoded image show: `image/png` or `image/jpeg`.
+fn sniffed_mime(bytes: &[u8]) -> Option<&'static str> {
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
+        Some("image/png")
+    } else if bytes.starts_with(&[0xff, 0xd8, 0xff]) {
+        Some("image/jpeg")
+    } else {
+        None
+    }
+}
+
+/// Checks what the decoders let pass: data of another format than the `mimeType` declares
+/// (named as such rather than as the other decoder's parse error), and a JPEG that ends before
+/// its end-of-image marker — a truncated file, which the decoder fills in silently.
+fn check_encoded(image: &gltf::Image<'_>, bytes: &[u8]) -> Result<(), String> {
+    let declared = match image.source() {
+        gltf::image::Source::View { mime_type, .. } => Some(mime_type),
+        gltf::image::Source::Uri { uri, mime_type } => mime_type.or_else(|| {
+            uri.strip_prefix("data:")
+                .and_then(|rest| rest.split([';', ',']).next())
+        }),
+    };
+    let found = sniffed_mime(bytes);
+    if let (Some(declared), Some(found)) = (declared, found) {
+        let known = ["image/png", "image/jpeg"];
+        if known.iter().any(|k| declared.eq_ignore_ascii_case(k))
+            && !declared.eq_ignore_ascii_case(found)
+        {
+            return Err(format!(
+                "its mimeType is {declared} but its data is {found} (the file's signature)"
+            ));
+        }
+    }
+    if found == Some("image/jpeg") {
+        let end = bytes
+            .iter()
+            .rposition(|&b| !matches!(b, 0 | b' ' | b'\n' | b'\r' | b'\t'))
+            .map_or(0, |i| i + 1);
+        if !bytes[..end].ends_with(&[0xff, 0xd9]) {
+            return Err(format!(
+                "the JPEG data ({} bytes) ends without its end-of-image marker (FF D9): the file is truncated",
+                bytes.len()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Decodes a WebP image ([`encoded_bytes`], then the `image` crate's decoder).
 fn decode_webp(
     image: &gltf::Image<'_>,
     buffers: &[gltf::buffer::Data],
     base_dir: &Path,
 ) -> Result<gltf::image::Data, String> {
-    let owned;
-    let bytes: &[u8] = match image.source() {
-        gltf::image::Source::View { view, .. } => {
-            let buffer = buffers
-                .get(view.buffer().index())
-                .ok_or("its buffer view's buffer is missing")?;
-            buffer
-                .get(view.offset()..view.offset() + view.length())
-                .ok_or("its buffer view lies outside the buffer")?
-        }
-        gltf::image::Source::Uri { uri, .. } => {
-            owned = gltf::buffer::Data::from_source(gltf::buffer::Source::Uri(uri), Some(base_dir))
-                .map_err(|e| e.to_string())?;
-            &owned
-        }
-    };
-    let decoded = image::load_from_memory_with_format(bytes, image::ImageFormat::WebP)
+    let bytes = encoded_bytes(image, buffers, base_dir)?;
+    let decoded = image::load_from_memory_with_format(&bytes, image::ImageFormat::WebP)
         .map_err(|e| format!("not a decodable WebP image: {e}"))?;
     let (width, height) = (decoded.width(), decoded.height());
     let (format, pixels) = if decoded.color().has_alpha() {
@@ -117,6 +178,9 @@ pub fn load_textures(
         let data = if is_webp(&image) {
             decode_webp(&image, buffers, base_dir)
         } else {
+            encoded_bytes(&image, buffers, base_dir)
+                .and_then(|bytes| check_encoded(&image, &bytes))
+                .map_err(|e| SceneError::new(file, &pointer, format!("cannot load the image: {e}")))?;
             gltf::image::Data::from_source(image.source(), Some(base_dir), buffers).map_err(
                 |e| match e {
                     gltf::Error::Base64(b) => format!("its data: URI is not valid base64 ({b})"),

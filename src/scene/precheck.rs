@@ -207,6 +207,11 @@ pub fn glb_json<'a>(bytes: &'a [u8], file: &Path) -> Result<&'a [u8], SceneError
             "the first chunk must be JSON and fit the file ({chunk} bytes declared)"
         )));
     }
+    if chunk % 4 != 0 && 20 + chunk < length {
+        return Err(err(format!(
+            "the JSON chunk is {chunk} bytes, not a multiple of 4, and chunks follow it; glTF 2.0 §4.4.3 pads every chunk to a 4-byte boundary (the JSON chunk with spaces), so the next chunk cannot be found"
+        )));
+    }
     let mut offset = 20 + ((chunk + 3) & !3);
     let mut bin_chunks = 0;
     while offset + 8 <= length {
@@ -234,6 +239,30 @@ pub fn glb_json<'a>(bytes: &'a [u8], file: &Path) -> Result<&'a [u8], SceneError
         offset += 8 + ((n + 3) & !3);
     }
     Ok(&bytes[20..20 + chunk])
+}
+
+/// The declared length of a GLB's first BIN chunk, bytes; None for a file that is not a GLB or
+/// has none. Call after [`glb_json`], which checks the header and the chunk lengths.
+#[must_use]
+pub fn glb_bin_length(bytes: &[u8]) -> Option<usize> {
+    if !bytes.starts_with(b"glTF") {
+        return None;
+    }
+    let u32_at = |o: usize| {
+        bytes
+            .get(o..o + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    let length = u32_at(8)?.min(bytes.len());
+    let mut offset = 12;
+    while offset + 8 <= length {
+        let n = u32_at(offset)?;
+        if bytes.get(offset + 4..offset + 8) == Some(b"BIN\0") {
+            return Some(n);
+        }
+        offset += 8 + ((n + 3) & !3);
+    }
+    None
 }
 
 /// A GLB the `gltf` crate can read: when the chunk after JSON is of a type other than BIN
@@ -897,6 +926,13 @@ pub fn check(root: &Value, file: &Path) -> Result<(), SceneError> {
         }
         if view.is_none() && img.get("uri").and_then(Value::as_str).is_none() {
             return Err(c.err(&p, "has neither a `uri` nor a `bufferView`".into()));
+        }
+        // glTF 2.0 §5.18: "bufferView MUST NOT be defined when uri is defined".
+        if view.is_some() && img.get("uri").is_some() {
+            return Err(c.err(
+                &p,
+                "has both a `uri` and a `bufferView`; an image's data is in one of them (glTF 2.0 §5.18)".into(),
+            ));
         }
     }
     for (i, t) in each(root, "textures") {

@@ -38,6 +38,11 @@ pub struct Context<'a> {
     pub warnings: &'a mut Vec<String>,
 }
 
+/// The largest reflectance accepted (with a warning above 1): fluorescent whiteners measure a
+/// little above 1, and a surface that returns more than twice the light it receives makes a
+/// path's throughput grow without bound — it is refused.
+const MAX_REFLECTANCE: f32 = 2.0;
+
 impl Context<'_> {
     fn err(&self, pointer: &str, message: impl Into<String>) -> SceneError {
         SceneError::new(self.file, pointer, message)
@@ -188,6 +193,13 @@ impl Context<'_> {
                 }
                 "reflectance" => {
                     let s = self.spectrum(value, &p)?;
+                    let (_, highest) = s.range_on_domain();
+                    if highest > MAX_REFLECTANCE {
+                        return Err(self.err(
+                            &p,
+                            format!("reflectance reaches {highest}; a reflectance factor is 0–1 (above {MAX_REFLECTANCE} it is no measurement: given in per cent? divide by 100)"),
+                        ));
+                    }
                     let w = s.reflectance_warnings(&format!("{}: {p}", self.file.display()));
                     self.warnings.extend(w);
                     // As the warning says: negative reflectance is clamped to 0.

@@ -185,6 +185,12 @@ pub fn lookup(name: &str) -> Result<Option<Spectrum>, SpectrumError> {
             }
             "constant" => {
                 let v = parameter(name, "constant", value, "value")?;
+                if v.abs() > f64::from(super::MAX_SPECTRUM_VALUE) {
+                    return Err(SpectrumError::OutOfRange(format!(
+                        "`{name}`: the value must be within ±{:e}",
+                        super::MAX_SPECTRUM_VALUE
+                    )));
+                }
                 return Ok(Some(Spectrum::Constant(v as f32)));
             }
             _ => {}

@@ -95,20 +95,25 @@ pub fn parse_spectral_csv(text: &str, source: &str) -> Result<SpectralTable, Spe
                     format!("column `{name}`: `{shown}` is not a number"),
                 )
             })?;
-            if !value.is_finite() || !(value as f32).is_finite() {
+            if !value.is_finite() || value.abs() > f64::from(super::MAX_SPECTRUM_VALUE) {
                 return Err(err(
                     line_no,
-                    format!("column `{name}`: `{shown}` is not a finite number in the f32 range"),
+                    format!(
+                        "column `{name}`: `{shown}` is not a finite number within ±{:e}",
+                        super::MAX_SPECTRUM_VALUE
+                    ),
                 ));
             }
             parsed.push(value as f32);
         }
         let lambda = parsed[0];
-        if !(1.0..=100_000.0).contains(&lambda) {
+        if !super::WAVELENGTH_RANGE_NM.contains(&lambda) {
             return Err(err(
                 line_no,
                 format!(
-                    "wavelength {lambda} nm is outside 1–100000 nm (wavelengths must be in nm)"
+                    "wavelength {lambda} nm is outside {}–{} nm (wavelengths must be in nm)",
+                    super::WAVELENGTH_RANGE_NM.start(),
+                    super::WAVELENGTH_RANGE_NM.end()
                 ),
             ));
         }

@@ -30,6 +30,15 @@ use glam::Vec4;
 use std::path::Path;
 use std::sync::Arc;
 
+/// The wavelengths a tabulated spectrum may be given at, nm: far wider than the 360–830 nm
+/// rendered, narrow enough to catch values in µm or m.
+pub const WAVELENGTH_RANGE_NM: std::ops::RangeInclusive<f32> = 1.0..=100_000.0;
+
+/// The largest magnitude of a spectrum's values: beyond it, interpolating between two values of
+/// opposite sign (or integrating against the CMFs) could overflow 32-bit floats to ±∞. No
+/// physical quantity unweave reads comes near it.
+pub const MAX_SPECTRUM_VALUE: f32 = 1.0e30;
+
 /// Errors from building or loading a spectrum.
 #[derive(Debug, thiserror::Error)]
 pub enum SpectrumError {
@@ -433,14 +442,17 @@ mod tests {
         let reaching = table(vec![800.0, 1100.0], vec![0.5, 0.3]);
         assert!(reaching.check_emission_shape().is_ok());
         assert!(reaching.reflectance_warnings("r.csv").is_empty());
-        // Peaks beyond what the f32 scaling to a photometric quantity can carry.
-        for peak in [1e-35_f32, 1e35] {
-            let e = table(vec![400.0, 700.0], vec![peak, peak])
-                .check_emission_shape()
-                .unwrap_err()
-                .to_string();
-            assert!(e.contains("rescale its values"), "{e}");
-        }
+        // Peaks beyond what the f32 scaling to a photometric quantity can carry: too small
+        // for the emission check, too large for a table at all.
+        let e = table(vec![400.0, 700.0], vec![1e-35, 1e-35])
+            .check_emission_shape()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("rescale its values"), "{e}");
+        let e = Spectrum::tabulated(vec![400.0, 700.0], vec![1e35, 1e35])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("beyond ±1e30"), "{e}");
     }
 
     #[test]

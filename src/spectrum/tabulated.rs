@@ -37,6 +37,26 @@ impl Tabulated {
                 "value {i} is not a finite number"
             )));
         }
+        if let Some(i) = values
+            .iter()
+            .position(|v| v.abs() > super::MAX_SPECTRUM_VALUE)
+        {
+            return Err(SpectrumError::Invalid(format!(
+                "value {i} ({}) is beyond ±{:e}, where interpolating and integrating it would overflow 32-bit floats",
+                values[i],
+                super::MAX_SPECTRUM_VALUE
+            )));
+        }
+        if let Some(&l) = wavelengths_nm
+            .iter()
+            .find(|l| !super::WAVELENGTH_RANGE_NM.contains(*l))
+        {
+            return Err(SpectrumError::Invalid(format!(
+                "wavelength {l} nm is outside {}–{} nm (wavelengths must be in nm)",
+                super::WAVELENGTH_RANGE_NM.start(),
+                super::WAVELENGTH_RANGE_NM.end()
+            )));
+        }
         if let Some(w) = wavelengths_nm
             .windows(2)
             .find(|w| w[1] <= w[0] || !w[1].is_finite())
