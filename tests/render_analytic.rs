@@ -693,3 +693,94 @@ fn emitter_alpha_scales_the_light_it_sends() {
         "under a BLEND lamp of alpha 0.5",
     );
 }
+
+/// Exact Fresnel reflectance of an unpolarised ray meeting glass of index `n` from air at
+/// `cos_i` (Born & Wolf §1.5.3), written out here independently of the library.
+fn fresnel_glass(cos_i: f64, n: f64) -> f64 {
+    let sin_t2 = (1.0 - cos_i * cos_i) / (n * n);
+    let cos_t = (1.0 - sin_t2).sqrt();
+    let rs = (cos_i - n * cos_t) / (cos_i + n * cos_t);
+    let rp = (n * cos_i - cos_t) / (n * cos_i + cos_t);
+    0.5 * (rs * rs + rp * rp)
+}
+
+/// A smooth thin glass wall (glTF `KHR_materials_transmission` without a volume) between a light
+/// and the plane passes (1 − F(θ)) × baseColor of it straight through, also to light sampling:
+/// shadow rays used to stop at the wall, so the directional (sun) and point lights — which only
+/// light sampling reaches — lit nothing behind a window.
+#[test]
+fn thin_glass_wall_passes_point_and_directional_light() {
+    let (e_lux, rho) = (10.0f32, 0.5f32);
+    let window = |g: &mut GltfBuilder, tint: [f32; 3]| {
+        let glass = g.lambertian([1.0; 3], None, None);
+        let m = &mut g.materials[glass];
+        m.as_object_mut().unwrap().remove("extensions");
+        m["pbrMetallicRoughness"] = json!({
+            "baseColorFactor": [tint[0], tint[1], tint[2], 1.0],
+            "metallicFactor": 0.0,
+            "roughnessFactor": 0.0
+        });
+        m["extensions"] = json!({"KHR_materials_transmission": {"transmissionFactor": 1.0}});
+        m["doubleSided"] = json!(true);
+        g.use_ext("KHR_materials_transmission");
+        g.square([0.0, 1.0, 0.0], 20.0, 1, false, glass);
+    };
+    let o = Options {
+        max_depth: 2,
+        spp: 64,
+        ..Options::default()
+    };
+    for (angle_deg, tint) in [
+        (0.0f32, [1.0f32; 3]),
+        (60.0, [1.0; 3]),
+        (0.0, [0.5, 0.8, 0.3]),
+    ] {
+        let a = -PI / 2.0 + angle_deg.to_radians();
+        let q = [(a / 2.0).sin(), 0.0, 0.0, (a / 2.0).cos()];
+        let mut g = plane_scene(rho, 0.5);
+        window(&mut g, tint);
+        g.light(
+            json!({"type": "directional", "intensity": e_lux}),
+            [0.0, 3.0, 0.0],
+            q,
+        );
+        let cos = f64::from(angle_deg.to_radians().cos());
+        let tint_y = 0.2126 * tint[0] + 0.7152 * tint[1] + 0.0722 * tint[2];
+        let expected = f64::from(rho * e_lux) / std::f64::consts::PI
+            * cos
+            * (1.0 - fresnel_glass(cos, 1.5))
+            * f64::from(tint_y);
+        let what = format!("sun at {angle_deg}° through glass of tint {tint:?}");
+        within(
+            mean_luminance(&render_scene::<Rgb>(&g.scene(), &o)),
+            expected,
+            0.01,
+            &format!("{what}, rgb"),
+        );
+        if tint == [1.0; 3] {
+            within(
+                mean_luminance(&render_scene::<Spectral>(&g.scene(), &o)),
+                expected,
+                0.01,
+                &format!("{what}, spectral"),
+            );
+        }
+    }
+    // A point light of I cd 2 units above the plane, the wall halfway: E = I/d² at normal
+    // incidence, × (1 − F(0)) = 0.96.
+    let i_cd = 40.0f32;
+    let mut g = plane_scene(rho, 0.5);
+    window(&mut g, [1.0; 3]);
+    g.light(
+        json!({"type": "point", "intensity": i_cd}),
+        [0.0, 2.0, 0.0],
+        IDENTITY,
+    );
+    let expected = f64::from(rho * i_cd / (PI * 4.0)) * (1.0 - fresnel_glass(1.0, 1.5));
+    within(
+        mean_luminance(&render_scene::<Spectral>(&g.scene(), &o)),
+        expected,
+        0.01,
+        "point light through glass, spectral",
+    );
+}

@@ -171,6 +171,10 @@ pub struct MetalRough {
     metallic: f32,
     transmission: f32,
     specular_factor: f32,
+    /// True when a smooth thin wall's straight transmission is left to the integrator, which
+    /// passes rays through the wall with [`Self::straight_transmittance`]: the BSDF is then the
+    /// rest of the material (`without_straight_transmission`).
+    straight_pass: bool,
     /// Dielectric f0 = min(f0(ior) · specularColor, 1), per lane.
     f0_dielectric: SampledSpectrum,
     distribution: TrowbridgeReitz,
@@ -225,6 +229,7 @@ impl MetalRough {
             metallic: p.metallic.clamp(0.0, 1.0),
             transmission: p.transmission.clamp(0.0, 1.0),
             specular_factor: p.specular_factor.clamp(0.0, 1.0),
+            straight_pass: false,
             f0_dielectric,
             distribution,
             interface: Dielectric {
@@ -266,6 +271,49 @@ impl MetalRough {
     #[must_use]
     pub fn has_diffuse_transmission(&self) -> bool {
         self.diffuse_transmission > 0.0 && self.metallic < 1.0 && self.transmission < 1.0
+    }
+
+    /// For a smooth thin wall (glTF transmission without a volume, at the smallest roughness,
+    /// without diffuse transmission): the share of light from ωo that crosses it unrefracted to
+    /// ωi = −ωo, per lane — the transmission lobe's directional albedo,
+    /// (1 − metallic) · transmission · baseColor · (1 − F(θo)) under the coat and sheen.
+    /// `None` for any other material, whose transmission is no straight line.
+    ///
+    /// The lobe is a GGX one of α = [`MIN_ALPHA`]: its albedo is `f · |cos θi| / pdf` at its
+    /// peak, where the microfacet normal is the surface's and D cancels (G2/G1 = 1 − O(α²)).
+    #[must_use]
+    pub fn straight_transmittance(&self, wo: Vec3) -> Option<SampledSpectrum> {
+        let smooth =
+            self.distribution.alpha_x() <= MIN_ALPHA && self.distribution.alpha_y() <= MIN_ALPHA;
+        if !(self.interface.thin && self.has_transmission() && smooth)
+            || self.diffuse_transmission > 0.0
+            || wo.z == 0.0
+        {
+            return None;
+        }
+        let s = self.flip(wo);
+        let wo_f = Vec3::new(wo.x, wo.y, wo.z * s);
+        let full = Self {
+            straight_pass: false,
+            ..*self
+        };
+        let f = full.eval(wo, -wo);
+        // The thin strategy's density at −ωo: the reflection's, mirrored through the wall.
+        let pdf = self
+            .distribution
+            .pdf_reflection(wo_f, Vec3::new(-wo_f.x, -wo_f.y, wo_f.z));
+        let t = f / pdf;
+        (pdf > 0.0 && t.0.is_finite()).then_some(t)
+    }
+
+    /// This material without its straight transmission ([`Self::straight_transmittance`]),
+    /// which the integrator then carries as a pass through the wall.
+    #[must_use]
+    pub fn without_straight_transmission(self) -> Self {
+        Self {
+            straight_pass: true,
+            ..self
+        }
     }
 
     /// Weight of the transmission interface, (1 − metallic) · transmission.
@@ -337,7 +385,8 @@ impl MetalRough {
             return SampledSpectrum::ZERO;
         }
         let w_t = self.interface_weight();
-        let mut f = if w_t > 0.0 {
+        // Without its straight transmission, the wall still reflects at the interface.
+        let mut f = if w_t > 0.0 && !(self.straight_pass && wi.z < 0.0) {
             self.interface.eval(wo, wi) * w_t
         } else {
             SampledSpectrum::ZERO
@@ -426,7 +475,7 @@ impl MetalRough {
             specular += m * fresnel::schlick(self.base_color, c).average();
         }
         // The interface can transmit at microfacets other than the estimate's: keep a floor.
-        let transmission = if w_t > 0.0 {
+        let transmission = if w_t > 0.0 && !self.straight_pass {
             w_t * (1.0 - r_interface).max(0.25) * self.base_color.average()
         } else {
             0.0

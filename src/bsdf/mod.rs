@@ -192,6 +192,27 @@ impl Bsdf {
         }
     }
 
+    /// The share of light a smooth thin wall passes straight through (ωi = −ωo), per lane;
+    /// `None` for every other BSDF ([`MetalRough::straight_transmittance`]).
+    #[inline]
+    #[must_use]
+    pub fn straight_transmittance(&self, wo_local: Vec3) -> Option<SampledSpectrum> {
+        match self {
+            Self::MetalRough(b) => b.straight_transmittance(wo_local),
+            _ => None,
+        }
+    }
+
+    /// The BSDF without the straight transmission of [`Self::straight_transmittance`] (which the
+    /// integrator then carries as a pass through the wall); other BSDFs unchanged.
+    #[must_use]
+    pub fn without_straight_transmission(self) -> Self {
+        match self {
+            Self::MetalRough(b) => Self::MetalRough(b.without_straight_transmission()),
+            other => other,
+        }
+    }
+
     /// True when the BSDF can send light through the surface (by refraction, a thin wall or
     /// a lambertian transmission).
     #[inline]

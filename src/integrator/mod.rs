@@ -118,7 +118,8 @@ struct Context<'a, C: Carrier> {
     ctx: &'a ColorContext,
     lights: Lights<C>,
     materials: Vec<PreparedMaterial<C>>,
-    has_alpha: bool,
+    /// Some surface can be passed by a ray: an alpha cut-out or blend, or a smooth thin wall.
+    has_pass_through: bool,
     settings: &'a RenderSettings,
     /// Ray offset scale: a fraction of the scene's size.
     epsilon_scale: f32,
@@ -228,6 +229,8 @@ impl<C: Carrier> Context<'_, C> {
 
     /// The surface point of `hit`, the closest hit of the ray `origin + t · dir`, or, where
     /// alpha cuts it out, of the first surface behind it that is not; and its distance.
+    /// `true` as the third value: the surface is a smooth thin wall that the ray did not pass,
+    /// whose BSDF is to be taken without its straight transmission.
     #[inline(always)]
     fn surface_hit(
         &self,
@@ -235,40 +238,75 @@ impl<C: Carrier> Context<'_, C> {
         dir: Vec3,
         hit: Option<Hit>,
         sampler: &mut Sampler,
-    ) -> Option<(SurfacePoint, f32)> {
+        throughput: &mut SampledSpectrum,
+        wl: &SampledWavelengths,
+    ) -> Option<(SurfacePoint, f32, bool)> {
         let hit = hit?;
-        if self.has_alpha {
-            return self.surface_hit_through_alpha(origin, dir, hit, sampler);
+        if self.has_pass_through {
+            return self.surface_hit_passing(origin, dir, hit, sampler, throughput, wl);
         }
         let m =
             &self.scene.materials[self.scene.triangle_materials[hit.triangle as usize] as usize];
         Some((
             SurfacePoint::new(self.scene, &hit, origin, dir, m.normal_texture.is_some()),
             hit.t,
+            false,
         ))
     }
 
-    /// [`Self::surface_hit`] in a scene with alpha-masked or blended materials: up to
-    /// `MAX_TRANSPARENT_LAYERS` cut-out surfaces are stepped through.
+    /// [`Self::surface_hit`] in a scene with surfaces a ray can pass: alpha-masked or blended
+    /// ones (with probability 1 − opacity) and smooth thin walls (with probability P = the mean
+    /// of their straight transmittance T, the throughput then × T/P, else × 1/(1 − P) and the
+    /// wall is a surface without that transmission), up to `MAX_TRANSPARENT_LAYERS` of them. A
+    /// pass is no vertex: the path's depth, and the previous vertex that MIS weighs emitters
+    /// from, stay what they were — so that light sampling, whose shadow rays carry the same T
+    /// ([`Self::transmittance`]), can reach lights behind glass.
     #[inline(never)]
-    fn surface_hit_through_alpha(
+    fn surface_hit_passing(
         &self,
         mut origin: Vec3,
         dir: Vec3,
         mut hit: Hit,
         sampler: &mut Sampler,
-    ) -> Option<(SurfacePoint, f32)> {
+        throughput: &mut SampledSpectrum,
+        wl: &SampledWavelengths,
+    ) -> Option<(SurfacePoint, f32, bool)> {
         let mut travelled = 0.0;
         let mut layers = 1;
         loop {
-            let m = &self.scene.materials
-                [self.scene.triangle_materials[hit.triangle as usize] as usize];
+            let material = self.scene.triangle_materials[hit.triangle as usize] as usize;
+            let m = &self.scene.materials[material];
             let sp = SurfacePoint::new(self.scene, &hit, origin, dir, m.normal_texture.is_some());
             travelled += hit.t;
-            if layers == MAX_TRANSPARENT_LAYERS
-                || !is_transparent(self.scene, m, &sp, sampler.next_1d())
-            {
-                return Some((sp, travelled));
+            if layers == MAX_TRANSPARENT_LAYERS {
+                return Some((sp, travelled, false));
+            }
+            if !is_transparent(self.scene, m, &sp, sampler.next_1d()) {
+                if !m.is_thin_wall() {
+                    return Some((sp, travelled, false));
+                }
+                let wo = -dir;
+                let shading = shade::<C>(
+                    self.scene,
+                    self.ctx,
+                    m,
+                    &self.materials[material],
+                    &sp,
+                    wo,
+                    wl,
+                );
+                let Some(t) = shading
+                    .bsdf
+                    .straight_transmittance(shading.frame.to_local(wo))
+                else {
+                    return Some((sp, travelled, false));
+                };
+                let p = t.average().clamp(0.0, 1.0);
+                if sampler.next_1d() >= p {
+                    *throughput = *throughput / (1.0 - p);
+                    return Some((sp, travelled, true));
+                }
+                *throughput *= t / p;
             }
             origin = self.offset(sp.p, sp.ng, dir);
             layers += 1;
@@ -276,18 +314,23 @@ impl<C: Carrier> Context<'_, C> {
         }
     }
 
-    /// The share of light that passes the shadow ray's segment: 1 when nothing is on it, 0 when
-    /// an opaque surface is, the product of 1 − alpha of the BLEND surfaces it crosses otherwise.
+    /// The share of light that passes the shadow ray's segment, per lane: 1 when nothing is on
+    /// it, 0 when an opaque surface is, otherwise the product over the surfaces it crosses of
+    /// what passes each ([`Self::transmittance_through`]).
     #[inline(always)]
-    fn transmittance(&self, ray: &ShadowRay) -> f32 {
+    fn transmittance(&self, ray: &ShadowRay, wl: &SampledWavelengths) -> SampledSpectrum {
         let t_max = self.shadow_t_max(ray);
         if t_max <= 0.0 {
-            return 1.0;
+            return SampledSpectrum::ONE;
         }
-        if !self.has_alpha {
-            return f32::from(u8::from(self.accel.unoccluded(ray.origin, ray.dir, t_max)));
+        if !self.has_pass_through {
+            return if self.accel.unoccluded(ray.origin, ray.dir, t_max) {
+                SampledSpectrum::ONE
+            } else {
+                SampledSpectrum::ZERO
+            };
         }
-        self.transmittance_through_alpha(ray.origin, ray.dir, t_max)
+        self.transmittance_through(ray.origin, ray.dir, t_max, wl)
     }
 
     /// How far a shadow ray looks for blockers: short of its end by a little, so that the
@@ -300,12 +343,12 @@ impl<C: Carrier> Context<'_, C> {
     /// Traces the pending shadow rays of `paths[i]` for each `i` in `shadowed` together
     /// ([`Accel::unoccluded_many`]) and adds the contributions of the unblocked ones.
     fn resolve_shadow_rays(&self, paths: &mut [Path], shadowed: &[usize]) {
-        if self.has_alpha {
+        if self.has_pass_through {
             for &i in shadowed {
                 let path = &mut paths[i];
                 if let Some((ray, contribution)) = path.shadowed.take() {
-                    let passed = self.transmittance(&ray);
-                    if passed > 0.0 {
+                    let passed = self.transmittance(&ray, &path.wl);
+                    if !passed.is_black() {
                         path.radiance += contribution * passed;
                     }
                 }
@@ -339,19 +382,48 @@ impl<C: Carrier> Context<'_, C> {
         }
     }
 
-    /// [`Self::transmittance`] in a scene with alpha-masked or blended materials: every
-    /// surface on the segment passes 1 − its [`opacity`] (the expected value of the camera and
-    /// bounce rays' random pass through BLEND surfaces, so the two estimate the same light).
+    /// [`Self::transmittance`] in a scene with surfaces a ray can pass: each surface on the
+    /// segment passes 1 − its [`opacity`] around it, and of what it covers a smooth thin wall
+    /// its straight transmittance T — the expected values of the camera and bounce rays' random
+    /// passes ([`Self::surface_hit_passing`]), so both estimate the same light.
     #[inline(never)]
-    fn transmittance_through_alpha(&self, p: Vec3, dir: Vec3, t_max: f32) -> f32 {
-        let mut passed = 1.0f32;
+    fn transmittance_through(
+        &self,
+        p: Vec3,
+        dir: Vec3,
+        t_max: f32,
+        wl: &SampledWavelengths,
+    ) -> SampledSpectrum {
+        let mut passed = SampledSpectrum::ONE;
         self.accel.for_each_hit(p, dir, t_max, |hit| {
-            if passed == 0.0 {
+            if passed.is_black() {
                 return;
             }
-            let sp = SurfacePoint::new(self.scene, &hit, p, dir, false);
-            let m = &self.scene.materials[sp.material as usize];
-            passed *= 1.0 - opacity(self.scene, m, &sp);
+            let material = self.scene.triangle_materials[hit.triangle as usize] as usize;
+            let m = &self.scene.materials[material];
+            let sp = SurfacePoint::new(self.scene, &hit, p, dir, m.normal_texture.is_some());
+            let covered = opacity(self.scene, m, &sp);
+            let mut through = SampledSpectrum::splat(1.0 - covered);
+            if covered > 0.0 && m.is_thin_wall() {
+                // Light travels along −dir, towards the shaded point: ωo = −dir.
+                let wo = -dir;
+                let shading = shade::<C>(
+                    self.scene,
+                    self.ctx,
+                    m,
+                    &self.materials[material],
+                    &sp,
+                    wo,
+                    wl,
+                );
+                if let Some(t) = shading
+                    .bsdf
+                    .straight_transmittance(shading.frame.to_local(wo))
+                {
+                    through += t * covered;
+                }
+            }
+            passed *= through;
         });
         passed
     }
@@ -392,8 +464,8 @@ impl<C: Carrier> Context<'_, C> {
             let hit = self.accel.closest_hit(path.origin, path.dir, f32::INFINITY);
             let goes_on = self.bounce(path, hit, u);
             if let Some((ray, contribution)) = path.shadowed.take() {
-                let passed = self.transmittance(&ray);
-                if passed > 0.0 {
+                let passed = self.transmittance(&ray, &path.wl);
+                if !passed.is_black() {
                     path.radiance += contribution * passed;
                 }
             }
@@ -479,8 +551,14 @@ impl<C: Carrier> Context<'_, C> {
         let scene = self.scene;
         let max_depth = self.settings.max_depth;
         'bounce: {
-            let Some((sp, dist)) = self.surface_hit(path.origin, path.dir, hit, &mut path.sampler)
-            else {
+            let Some((sp, dist, straight_excluded)) = self.surface_hit(
+                path.origin,
+                path.dir,
+                hit,
+                &mut path.sampler,
+                &mut path.throughput,
+                &path.wl,
+            ) else {
                 if self.lights.environment.is_some() {
                     path.radiance += path.throughput
                         * self.environment_seen(
@@ -538,7 +616,10 @@ impl<C: Carrier> Context<'_, C> {
             if path.depth >= max_depth {
                 break 'bounce false;
             }
-            let shading = shade::<C>(scene, self.ctx, m, pm, &sp, wo, &path.wl);
+            let mut shading = shade::<C>(scene, self.ctx, m, pm, &sp, wo, &path.wl);
+            if straight_excluded {
+                shading.bsdf = shading.bsdf.without_straight_transmission();
+            }
             let wo_local = shading.frame.to_local(wo);
             if wo_local.z == 0.0 {
                 break 'bounce false;
@@ -715,7 +796,7 @@ impl<C: Carrier> Context<'_, C> {
                 );
                 // An emitter's cut-out or blended parts emit as little as they cover, as when a
                 // bounce ray meets them (and passes with probability 1 − opacity).
-                let le = if self.has_alpha {
+                let le = if self.has_pass_through {
                     le * opacity(scene, m, &lsp)
                 } else {
                     le
@@ -873,10 +954,10 @@ impl<'a, C: Carrier> Renderer<'a, C> {
             ctx,
             lights,
             materials,
-            has_alpha: scene
+            has_pass_through: scene
                 .materials
                 .iter()
-                .any(|m| m.alpha != crate::scene::AlphaMode::Opaque),
+                .any(|m| m.alpha != crate::scene::AlphaMode::Opaque || m.is_thin_wall()),
             settings,
             epsilon_scale: extent * 1e-5,
             wavelengths,

@@ -348,6 +348,16 @@ impl Material {
     pub fn is_emissive(&self) -> bool {
         self.emission.rgb.max_element() > 0.0 || self.emission.spectrum.is_some()
     }
+
+    /// True when the material may be a smooth thin wall somewhere: a glTF metallic-roughness
+    /// transmission without a volume (whether it is smooth at a point is the BSDF's to say,
+    /// `Bsdf::straight_transmittance`).
+    #[must_use]
+    pub fn is_thin_wall(&self) -> bool {
+        self.model == MaterialModel::MetalRough
+            && self.thin_walled
+            && (self.transmission > 0.0 || self.transmission_texture.is_some())
+    }
 }
 
 #[cfg(test)]
