@@ -784,3 +784,44 @@ fn thin_glass_wall_passes_point_and_directional_light() {
         "point light through glass, spectral",
     );
 }
+
+/// A spot with a hard edge (inner = outer cone, as Blender writes a spot of blend 0) beside
+/// another light: the light hierarchy gave it no importance (its test `cos θ′ > cos θ_e` fails
+/// everywhere at θ_e = 0), so the floor under it got only the other light.
+#[test]
+fn hard_edged_spot_beside_another_light() {
+    let rho = 0.5f32;
+    let (spot_cd, point_cd, h) = (100.0f32, 50.0f32, 2.0f32);
+    let mut g = plane_scene(rho, 0.5);
+    g.light(
+        json!({"type": "spot", "intensity": spot_cd,
+               "spot": {"innerConeAngle": 0.4, "outerConeAngle": 0.4}}),
+        [0.0, h, 0.0],
+        LOOK_DOWN,
+    );
+    g.light(
+        json!({"type": "point", "intensity": point_cd}),
+        [5.0, h, 0.0],
+        IDENTITY,
+    );
+    let o = Options {
+        max_depth: 2,
+        spp: 256,
+        ..Options::default()
+    };
+    let d2 = 25.0 + h * h;
+    let e_lux = spot_cd / (h * h) + point_cd * (h / d2.sqrt()) / d2;
+    let expected = f64::from(rho * e_lux / PI);
+    within(
+        mean_luminance(&render_scene::<Rgb>(&g.scene(), &o)),
+        expected,
+        0.01,
+        "floor under a hard-edged spot, rgb",
+    );
+    within(
+        mean_luminance(&render_scene::<Spectral>(&g.scene(), &o)),
+        expected,
+        0.01,
+        "floor under a hard-edged spot, spectral",
+    );
+}

@@ -205,7 +205,9 @@ impl Bounds4 {
             let sin_i = (Vec4::ONE - cos_i * cos_i).max(Vec4::ZERO).sqrt();
             importance *= angle_minus_clamped(cos_i, sin_i, cos_b, sin_b).0;
         }
-        let reaches = cos_p.cmpgt(self.cos_theta_e) & d2.cmpgt(Vec4::ZERO);
+        // θ′ ≤ θ_e: at θ_e = 0 (a spot with a hard edge, inner = outer cone) only θ′ = 0, inside
+        // the cone, reaches — `cos_p > cos θ_e` (pbrt-v4's test) gave such a spot no importance.
+        let reaches = cos_p.cmpge(self.cos_theta_e) & d2.cmpgt(Vec4::ZERO);
         Vec4::select(reaches, importance.max(Vec4::ZERO), Vec4::ZERO)
     }
 }
@@ -728,6 +730,12 @@ mod tests {
         let at = |deg: f32| Vec3::new(deg.to_radians().sin(), 0.0, deg.to_radians().cos()) * 5.0;
         assert!(spot.importance(at(28.0), Vec3::ZERO) > 0.0);
         assert_eq!(spot.importance(at(29.5), Vec3::ZERO), 0.0);
+        // A hard-edged spot (inner = outer, as Blender writes blend 0) lights its cone, and
+        // only it.
+        let hard = LightBounds::spot(Vec3::ZERO, Vec3::Z, 0.4, 0.4, 1.0);
+        assert!(hard.importance(at(5.0), Vec3::ZERO) > 0.0);
+        assert!(hard.importance(at(22.0), Vec3::ZERO) > 0.0);
+        assert_eq!(hard.importance(at(23.5), Vec3::ZERO), 0.0);
     }
 
     /// Importance is conservative: wherever a point of a triangle light sends light to the
