@@ -870,3 +870,75 @@ fn comments_are_well_formed_xml() {
         }
     }
 }
+
+/// A coarse sphere (10 × 6) with smooth vertex normals, which differ from its faces' by about
+/// 25°. Emissive, it is exported with face normals (Mitsuba's area emitter emits on the side of
+/// its shading normal, glTF on the side of the winding: a low-poly emitter was 3.5 % brighter in
+/// unweave); a specular material with such normals is not comparable (its silhouettes differed by
+/// 3–40 %), a Lambertian one is.
+#[test]
+fn coarse_smooth_normals_on_emitters_and_specular_surfaces() {
+    let export_sphere = |material: serde_json::Value| {
+        let mut g = common::GltfBuilder::default();
+        g.use_ext("UNWEAVE_spectral");
+        g.use_ext("KHR_materials_emissive_strength");
+        g.materials.push(material);
+        let m = g.materials.len() - 1;
+        g.sphere([0.0, 0.0, 0.0], 1.0, 10, 6, false, m);
+        g.camera([0.0, 0.0, 5.0], common::IDENTITY, 0.8);
+        let mut scene = g.scene();
+        // Smooth normals: the sphere's own, at every vertex.
+        scene.normals = scene.positions.iter().map(|p| p.normalize()).collect();
+        build(&scene, &scene.cameras[0], &opts(SpectraMode::Explicit))
+    };
+    let has_normals = |e: &MitsubaExport| {
+        let header = String::from_utf8_lossy(&e.meshes[0].bytes[..400]).to_string();
+        header.contains("property float nx")
+    };
+    let lamp = |albedo: f32| {
+        serde_json::json!({
+            "name": "lamp",
+            "emissiveFactor": [1.0, 1.0, 1.0],
+            "pbrMetallicRoughness": {"baseColorFactor": [albedo, albedo, albedo, 1.0]},
+            "extensions": {
+                "KHR_materials_emissive_strength": {"emissiveStrength": 10.0},
+                "UNWEAVE_spectral": {"model": "lambertian"}
+            }
+        })
+    };
+    let black = export_sphere(lamp(0.0));
+    assert!(
+        !has_normals(&black),
+        "an emitter is exported with face normals"
+    );
+    assert!(black.comparable, "{:?}", black.warnings);
+    let grey = export_sphere(lamp(0.5));
+    assert!(!has_normals(&grey));
+    assert!(!grey.comparable);
+    assert!(
+        grey.warnings
+            .iter()
+            .any(|w| w.contains("exported with face normals")),
+        "{:?}",
+        grey.warnings
+    );
+    let copper = export_sphere(serde_json::json!({
+        "name": "copper",
+        "pbrMetallicRoughness": {"baseColorFactor": [0.95, 0.64, 0.54, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.3}
+    }));
+    assert!(has_normals(&copper));
+    assert!(!copper.comparable);
+    assert!(
+        copper.warnings.iter().any(|w| w.contains("`copper`")
+            && w.contains("vertex normals differ from its faces by up to")),
+        "{:?}",
+        copper.warnings
+    );
+    let matte = export_sphere(serde_json::json!({
+        "name": "matte",
+        "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0]},
+        "extensions": {"UNWEAVE_spectral": {"model": "lambertian"}}
+    }));
+    assert!(has_normals(&matte));
+    assert!(matte.comparable, "{:?}", matte.warnings);
+}

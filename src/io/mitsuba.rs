@@ -822,9 +822,32 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
                 m.name
             ));
         }
-        let normals_ok = nrm
+        let mut normals_ok = nrm
             .iter()
             .all(|n| n.is_finite() && (n.length() - 1.0).abs() < 1e-2);
+        let deviation_deg = if normals_ok {
+            largest_normal_deviation_deg(&pos, &nrm, &faces)
+        } else {
+            0.0
+        };
+        if m.is_emissive() && deviation_deg > 1.0 {
+            // Mitsuba's area emitter emits on its shading normal's side, glTF's on the side its
+            // winding gives (the front face): without normals Mitsuba's follow the winding.
+            normals_ok = false;
+            if m.base_color.rgb.max_element() > 0.0 || m.base_color.spectrum.is_some() {
+                w.not_comparable(format!(
+                    "emissive material `{}`: exported with face normals so that Mitsuba emits on the side of the winding as glTF does (its vertex normals differ by up to {deviation_deg:.0}°); the light it reflects is shaded flat there, with its normals in unweave",
+                    m.name
+                ));
+            }
+        } else if deviation_deg > MAX_COMPARABLE_NORMAL_DEVIATION_DEG
+            && m.model != MaterialModel::Lambertian
+        {
+            w.not_comparable(format!(
+                "material `{}`: its vertex normals differ from its faces by up to {deviation_deg:.0}°, and on specular surfaces unweave and Mitsuba treat such shading normals differently (directions the faces put on the other side), so the renders differ near silhouettes; tessellate finer",
+                m.name
+            ));
+        }
         let relative_path = format!("meshes/{mi:03}-{}.ply", sanitise(&m.name));
         meshes.push(PlyMesh {
             relative_path: relative_path.clone(),
@@ -1003,6 +1026,30 @@ const SPOT_FALLOFF_TEXELS: usize = 1024;
 
 /// The widest cone a falloff texture is projected over, degrees.
 const SPOT_TEXTURE_MAX_CUTOFF_DEG: f32 = 89.9;
+
+/// Largest angle, degrees, between a vertex normal and its face's (winding) normal on a
+/// specular material exported as comparable: a 48 × 24 sphere's are about 5°, and agree with
+/// Mitsuba; a 10 × 6 sphere's (about 25°) differed by 3–6 % at the silhouettes of glass and 40 %
+/// at those of a rough conductor.
+const MAX_COMPARABLE_NORMAL_DEVIATION_DEG: f32 = 10.0;
+
+/// The largest angle, degrees, between a vertex normal and the normal of a face it belongs to
+/// (from the winding); degenerate faces are skipped.
+fn largest_normal_deviation_deg(positions: &[Vec3], normals: &[Vec3], faces: &[[u32; 3]]) -> f32 {
+    let mut smallest_cos = 1.0f32;
+    for f in faces {
+        let [a, b, c] = f.map(|v| positions[v as usize]);
+        let n = (b - a).cross(c - a);
+        if n.length_squared() <= 0.0 || !n.is_finite() {
+            continue;
+        }
+        let n = n.normalize();
+        for &v in f {
+            smallest_cos = smallest_cos.min(n.dot(normals[v as usize].normalize()));
+        }
+    }
+    smallest_cos.clamp(-1.0, 1.0).acos().to_degrees()
+}
 
 /// Largest roughness of a pinned conductor or dielectric exported as comparable: Mitsuba's
 /// separable Smith shadowing G1(ωo)·G1(ωi) and the height-correlated G2 = 1/(1 + Λo + Λi) of
