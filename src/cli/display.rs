@@ -48,6 +48,9 @@ TONE CURVES (--tonemap NAME[:k=v,...])
   aces-narkowicz  aces-hill  agx[:look=base|punchy|golden]  khronos-pbr-neutral (default)
   frostbite[:hue-shift=0,knee=0.5]  (hue-preserving, in ICtCp)
   --tonemap-on rgb|luminance: per channel (default) or on luminance with RGB scaled.
+  On HDR displays (hdr10, hlg) reinhard, reinhard-extended, drago, frostbite and
+  khronos-pbr-neutral use the peak; the others are SDR curves stretched to it (darker mid-tones
+  than on SDR). aces-hill and agx work in linear sRGB: their colours stay within Rec.709.
 
 GAMUT MAPPING (--gamut-map)
   clip | desaturate (constant luminance and hue, to the boundary) |

@@ -4,8 +4,14 @@
 //! Each operator is a curve `f` with `f(0) = 0`, non-decreasing, saturating at the display
 //! peak `m` (in units of reference white: 1 for SDR; `peak / white`, e.g. 1000/203, for HDR).
 //! Operators with a published peak parameter use it (Reinhard, extended Reinhard, Drago,
-//! Frostbite); the others have no published HDR form and are stretched to the peak,
-//! `y = m · f(x / m)`, documented as such. `--tonemap-on rgb` applies the curve to each channel
+//! Frostbite); Khronos PBR Neutral keeps its toe in units of reference white and moves its
+//! shoulder to the peak (`khronos_pbr_neutral`); the others have no published HDR form and are
+//! stretched to the peak, `y = m · f(x / m)`, documented as such — which also stretches their
+//! toes, so that on HDR displays their middle grey is darker than on SDR (aces-hill 0.04 of
+//! reference white against 0.11, aces-narkowicz and lottes about half; reinhard, agx,
+//! hable2010, frostbite and khronos-pbr-neutral keep it within 10 %). `aces-hill` and `agx` are
+//! defined on linear sRGB: their output stays within Rec.709 on any display (colours outside
+//! it are clipped to it first). `--tonemap-on rgb` applies the curve to each channel
 //! (hue shifts and desaturation of bright colours, the "filmic" look); `luminance` applies it to
 //! luminance Y and scales RGB by `f(Y)/Y` (hue- and saturation-preserving, may leave the gamut:
 //! the gamut mapper brings such colours back).
@@ -599,20 +605,32 @@ fn agx_srgb(rgb: DVec3, look: AgxLook) -> DVec3 {
     DVec3::new(v.x.powf(2.2), v.y.powf(2.2), v.z.powf(2.2)).min(DVec3::ONE)
 }
 
-fn khronos_pbr_neutral(c: DVec3) -> DVec3 {
-    const START_COMPRESSION: f64 = 0.8 - 0.04;
+/// Khronos PBR Neutral for a display of peak `m` (units of reference white). At m = 1 it is the
+/// specification's curve. For HDR the specification has no form; stretching it to the peak,
+/// m · f(x/m), would put its black offset (0.04 of the peak) at up to 0.2 of reference white and
+/// show middle grey at 0.04 instead of 0.14. Here the toe stays where SDR has it, in units of
+/// reference white, and the shoulder moves to the peak: compression starts at 0.8 m − 0.04 and
+/// approaches m (the same C¹ join), and the desaturation acts on the compressed share of the
+/// peak, (peak − new peak)/m.
+fn khronos_pbr_neutral(c: DVec3, m: f64) -> DVec3 {
+    const FLARE: f64 = 0.04;
     const DESATURATION: f64 = 0.15;
+    let start_compression = 0.8 * m - FLARE;
     let x = c.min_element();
-    let offset = if x < 0.08 { x - 6.25 * x * x } else { 0.04 };
+    let offset = if x < 2.0 * FLARE {
+        x - x * x / (4.0 * FLARE)
+    } else {
+        FLARE
+    };
     let c = c - DVec3::splat(offset);
     let peak = c.max_element();
-    if peak < START_COMPRESSION {
+    if peak < start_compression {
         return c;
     }
-    let d = 1.0 - START_COMPRESSION;
-    let new_peak = 1.0 - d * d / (peak + d - START_COMPRESSION);
+    let d = m - start_compression;
+    let new_peak = m - d * d / (peak + d - start_compression);
     let c = c * (new_peak / peak);
-    let g = 1.0 - 1.0 / (DESATURATION * (peak - new_peak) + 1.0);
+    let g = 1.0 - 1.0 / (DESATURATION * (peak - new_peak) / m + 1.0);
     c.lerp(DVec3::splat(new_peak), g)
 }
 
@@ -689,7 +707,9 @@ impl ToneCurve {
             ToneCurve::AcesNarkowicz => aces_narkowicz(x).clamp(0.0, 1.0),
             ToneCurve::AcesHill => rrt_odt_fit(x).clamp(0.0, 1.0),
             ToneCurve::Agx(look) => agx_srgb(DVec3::splat(x), look).y,
-            ToneCurve::KhronosPbrNeutral => khronos_pbr_neutral(DVec3::splat(x)).x.clamp(0.0, 1.0),
+            ToneCurve::KhronosPbrNeutral => {
+                khronos_pbr_neutral(DVec3::splat(x), 1.0).x.clamp(0.0, 1.0)
+            }
             ToneCurve::Frostbite { knee, .. } => frostbite_curve(x, 1.0, knee),
         }
         .max(0.0)
@@ -726,6 +746,7 @@ impl ToneCurve {
                     / (2.0 + 8.0 * (x / l_max).powf(exponent)).ln()
             }
             ToneCurve::Frostbite { knee, .. } => frostbite_curve(x, m, knee),
+            ToneCurve::KhronosPbrNeutral => khronos_pbr_neutral(DVec3::splat(x), m).x.clamp(0.0, m),
             _ => m * self.sdr(x / m),
         }
     }
@@ -764,7 +785,7 @@ impl ToneCurve {
                 ctx.from_srgb * agx_srgb(ctx.to_srgb * (rgb.max(DVec3::ZERO) / m), *look) * m
             }
             (ToneCurve::KhronosPbrNeutral, ToneOn::Rgb) => {
-                khronos_pbr_neutral(rgb.max(DVec3::ZERO) / m).clamp(DVec3::ZERO, DVec3::ONE) * m
+                khronos_pbr_neutral(rgb.max(DVec3::ZERO), m).clamp(DVec3::ZERO, DVec3::splat(m))
             }
             (_, ToneOn::Rgb) => DVec3::new(
                 self.scalar(rgb.x, ctx),
@@ -1005,6 +1026,33 @@ mod tests {
         assert!((sdr("khronos-pbr-neutral", 0.04) - 0.01).abs() < 1e-15);
         // x = 1: peak 0.96, d = 0.24, newPeak = 1 − 0.0576/0.44; grey stays grey.
         assert!((sdr("khronos-pbr-neutral", 1.0) - (1.0 - 0.0576 / 0.44)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn khronos_pbr_neutral_on_hdr_keeps_its_toe_and_reaches_the_peak() {
+        // HDR10 at 1000 cd/m² with a 203 cd/m² reference white: the toe and the linear part are
+        // the SDR curve's, in units of reference white (grey 0.18 → 0.14, 0.04 → 0.01); the
+        // shoulder starts at 0.8 m − 0.04 and approaches m, with slope 1 at its start.
+        let m = 1000.0 / 203.0;
+        let mut ctx = ToneContext::sdr_srgb();
+        ctx.peak = m;
+        let f = |x: f64| ToneCurve::KhronosPbrNeutral.scalar(x, &ctx);
+        assert!((f(0.18) - 0.14).abs() < 1e-15, "{}", f(0.18));
+        assert!((f(0.04) - 0.01).abs() < 1e-15);
+        let start = 0.8 * m - 0.04;
+        let x0 = start + 0.04;
+        assert!((f(x0) - start).abs() < 1e-12);
+        let slope = (f(x0 + 1e-6) - f(x0 - 1e-6)) / 2e-6;
+        assert!((slope - 1.0).abs() < 1e-5, "slope {slope} at the shoulder");
+        assert!(f(1e4) < m && f(1e4) > 0.99 * m);
+        // On RGB: grey stays grey, and a colour keeps SDR's look below the shoulder.
+        let grey = ToneCurve::KhronosPbrNeutral.apply(DVec3::splat(0.18), ToneOn::Rgb, &ctx);
+        assert!((grey - DVec3::splat(0.14)).abs().max_element() < 1e-15);
+        let sdr_ctx = ToneContext::sdr_srgb();
+        let c = DVec3::new(0.3, 0.2, 0.1);
+        let hdr = ToneCurve::KhronosPbrNeutral.apply(c, ToneOn::Rgb, &ctx);
+        let sdr = ToneCurve::KhronosPbrNeutral.apply(c, ToneOn::Rgb, &sdr_ctx);
+        assert!((hdr - sdr).abs().max_element() < 1e-15, "{hdr} vs {sdr}");
     }
 
     #[test]
