@@ -40,7 +40,9 @@ pub use tonemap::{ToneContext, ToneCurve, ToneOn};
 
 use crate::color::space::conversion_matrix;
 use crate::color::{ChromaticAdaptation, RgbSpace};
-use crate::io::{write_exr, write_png, AttributeValue, ExrImage, IoError, PngColour};
+use crate::io::{
+    write_exr, write_png_with_metadata, AttributeValue, ExrImage, HdrMetadata, IoError, PngColour,
+};
 
 /// Scene-referred linear RGB after exposure (0.18 = middle grey), in the display's primaries.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -197,6 +199,8 @@ pub enum DisplayPixels {
         bits: u8,
         /// The colour tag.
         colour: PngColour,
+        /// HDR10's static metadata (PQ output only).
+        hdr: Option<HdrMetadata>,
     },
     /// A linear (scRGB) half-float EXR.
     Exr(ExrImage),
@@ -229,14 +233,27 @@ impl DisplayImage {
             .unwrap_or("")
             .to_ascii_lowercase();
         match &self.pixels {
-            DisplayPixels::Png { rgb, bits, colour } => {
+            DisplayPixels::Png {
+                rgb,
+                bits,
+                colour,
+                hdr,
+            } => {
                 if ext != "png" {
                     return Err(DisplayError::Output(format!(
                         "{}: this display encoding writes PNG; name the output *.png (or use --display scrgb for EXR)",
                         path.display()
                     )));
                 }
-                write_png(path, self.width, self.height, rgb, *bits, *colour)?;
+                write_png_with_metadata(
+                    path,
+                    self.width,
+                    self.height,
+                    rgb,
+                    *bits,
+                    *colour,
+                    hdr.as_ref(),
+                )?;
             }
             DisplayPixels::Exr(image) => {
                 if ext != "exr" {
@@ -505,7 +522,28 @@ pub fn render_to_display(
             .display
             .png_colour()
             .expect("PNG encodings have a colour tag");
-        DisplayPixels::Png { rgb, bits, colour }
+        // HDR10 static metadata: the light levels of the PQ signal as written, in cd/m².
+        let hdr = matches!(colour, PngColour::Bt2100Pq).then(|| {
+            let pixel_max: Vec<f64> = rgb
+                .par_chunks_exact(3)
+                .map(|c| {
+                    c.iter()
+                        .map(|&v| transfer::pq_eotf(f64::from(v) / max))
+                        .fold(0.0, f64::max)
+                })
+                .collect();
+            HdrMetadata {
+                mastering_peak_cd_m2: t.display.peak() * t.display.white_cd_m2(),
+                max_cll_cd_m2: pixel_max.iter().copied().fold(0.0, f64::max),
+                max_fall_cd_m2: pixel_max.iter().sum::<f64>() / pixel_max.len().max(1) as f64,
+            }
+        });
+        DisplayPixels::Png {
+            rgb,
+            bits,
+            colour,
+            hdr,
+        }
     };
     Ok(DisplayImage {
         width: image.width,
@@ -628,6 +666,49 @@ mod tests {
             rgb.iter().any(|&v| v != rgb[0]),
             "dither produces varying codes"
         );
+    }
+
+    #[test]
+    fn hdr10_png_carries_its_light_levels() {
+        // Patches of 100 and 50 cd/m² at nits:100 through clip: scene 1.0 and 0.5 of reference
+        // white, 203 and 101.5 cd/m² on the display. MaxCLL is the brighter, MaxFALL their mean;
+        // the mastering display is the target (1000 cd/m², Rec.2020, D65). Read back by the png
+        // crate's decoder, which parses the chunks by PNG 3rd edition.
+        let image = grey_image(&[100.0, 50.0], 2);
+        let t = DisplayTransform {
+            exposure: "nits:100".parse().unwrap(),
+            tone: ToneCurve::Clip,
+            gamut: GamutMap::Clip,
+            display: "hdr10".parse().unwrap(),
+            ..Default::default()
+        };
+        let path =
+            std::env::temp_dir().join(format!("unweave-hdr-meta-{}.png", std::process::id()));
+        render_to_display(&image, &t).unwrap().write(&path).unwrap();
+        let decoder =
+            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+        let reader = decoder.read_info().unwrap();
+        let info = reader.info();
+        let clli = info.content_light_level.expect("a cLLI chunk");
+        let units = |cd_m2: f64| (cd_m2 * 1e4).round() as u32;
+        // 16-bit PQ codes hold these to about 0.01 %.
+        let near =
+            |got: u32, want: f64| (f64::from(got) / f64::from(units(want)) - 1.0).abs() < 2e-4;
+        assert!(near(clli.max_content_light_level, 203.0), "{clli:?}");
+        assert!(near(clli.max_frame_average_light_level, 152.25), "{clli:?}");
+        let mdcv = info.mastering_display_color_volume.expect("an mDCV chunk");
+        assert_eq!(mdcv.max_luminance, units(1000.0));
+        assert_eq!(mdcv.min_luminance, 0);
+        let c = mdcv.chromaticities;
+        let xy = |v: (png::ScaledFloat, png::ScaledFloat)| (v.0.into_value(), v.1.into_value());
+        assert_eq!(xy(c.red), (0.708, 0.292));
+        assert_eq!(xy(c.green), (0.17, 0.797));
+        assert_eq!(xy(c.blue), (0.131, 0.046));
+        assert_eq!(xy(c.white), (0.3127, 0.329));
+        std::fs::remove_file(path).unwrap();
+        // SDR output has neither chunk.
+        let sdr = render_to_display(&image, &DisplayTransform::default()).unwrap();
+        assert!(matches!(sdr.pixels, DisplayPixels::Png { hdr: None, .. }));
     }
 
     #[test]

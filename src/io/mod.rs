@@ -15,7 +15,9 @@ pub mod png;
 
 pub use self::atomic::write_atomically;
 pub use self::exr::{read_exr, write_exr, AttributeValue, ExrImage, ExrLayer};
-pub use self::png::{read_png, write_png, PngColour, PngImage};
+pub use self::png::{
+    read_png, write_png, write_png_with_metadata, HdrMetadata, PngColour, PngImage,
+};
 
 use std::path::PathBuf;
 

@@ -4,7 +4,9 @@
 //! output; `gAMA` + `cHRM` + `cICP` for BT.1886 and gamma-2.2 output. HDR images (BT.2100 PQ
 //! or HLG, Rec.2020 primaries) carry a `cICP` chunk with the ITU-T H.273 code points (colour
 //! primaries 9 = BT.2020, transfer 16 = SMPTE ST 2084 or 18 = ARIB STD-B67 HLG, matrix 0 = RGB,
-//! full range), which HDR-aware viewers use to show the image as HDR.
+//! full range), which HDR-aware viewers use to show the image as HDR; PQ images also carry HDR10's
+//! static metadata ([`HdrMetadata`]): `mDCV` (the mastering display: Rec.2020, D65, the target
+//! peak) and `cLLI` (MaxCLL and MaxFALL of the image), for viewers that map to another peak.
 
 use std::path::Path;
 
@@ -97,6 +99,22 @@ pub fn write_png(
     bits: u8,
     colour: PngColour,
 ) -> Result<(), IoError> {
+    write_png_with_metadata(path, width, height, rgb, bits, colour, None)
+}
+
+/// [`write_png`] with HDR10 static metadata (`mDCV`, `cLLI`) after the `cICP` chunk.
+///
+/// # Errors
+/// As [`write_png`].
+pub fn write_png_with_metadata(
+    path: &Path,
+    width: usize,
+    height: usize,
+    rgb: &[u16],
+    bits: u8,
+    colour: PngColour,
+    hdr: Option<&HdrMetadata>,
+) -> Result<(), IoError> {
     let invalid = |message: String| IoError::InvalidImage {
         path: path.to_path_buf(),
         message,
@@ -166,9 +184,66 @@ pub fn write_png(
                 .write_chunk(png::chunk::cICP, &cicp)
                 .map_err(to_io)?;
         }
+        if let Some(hdr) = hdr {
+            // PNG 3rd edition §11.3.2.7–8: both precede PLTE and IDAT.
+            png_writer
+                .write_chunk(png::chunk::mDCV, &hdr.mdcv())
+                .map_err(to_io)?;
+            png_writer
+                .write_chunk(png::chunk::cLLI, &hdr.clli())
+                .map_err(to_io)?;
+        }
         png_writer.write_image_data(&bytes).map_err(to_io)?;
         png_writer.finish().map_err(to_io)
     })
+}
+
+/// HDR10 static metadata, written as the PNG 3rd edition `mDCV` (SMPTE ST 2086 mastering
+/// display colour volume) and `cLLI` (CTA-861.3 content light level) chunks, which HDR viewers
+/// use to map the image to a display of another peak.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HdrMetadata {
+    /// Peak luminance of the display the image was made for (`--display hdr10`'s peak), cd/m²;
+    /// its primaries and white are Rec.2020's and D65.
+    pub mastering_peak_cd_m2: f64,
+    /// MaxCLL: the largest max(R, G, B) of any pixel, cd/m².
+    pub max_cll_cd_m2: f64,
+    /// MaxFALL: the image's average of each pixel's max(R, G, B), cd/m².
+    pub max_fall_cd_m2: f64,
+}
+
+impl HdrMetadata {
+    /// The `mDCV` chunk's 24 bytes: red, green, blue and white x, y in units of 0.00002, then
+    /// the peak and the minimum luminance (0) in units of 0.0001 cd/m², big-endian.
+    fn mdcv(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(24);
+        let [r, g, b, w] = [
+            [0.708, 0.292],
+            [0.170, 0.797],
+            [0.131, 0.046],
+            [0.3127, 0.3290],
+        ];
+        for [x, y] in [r, g, b, w] {
+            for v in [x, y] {
+                out.extend(((v / 0.00002f64).round() as u16).to_be_bytes());
+            }
+        }
+        out.extend(luminance_units(self.mastering_peak_cd_m2).to_be_bytes());
+        out.extend(0u32.to_be_bytes());
+        out
+    }
+
+    /// The `cLLI` chunk's 8 bytes: MaxCLL and MaxFALL in units of 0.0001 cd/m², big-endian.
+    fn clli(&self) -> Vec<u8> {
+        let mut out = luminance_units(self.max_cll_cd_m2).to_be_bytes().to_vec();
+        out.extend(luminance_units(self.max_fall_cd_m2).to_be_bytes());
+        out
+    }
+}
+
+/// A luminance in the chunks' units of 0.0001 cd/m² (held within u32).
+fn luminance_units(cd_m2: f64) -> u32 {
+    (cd_m2.max(0.0) * 1e4).round().min(f64::from(u32::MAX)) as u32
 }
 
 /// Reads a PNG of any colour type and depth, expanded to 8- or 16-bit RGB.
