@@ -505,10 +505,13 @@ fn thin_sheet<C: Carrier>(theta_deg: f64) -> (f64, f64) {
     let view = glam::Vec3::new(t.sin(), t.cos(), 0.0);
     let eye = glam::Vec3::new(0.0, 0.6, 0.0) + view * 2.0;
     g.camera(eye.to_array(), look_along((-view).to_array()), 0.01);
+    // A ray passes the sheet (weight 1) or reflects off it (to black) with probability R: the
+    // binomial noise per sample is √(R(1 − R)) Le, 0.3 Le at 60°. 2048 spp over the image's
+    // 64 pixels hold the mean to 0.09 %, under a third of the tolerance.
     let out = render_scene::<C>(
         &g.scene(),
         &Options {
-            spp: 64,
+            spp: 2048,
             max_depth: 8,
             ..Options::default()
         },
@@ -824,4 +827,48 @@ fn hard_edged_spot_beside_another_light() {
         0.01,
         "floor under a hard-edged spot, spectral",
     );
+}
+
+/// A shadow ray through the edge two triangles of a thin wall (or a BLEND sheet) share hits both
+/// triangles: the surface is still crossed once. The light at (0.3, 2, 0.3) is seen from the
+/// floor's centre through the quad's diagonal x = z; it got T² (and (1 − α)²) instead of T.
+#[test]
+fn shadow_ray_through_a_shared_edge_crosses_the_surface_once() {
+    let (rho, i_cd) = (0.5f32, 100.0f32);
+    let light = [0.3f32, 2.0, 0.3];
+    let r2 = f64::from(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
+    let cos = f64::from(light[1]) / r2.sqrt();
+    let unblocked = f64::from(rho * i_cd) / std::f64::consts::PI * cos / r2;
+    let o = Options {
+        max_depth: 2,
+        spp: 4,
+        ..Options::default()
+    };
+    for (what, expected) in [
+        ("glass", unblocked * (1.0 - fresnel_glass(cos, 1.5))),
+        ("blend", unblocked * 0.5),
+    ] {
+        let mut g = plane_scene(rho, 0.5);
+        let sheet = g.lambertian([0.0; 3], None, None);
+        let m = &mut g.materials[sheet];
+        m["doubleSided"] = json!(true);
+        if what == "glass" {
+            m.as_object_mut().unwrap().remove("extensions");
+            m["pbrMetallicRoughness"] = json!({"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.0});
+            m["extensions"] = json!({"KHR_materials_transmission": {"transmissionFactor": 1.0}});
+            g.use_ext("KHR_materials_transmission");
+        } else {
+            m["alphaMode"] = json!("BLEND");
+            m["pbrMetallicRoughness"]["baseColorFactor"][3] = json!(0.5);
+        }
+        // Corners (±20, 1, ±20), triangles split along x = z.
+        g.square([0.0, 1.0, 0.0], 20.0, 1, false, sheet);
+        g.light(json!({"type": "point", "intensity": i_cd}), light, IDENTITY);
+        within(
+            mean_luminance(&render_scene::<Rgb>(&g.scene(), &o)),
+            expected,
+            0.002,
+            &format!("light through the diagonal of a {what} quad"),
+        );
+    }
 }

@@ -301,7 +301,7 @@ impl<C: Carrier> Context<'_, C> {
                 else {
                     return Some((sp, travelled, false));
                 };
-                let p = t.average().clamp(0.0, 1.0);
+                let p = lane_mean::<C>(t).clamp(0.0, 1.0);
                 if sampler.next_1d() >= p {
                     *throughput = *throughput / (1.0 - p);
                     return Some((sp, travelled, true));
@@ -395,11 +395,25 @@ impl<C: Carrier> Context<'_, C> {
         wl: &SampledWavelengths,
     ) -> SampledSpectrum {
         let mut passed = SampledSpectrum::ONE;
+        // A ray through an edge two triangles of one surface share hits both: the surface is
+        // counted once (hits of its material within the ray offset of one counted).
+        let mut counted = [(0.0f32, u32::MAX); 16];
+        let mut n_counted = 0;
         self.accel.for_each_hit(p, dir, t_max, |hit| {
             if passed.is_black() {
                 return;
             }
             let material = self.scene.triangle_materials[hit.triangle as usize] as usize;
+            let seen = counted[..n_counted]
+                .iter()
+                .any(|&(t, m)| m == material as u32 && (t - hit.t).abs() <= self.epsilon_scale);
+            if seen {
+                return;
+            }
+            if n_counted < counted.len() {
+                counted[n_counted] = (hit.t, material as u32);
+                n_counted += 1;
+            }
             let m = &self.scene.materials[material];
             let sp = SurfacePoint::new(self.scene, &hit, p, dir, m.normal_texture.is_some());
             let covered = opacity(self.scene, m, &sp);
@@ -880,6 +894,17 @@ impl<C: Carrier> Context<'_, C> {
         let wo = shading.frame.to_world(wo_local);
         let geo_reflect = sp.ng.dot(wi) * sp.ng.dot(wo) > 0.0;
         shading_reflect == geo_reflect
+    }
+}
+
+/// The mean of a carrier's lanes: all four wavelengths in spectral mode, the three channels in
+/// RGB mode (whose fourth lane is always 0).
+#[inline]
+fn lane_mean<C: Carrier>(s: SampledSpectrum) -> f32 {
+    if C::MODE == RenderMode::Rgb {
+        s.0.truncate().element_sum() / 3.0
+    } else {
+        s.average()
     }
 }
 
