@@ -441,7 +441,25 @@ pub fn merge_parts(parts: &[(PathBuf, ExrImage)]) -> Result<Merged, MergeError> 
 pub fn merge_files(parts: &[PathBuf], output: &Path) -> Result<Merged, MergeError> {
     let mut images = Vec::with_capacity(parts.len());
     for path in parts {
-        images.push((path.clone(), super::read_exr(path)?));
+        let image = super::read_exr(path)?;
+        // A render's data window starts at (0, 0); one elsewhere (a crop) is no part of one,
+        // and its pixels would be merged with others they do not lie over.
+        if let Ok(meta) = exr::meta::MetaData::read_from_file(path, false) {
+            if let Some(h) = meta
+                .headers
+                .iter()
+                .find(|h| h.own_attributes.layer_position != exr::math::Vec2(0, 0))
+            {
+                let exr::math::Vec2(x, y) = h.own_attributes.layer_position;
+                return Err(MergeError::BadPart {
+                    path: path.clone(),
+                    message: format!(
+                        "its data window starts at ({x}, {y}); the parts of a render start at (0, 0)"
+                    ),
+                });
+            }
+        }
+        images.push((path.clone(), image));
     }
     let merged = merge_parts(&images)?;
     super::write_exr(output, &merged.image)?;
