@@ -238,37 +238,7 @@ fn a_part_with_a_nan_sample_is_named() {
     image.layers[0].channels[0].1[8 * 3 + 5] = f32::NAN;
     // Written by hand: the library's writer refuses NaN, a damaged file need not.
     let damaged = dir.join("damaged.exr");
-    {
-        use exr::prelude::*;
-        let channels: Vec<AnyChannel<FlatSamples>> = image.layers[0]
-            .channels
-            .iter()
-            .map(|(n, d)| AnyChannel::new(n.as_str(), FlatSamples::F32(d.clone())))
-            .collect();
-        let mut layer_attributes = LayerAttributes::default();
-        for (k, v) in &image.attributes {
-            if let unweave::io::AttributeValue::Text(t) = v {
-                layer_attributes.other.insert(
-                    Text::from(k.as_str()),
-                    AttributeValue::Text(Text::from(t.as_str())),
-                );
-            }
-            if let unweave::io::AttributeValue::I32(i) = v {
-                layer_attributes
-                    .other
-                    .insert(Text::from(k.as_str()), AttributeValue::I32(*i));
-            }
-        }
-        Image::from_layer(Layer::new(
-            (8, 8),
-            layer_attributes,
-            Encoding::FAST_LOSSLESS,
-            AnyChannels::sort(channels.into()),
-        ))
-        .write()
-        .to_file(&damaged)
-        .unwrap();
-    }
+    write_by_hand(&image, &damaged, (0, 0));
     let out_path = dir.join("out.exr");
     let out = merge(&[&a, &damaged], &out_path);
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -279,4 +249,63 @@ fn a_part_with_a_nan_sample_is_named() {
         "{stderr}"
     );
     assert!(!out_path.exists());
+}
+
+/// Writes `image`'s main layer and its text and integer attributes with the `exr` crate directly
+/// (the library's writer refuses what these tests need), its data window at `origin`.
+fn write_by_hand(image: &ExrImage, path: &Path, origin: (i32, i32)) {
+    use exr::prelude::*;
+    let channels: Vec<AnyChannel<FlatSamples>> = image.layers[0]
+        .channels
+        .iter()
+        .map(|(n, d)| AnyChannel::new(n.as_str(), FlatSamples::F32(d.clone())))
+        .collect();
+    let mut layer_attributes = LayerAttributes {
+        layer_position: Vec2(origin.0, origin.1),
+        ..Default::default()
+    };
+    for (k, v) in &image.attributes {
+        let value = match v {
+            unweave::io::AttributeValue::Text(t) => AttributeValue::Text(Text::from(t.as_str())),
+            unweave::io::AttributeValue::I32(i) => AttributeValue::I32(*i),
+            _ => continue,
+        };
+        layer_attributes.other.insert(Text::from(k.as_str()), value);
+    }
+    Image::from_layer(Layer::new(
+        (image.width, image.height),
+        layer_attributes,
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(channels.into()),
+    ))
+    .write()
+    .to_file(path)
+    .unwrap();
+}
+
+/// A part whose data window starts elsewhere than (0, 0) (a crop) lies over other pixels than a
+/// render's parts: refused, where only the resolution was compared.
+#[test]
+fn a_part_with_a_moved_data_window_is_refused() {
+    let dir = scratch("moved-window");
+    let a = render(&dir, "a.exr", "rgb", "1", "0..2", "8x8");
+    let b = render(&dir, "b.exr", "rgb", "1", "2..4", "8x8");
+    let moved = dir.join("moved.exr");
+    write_by_hand(&unweave::io::read_exr(&b).unwrap(), &moved, (5, 5));
+    let out_path = dir.join("out.exr");
+    let out = merge(&[&a, &moved], &out_path);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains(&format!(
+            "{}: its data window starts at (5, 5)",
+            moved.display()
+        )),
+        "{stderr}"
+    );
+    assert!(!out_path.exists());
+    // At (0, 0) the same hand-written part gets past the window (to the attributes it lacks).
+    write_by_hand(&unweave::io::read_exr(&b).unwrap(), &moved, (0, 0));
+    let out = merge(&[&a, &moved], &out_path);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("data window"));
 }
