@@ -450,3 +450,24 @@ fn csv_spectrum_with_bad_line_names_the_line() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An emission has no illuminant and nothing to adapt from: `--emissive` with `--illuminant` or
+/// `--adapt` is refused, where both were silently ignored.
+#[test]
+fn emission_refuses_reflectance_options() {
+    for extra in [["--illuminant", "A"], ["--adapt", "bradford"]] {
+        let mut args = vec!["color", "spectrum", "blackbody:3000", "--emissive"];
+        args.extend(extra);
+        let e = failure(&args);
+        assert!(
+            e.contains("cannot be used with") && e.contains(extra[0]),
+            "{e}"
+        );
+    }
+    // Their defaults are no conflict.
+    assert!(
+        unweave(&["color", "spectrum", "blackbody:3000", "--emissive"])
+            .status
+            .success()
+    );
+}

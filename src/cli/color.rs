@@ -103,8 +103,8 @@ struct SpectrumArgs {
     /// The spectrum: a built-in name (`colorchecker:dark_skin`, `D65`, `blackbody:3200`, … see
     /// `unweave color list`) or a CSV file `wavelength_nm,value`.
     reference: String,
-    /// Illuminant for a reflectance: built-in name or CSV.
-    #[arg(long, default_value = "D65")]
+    /// Illuminant for a reflectance: built-in name or CSV (an emission has none).
+    #[arg(long, default_value = "D65", conflicts_with = "emissive")]
     illuminant: String,
     /// Colour-matching functions: cie1931-2, cie1964-10, cie2015-2, cie2015-10, judd-vos-1978.
     #[arg(long, default_value = "cie1931-2")]
@@ -112,8 +112,9 @@ struct SpectrumArgs {
     /// Treat REF as an emission spectrum (spectral radiance, W·sr⁻¹·m⁻²·nm⁻¹).
     #[arg(long)]
     emissive: bool,
-    /// Chromatically adapt from the illuminant's white to sRGB's D65 before the sRGB values.
-    #[arg(long, value_enum)]
+    /// Chromatically adapt from the illuminant's white to sRGB's D65 before the sRGB values
+    /// (reflectances only).
+    #[arg(long, value_enum, conflicts_with = "emissive")]
     adapt: Option<Adapt>,
     /// Print one JSON object instead of text.
     #[arg(long)]
