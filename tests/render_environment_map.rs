@@ -319,6 +319,27 @@ fn environment_map_options_on_the_command_line() {
     assert!(!both.status.success());
     let err = String::from_utf8_lossy(&both.stderr);
     assert!(err.contains("--environment"), "{err}");
+    // The quiet map gives no warning; one with negative components (outside Rec.709) says how
+    // many texels were clipped, and whether anything is left.
+    assert!(!String::from_utf8_lossy(&ok.stderr).contains("warning"));
+    let negative = dir.join("negative.exr");
+    write_map(&negative, 16, 8, None, |i, _| {
+        [if i < 4 { -10.0 } else { 1.0 }, 1.0, 1.0]
+    });
+    let clipped = run(&["--environment-map", negative.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&clipped.stderr);
+    assert!(clipped.status.success(), "{err}");
+    assert!(
+        err.contains("32 of 128 texels have negative components") && !err.contains("is black"),
+        "{err}"
+    );
+    write_map(&negative, 16, 8, None, |_, _| [-10.0, -1.0, -1.0]);
+    let black = run(&["--environment-map", negative.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&black.stderr);
+    assert!(
+        err.contains("128 of 128 texels") && err.contains("the map is black"),
+        "{err}"
+    );
     let missing = run(&["--environment-map", "no-such-map.exr"]);
     let err = String::from_utf8_lossy(&missing.stderr);
     assert!(

@@ -224,6 +224,16 @@ impl EnvironmentArgs {
             let map =
                 EnvironmentMap::from_file(path, self.environment_scale, self.environment_rotation)
                     .context("--environment-map")?;
+            if map.clipped_texels > 0 {
+                let all = map.width * map.height;
+                let black = map.texels_rec709.iter().all(|t| *t == glam::Vec3::ZERO);
+                crate::cli::output::note!(
+                    "warning: {}: {} of {all} texels have negative components (colours outside Rec.709), clipped to 0{}",
+                    path.display(),
+                    map.clipped_texels,
+                    if black { "; the map is black" } else { "" }
+                );
+            }
             return Ok(Some(Environment::Map(std::sync::Arc::new(map))));
         }
         let Some(luminance_cd_m2) = self.environment else {

@@ -181,6 +181,7 @@ mod tests {
                 .map(|k| Vec3::splat(f(k % width, k / width)))
                 .collect(),
             rotation_y_deg,
+            clipped_texels: 0,
         };
         let ctx = ColorContext::new(RgbSpace::srgb(), Observer::cie1931_2());
         EnvironmentLight::new(&Environment::Map(Arc::new(map)), &ctx).expect("emits")

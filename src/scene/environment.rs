@@ -48,6 +48,8 @@ pub struct EnvironmentMap {
     pub texels_rec709: Vec<Vec3>,
     /// Rotation of the map about +Y, degrees (map frame → world).
     pub rotation_y_deg: f32,
+    /// Texels read with a negative component (a colour outside Rec.709), clipped to 0.
+    pub clipped_texels: usize,
 }
 
 impl EnvironmentMap {
@@ -122,6 +124,7 @@ impl EnvironmentMap {
             )));
         }
         let mut texels_rec709: Vec<Vec3> = rgb;
+        let mut clipped_texels = 0;
         for (i, texel) in texels_rec709.iter_mut().enumerate() {
             let (x, y) = (i % width, i / width);
             if !texel.is_finite() {
@@ -130,7 +133,9 @@ impl EnvironmentMap {
                     texel.x, texel.y, texel.z
                 )));
             }
-            *texel = (to_rec709 * *texel * scale).max(Vec3::ZERO);
+            let rec709 = to_rec709 * *texel * scale;
+            clipped_texels += usize::from(rec709.min_element() < 0.0);
+            *texel = rec709.max(Vec3::ZERO);
             if texel.max_element() > super::MAX_PHOTOMETRIC {
                 return Err(format(format!(
                     "texel ({x}, {y}) is {:e} cd/m² after scaling; the limit is {:e}",
@@ -145,6 +150,7 @@ impl EnvironmentMap {
             height,
             texels_rec709,
             rotation_y_deg,
+            clipped_texels,
         })
     }
 
@@ -309,6 +315,7 @@ mod tests {
                 .map(|k| f(k % width, k / width))
                 .collect(),
             rotation_y_deg: 0.0,
+            clipped_texels: 0,
         }
     }
 
