@@ -907,6 +907,14 @@ fn coarse_smooth_normals_on_emitters_and_specular_surfaces() {
         })
     };
     let black = export_sphere(lamp(0.0));
+    // Without normals in the PLY, Mitsuba would compute smooth ones over the shared vertices.
+    assert!(
+        black
+            .xml
+            .contains("<boolean name=\"face_normals\" value=\"true\"/>"),
+        "{}",
+        black.xml
+    );
     assert!(
         !has_normals(&black),
         "an emitter is exported with face normals"
@@ -927,6 +935,7 @@ fn coarse_smooth_normals_on_emitters_and_specular_surfaces() {
         "pbrMetallicRoughness": {"baseColorFactor": [0.95, 0.64, 0.54, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.3}
     }));
     assert!(has_normals(&copper));
+    assert!(!copper.xml.contains("face_normals"));
     assert!(!copper.comparable);
     assert!(
         copper.warnings.iter().any(|w| w.contains("`copper`")

@@ -627,7 +627,7 @@ impl Writer<'_> {
 
 /// Binary little-endian PLY with `x y z nx ny nz u v` per vertex and `uchar`/`int` faces, as
 /// Mitsuba 3's `ply` shape reads it. Normals are left out when any is zero or not finite
-/// (Mitsuba then uses face normals).
+/// (the shape then says `face_normals`, or Mitsuba would compute smooth ones).
 #[must_use]
 pub fn ply_bytes(
     positions: &[Vec3],
@@ -856,10 +856,16 @@ pub fn build(scene: &Scene, camera: &Camera, opts: &ExportOptions) -> MitsubaExp
         let bsdf = w.bsdf(m);
         let _ = writeln!(
             xml,
-            "  <!-- material {mi}: `{}`, {} triangles -->\n  <shape type=\"ply\">\n    <string name=\"filename\" value=\"{}\"/>\n    {bsdf}",
+            "  <!-- material {mi}: `{}`, {} triangles -->\n  <shape type=\"ply\">\n    <string name=\"filename\" value=\"{}\"/>{}\n    {bsdf}",
             comment(&m.name),
             faces.len(),
-            escape(&relative_path)
+            escape(&relative_path),
+            // Without vertex normals Mitsuba would compute smooth ones over shared vertices.
+            if normals_ok {
+                ""
+            } else {
+                "\n    <boolean name=\"face_normals\" value=\"true\"/>"
+            }
         );
         if m.is_emissive() {
             let _ = writeln!(
