@@ -72,7 +72,7 @@ LUTS
 EXAMPLES
   unweave display render.exr -o render.png
   unweave display render.exr -o hdr.png --display hdr10:peak=1000 --tonemap frostbite
-  unweave display render.exr -o card.png --exposure auto:lighting --tonemap agx
+  unweave display render.exr -o card.png --exposure auto:lighting --tonemap agx   (render --aov albedo)
   unweave display render.exr -o out.png --exposure camera:iso=400,shutter=0.02,aperture=2.8
   unweave display render.exr -o scrgb.exr --display scrgb";
 

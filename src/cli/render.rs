@@ -131,8 +131,8 @@ pub struct RenderArgs {
     /// rr_depth, sampler, light_sampling, light_selection, seed, …).
     #[arg(long)]
     pub stats: Option<PathBuf>,
-    /// No progress bar (warnings, errors and the one-line summary of the render are still
-    /// printed).
+    /// No progress bar (warnings, errors, the one-line summary of the render and, with --png,
+    /// the exposure used are still printed).
     #[arg(long, short)]
     pub quiet: bool,
     /// Options of the --png display transform.
