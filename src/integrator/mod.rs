@@ -285,20 +285,7 @@ impl<C: Carrier> Context<'_, C> {
                 if !m.is_thin_wall() {
                     return Some((sp, travelled, false));
                 }
-                let wo = -dir;
-                let shading = shade::<C>(
-                    self.scene,
-                    self.ctx,
-                    m,
-                    &self.materials[material],
-                    &sp,
-                    wo,
-                    wl,
-                );
-                let Some(t) = shading
-                    .bsdf
-                    .straight_transmittance(shading.frame.to_local(wo))
-                else {
+                let Some(t) = self.straight_transmittance(material, &sp, -dir, wl) else {
                     return Some((sp, travelled, false));
                 };
                 let p = lane_mean::<C>(t).clamp(0.0, 1.0);
@@ -312,6 +299,32 @@ impl<C: Carrier> Context<'_, C> {
             layers += 1;
             hit = self.accel.closest_hit(origin, dir, f32::INFINITY)?;
         }
+    }
+
+    /// The straight transmittance of the smooth thin wall of `material` at `sp` toward `wo`
+    /// ([`crate::bsdf::Bsdf::straight_transmittance`], with the point's textures); `None` where
+    /// the material is no such wall there.
+    #[inline(never)]
+    fn straight_transmittance(
+        &self,
+        material: usize,
+        sp: &SurfacePoint,
+        wo: Vec3,
+        wl: &SampledWavelengths,
+    ) -> Option<SampledSpectrum> {
+        let m = &self.scene.materials[material];
+        let shading = shade::<C>(
+            self.scene,
+            self.ctx,
+            m,
+            &self.materials[material],
+            sp,
+            wo,
+            wl,
+        );
+        shading
+            .bsdf
+            .straight_transmittance(shading.frame.to_local(wo))
     }
 
     /// The share of light that passes the shadow ray's segment, per lane: 1 when nothing is on
@@ -420,20 +433,7 @@ impl<C: Carrier> Context<'_, C> {
             let mut through = SampledSpectrum::splat(1.0 - covered);
             if covered > 0.0 && m.is_thin_wall() {
                 // Light travels along −dir, towards the shaded point: ωo = −dir.
-                let wo = -dir;
-                let shading = shade::<C>(
-                    self.scene,
-                    self.ctx,
-                    m,
-                    &self.materials[material],
-                    &sp,
-                    wo,
-                    wl,
-                );
-                if let Some(t) = shading
-                    .bsdf
-                    .straight_transmittance(shading.frame.to_local(wo))
-                {
+                if let Some(t) = self.straight_transmittance(material, &sp, -dir, wl) {
                     through += t * covered;
                 }
             }
