@@ -490,7 +490,7 @@ fn gltf_transmission_slab_transmits_one_minus_r_over_one_plus_r() {
 /// A thin-walled sheet (glTF `KHR_materials_transmission` without `KHR_materials_volume`: no
 /// refraction, no medium) between the camera and a black emitter of luminance Le, seen at θ from
 /// its normal: one Fresnel event, L = Le (1 − R(θ)), with R the unpolarised Fresnel reflectance
-/// of η = 1.5 written here, (r_s² + r_p²)/2. A refracting single interface would instead carry
+/// of η = 1.5 (`fresnel_glass`, written out in this file). A refracting single interface would instead carry
 /// the 1/η² of entering glass.
 fn thin_sheet<C: Carrier>(theta_deg: f64) -> (f64, f64) {
     let le = 400.0f32;
@@ -516,11 +516,7 @@ fn thin_sheet<C: Carrier>(theta_deg: f64) -> (f64, f64) {
             ..Options::default()
         },
     );
-    let (eta, cos_i) = (1.5f64, theta_deg.to_radians().cos());
-    let cos_t = (1.0 - (1.0 - cos_i * cos_i) / (eta * eta)).sqrt();
-    let rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
-    let rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
-    let r = 0.5 * (rs * rs + rp * rp);
+    let r = fresnel_glass(theta_deg.to_radians().cos(), 1.5);
     (mean_luminance(&out), f64::from(le) * (1.0 - r))
 }
 
